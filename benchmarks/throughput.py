@@ -1,0 +1,105 @@
+"""Real-time factor of the suite against bare MuJoCo (issue "walking quadruped").
+
+Prints, in one run, the real-time factor (simulated s per wall s, one core) of
+  (a) bare `mujoco.mj_step` on the suite's own compiled `walk` model at the suite's
+      physics timestep, replaying the controls of a recorded walk (the same physics
+      work as (b) without any Python: the limit); for reference also (a0) with the
+      controls held at the standing pose, and
+  (b) a full `walk` episode through `suite.load` with the `cpg` controller,
+and their ratio (b)/(a). Target: ≥ 0.5. Each is the best of `--repeats` runs.
+
+  python benchmarks/throughput.py [--physics_timestep=0.002] [--repeats=3]
+"""
+
+import time
+
+import mujoco
+import numpy as np
+from absl import app
+from absl import flags
+
+from stepover_suite import controllers
+from stepover_suite import suite
+
+_TIMESTEP = flags.DEFINE_float("physics_timestep", 0.002, "MuJoCo step, s.")
+_REPEATS = flags.DEFINE_integer("repeats", 3, "Runs of each measurement; best kept.")
+_SIM_SECONDS = flags.DEFINE_float("sim_seconds", 20.0, "Simulated seconds per run.")
+
+
+def record_walk(env, ctrl, sim_seconds):
+  """Initial state and the applied controls of each control step of a walk."""
+  ts = env.reset()
+  ctrl.begin_trial()
+  model = env.physics.model._model  # pylint: disable=protected-access
+  start = mujoco.MjData(model)
+  mujoco.mj_copyData(start, model, env.physics.data._data)  # pylint: disable=protected-access
+  controls = []
+  for _ in range(int(round(sim_seconds / env.control_timestep()))):
+    ts = env.step(ctrl.step(ts))
+    controls.append(env.physics.data.ctrl.copy())
+  return start, np.array(controls)
+
+
+def bare_mujoco(env, start, controls=None, sim_seconds=None):
+  """RTF of mj_step from `start`, replaying `controls` (or holding the start's)."""
+  model = env.physics.model._model  # pylint: disable=protected-access
+  data = mujoco.MjData(model)
+  mujoco.mj_copyData(data, model, start)
+  n_sub = int(round(env.control_timestep() / model.opt.timestep))
+  if controls is None:
+    n = int(round(sim_seconds / model.opt.timestep))
+    begin = time.perf_counter()
+    mujoco.mj_step(model, data, n)
+    return n * model.opt.timestep / (time.perf_counter() - begin)
+  begin = time.perf_counter()
+  for u in controls:
+    data.ctrl[:] = u
+    mujoco.mj_step(model, data, n_sub)
+  return len(controls) * env.control_timestep() / (time.perf_counter() - begin)
+
+
+def composer_walk(env, ctrl, sim_seconds):
+  """RTF of stepping the composer environment with the CPG controller."""
+  ts = env.reset()
+  ctrl.begin_trial()
+  steps = int(round(sim_seconds / env.control_timestep()))
+  start = time.perf_counter()
+  for _ in range(steps):
+    ts = env.step(ctrl.step(ts))
+    if ts.last():
+      ts = env.reset()
+      ctrl.begin_trial()
+  wall = time.perf_counter() - start
+  return sim_seconds / wall
+
+
+def main(argv):
+  del argv
+  env = suite.load("stepover", "walk", task_kwargs=dict(
+      random=0, physics_timestep=_TIMESTEP.value, distance=100.0))
+  ctrl = controllers.make("cpg", env)
+  env.reset()
+  composer_walk(env, ctrl, 1.0)   # warm-up (numba compilation, caches)
+  start, controls = record_walk(env, ctrl, _SIM_SECONDS.value)
+  stand = max(bare_mujoco(env, start, sim_seconds=_SIM_SECONDS.value)
+              for _ in range(_REPEATS.value))
+  bare, full = 0.0, 0.0
+  for _ in range(_REPEATS.value):   # interleaved, so that both see the same machine
+    bare = max(bare, bare_mujoco(env, start, controls))
+    full = max(full, composer_walk(env, ctrl, _SIM_SECONDS.value))
+  ctrl_step = env.control_timestep()
+  print(f"physics timestep {_TIMESTEP.value * 1000:g} ms, control step "
+        f"{ctrl_step * 1000:g} ms, {_SIM_SECONDS.value:g} s simulated per run, best of "
+        f"{_REPEATS.value}")
+  print(f"(a0) bare mj_step, standing  RTF {stand:7.1f}  "
+        f"({1e6 * ctrl_step / stand:6.1f} us per control step)")
+  print(f"(a) bare mj_step, walk replay RTF {bare:7.1f}  "
+        f"({1e6 * ctrl_step / bare:6.1f} us per control step)")
+  print(f"(b) suite walk + cpg policy   RTF {full:7.1f}  "
+        f"({1e6 * ctrl_step / full:6.1f} us per control step)")
+  ratio = full / bare
+  print(f"ratio (b)/(a) = {ratio:.2f}  (target >= 0.5: {'PASS' if ratio >= 0.5 else 'FAIL'})")
+
+
+if __name__ == "__main__":
+  app.run(main)

@@ -1,0 +1,95 @@
+"""Every MJCF name of the suite, written once.
+
+The MJCF files in `xml/` use exactly these names; the entities look their elements up
+through this module, so renaming an element means changing it here and in the XML
+(`tests/test_constants.py` checks that the two agree).
+
+Legs are ordered LF, RF, LH, RH (left fore, right fore, left hind, right hind) and each
+leg's joints roll, pitch, knee: this is the order of the actuators, of the action
+vector and of every 4-vector observable.
+"""
+
+LEGS = ("LF", "RF", "LH", "RH")
+JOINTS_PER_LEG = ("hip_roll", "hip_pitch", "knee")
+FORE_LEGS = ("LF", "RF")
+RIGHT_FORE = "RF"
+RIGHT_FORE_INDEX = LEGS.index(RIGHT_FORE)
+
+# Quadruped (xml/quadruped.xml).
+QUADRUPED_MODEL = "quadruped"
+TRUNK_BODY = "trunk"
+TRUNK_GEOM = "trunk"
+IMU_SITE = "imu"
+IR_MOUNT_SITE = "ir_mount"
+TRACKING_CAMERA = "side"
+GYRO_SENSOR = "gyro"
+ACCELEROMETER_SENSOR = "accelerometer"
+VELOCIMETER_SENSOR = "velocimeter"
+
+
+def joint_name(leg, joint):
+  """MJCF name of one joint, e.g. `joint_name("RF", "knee") == "RF_knee"`."""
+  return f"{leg}_{joint}"
+
+
+def actuator_name(leg, joint):
+  """MJCF name of the position actuator driving `joint_name(leg, joint)`."""
+  return f"{leg}_{joint}"
+
+
+def paw_body(leg):
+  return f"{leg}_paw"
+
+
+def paw_geom(leg):
+  return f"{leg}_paw"
+
+
+PAW_TOUCH_SIDES = ("sole", "fore", "back")
+
+
+def paw_touch_site(leg, side):
+  """Touch site on one side of a paw: `side` in `PAW_TOUCH_SIDES`."""
+  return f"{leg}_{side}"
+
+
+def paw_touch_sensor(leg, side):
+  return f"{leg}_{side}_touch"
+
+
+JOINT_NAMES = tuple(joint_name(l, j) for l in LEGS for j in JOINTS_PER_LEG)
+ACTUATOR_NAMES = tuple(actuator_name(l, j) for l in LEGS for j in JOINTS_PER_LEG)
+HIP_PITCH_JOINTS = tuple(joint_name(l, "hip_pitch") for l in LEGS)
+
+# IR array (xml/ir_array.xml).
+IR_MODEL = "ir_array"
+IR_BRACKET_BODY = "bracket"
+NUM_IR_SENSORS = 10
+
+
+def ir_site(k):
+  """Site of rangefinder `k`, 1-based as in the paper (1 nearest, 10 farthest)."""
+  return f"ir{k:02d}"
+
+
+def ir_sensor(k):
+  return f"ir{k:02d}_range"
+
+
+IR_SITES = tuple(ir_site(k) for k in range(1, NUM_IR_SENSORS + 1))
+IR_SENSORS = tuple(ir_sensor(k) for k in range(1, NUM_IR_SENSORS + 1))
+
+# Arena (xml/arena.xml).
+ARENA_MODEL = "stepover_arena"
+FLOOR_GEOM = "floor"
+OBSTACLE_BODY = "obstacle"
+OBSTACLE_GEOM = "obstacle"
+
+# Observation keys of a stepover environment (SPEC "Observables"; names fixed).
+OBS_IR_RANGES = "ir_ranges"
+OBS_HIP_ANGLES = "hip_angles"
+OBS_SOLE_TOUCH = "sole_touch"
+OBS_PAW_FORE_TOUCH = "paw_fore_touch"
+OBS_PAW_BACK_TOUCH = "paw_back_touch"
+OBS_STEPOVER_CUE = "stepover_cue"
+OBS_GAIT = "gait"

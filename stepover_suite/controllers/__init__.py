@@ -1,0 +1,31 @@
+"""Stateful controllers of stepover_suite: `make(name, env)`.
+
+- `cpg`: the CPG locomotion with the step-over reflex, no learning.
+"""
+
+from stepover_suite.controllers.cpg import CPG, CPGParams
+from stepover_suite.controllers.gaits import GAITS, Gait, get_gait
+from stepover_suite.controllers.policy import CPGPolicy
+
+_FACTORIES = {
+    "cpg": CPGPolicy,
+}
+
+CONTROLLERS = tuple(_FACTORIES)
+
+
+def make(name, env, **kwargs):
+  """A controller for `env`, built from its specs only.
+
+  Args:
+    name: one of `CONTROLLERS`.
+    env: a stepover `composer.Environment` (only its specs are read).
+    **kwargs: the controller's own options.
+
+  Raises:
+    ValueError: for an unknown controller name.
+  """
+  if name not in _FACTORIES:
+    raise ValueError(f"Unknown controller {name!r}; allowed: {list(CONTROLLERS)}.")
+  return _FACTORIES[name](env.observation_spec(), env.action_spec(),
+                          env.control_timestep(), **kwargs)

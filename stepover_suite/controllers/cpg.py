@@ -1,0 +1,366 @@
+"""Coupled Hopf-oscillator CPG on the hip swing joints (paper §4.3, SPEC "Locomotion").
+
+Hip swing joint i in (LF, RF, LH, RH) follows x_i, in degrees, of a Hopf oscillator
+integrated by Euler at `dt` (1 ms):
+
+    u = x - O,  r = sqrt(u² + z²)
+    du/dt = α(μ − r²) u − ω z + k Σ_{j≠i} [R(θ_ij) (u_j, z_j)/r_j]_0
+    dz/dt = α(μ − r²) z + ω u + k Σ_{j≠i} [R(θ_ij) (u_j, z_j)/r_j]_1
+    θ_ij = 2π(φ_i − φ_j),  ω = ω_stance/(1 + e^{bz}) + ω_swing/(1 + e^{−bz})
+
+With ω < 0, u rises while z > 0: swing is z > 0 (a positive hip angle swings the paw
+forward). The amplitude is √μ degrees. Knees are flexed by θ_sw from their stance
+reference θ_st while their hip swings (z > 0), in the leg's flexion direction.
+
+The step-over reflex: once armed, the next swing of the right foreleg runs with
+μ = `mu_reflex` (2 a_k squared, 400) on that oscillator and knee flexion
+`reflex_knee_factor` · θ_sw (2 θ_sw), for that one swing; afterwards RF returns to the
+adapted μ.
+
+The stride phase: a stride starts at LF's swing onset (LF's z crossing 0 upwards); the
+phase is the time since then over the stride period, cut into `n_phases` bins of
+equal time (SPEC "Attention mechanism"): 75 ms each at the default gait. The period is
+the duration of the previous stride as the CPG itself timed it (the commanded
+π/|ω_sw| + π/|ω_st| until one stride has passed, and after a gait change): the coupling
+and the smooth frequency switch make the real period ≈ 1% shorter than the commanded
+one, which would otherwise shorten the last bin by ≈ 12%.
+
+The per-control-step work (`substeps` Euler steps, the events, the phase and the
+12-joint action) is one numba-compiled call: the CPG is on the hot path of every
+experiment, and a plain-Python version cost ≈ 35 µs per 8 ms control step.
+"""
+
+import dataclasses
+import math
+
+import numba
+import numpy as np
+
+from stepover_suite import constants
+from stepover_suite.controllers import gaits as gaits_lib
+
+NUM_LEGS = len(constants.LEGS)
+RF = constants.RIGHT_FORE_INDEX
+
+# Reflex states.
+REFLEX_IDLE, REFLEX_ARMED, REFLEX_ACTIVE, REFLEX_DONE = 0, 1, 2, 3
+
+# Event bits returned by `CPG.step`.
+EVENT_STRIDE = 1         # LF swing onset: a new stride began.
+EVENT_REFLEX_START = 2   # The reflex swing of RF began.
+EVENT_REFLEX_END = 4     # The reflex swing of RF ended (RF entered stance).
+
+# Layout of the float parameter vector passed to the kernel.
+_P_ALPHA, _P_GAIN, _P_B, _P_DT, _P_WSW, _P_WST, _P_THSW, _P_THST, _P_MUREF, \
+    _P_KREF, _P_PERIOD, _P_NPH = range(12)
+_P_OFFSET = 12           # 4 hip offsets O_i, deg.
+_P_SIGN = 16             # 4 knee flexion signs.
+_P_SIZE = 20
+
+# Layout of the scalar state vector.
+_S_T, _S_STRIDE, _S_REFLEX, _S_MU, _S_PHASE, _S_TIME, _S_PERIOD = range(7)
+_S_SIZE = 7
+
+
+@dataclasses.dataclass(frozen=True)
+class CPGParams:
+  """Parameters of the CPG (SPEC "Parameters").
+
+  Attributes:
+    alpha: Hopf relaxation gain, 1/deg² /s.
+    coupling_gain: gain k of the coupling terms, deg/s per unit vector.
+    b: steepness of the swing/stance frequency switch, 1/deg.
+    dt: Euler step, s.
+    hip_offsets_deg: O_i, centre of each hip's oscillation, deg (LF, RF, LH, RH).
+    knee_flex_sign: direction of knee flexion per leg (+1 fore, -1 hind).
+    theta_swing_deg: θ_sw, knee flexion during swing from the stance reference, deg.
+    theta_stance_deg: θ_st, the knees' stance reference, deg.
+    mu_nominal: μ = a_k² of an unadapted stride, deg² (100: 10° amplitude, ≈ 7 cm).
+    mu_reflex: μ of RF during the reflex swing, deg² ((2 a_k)² = 400).
+    reflex_knee_factor: knee flexion of the reflex swing in units of θ_sw (2).
+    n_phases: number of equal-time stride phases n_p.
+  """
+  alpha: float = 0.05
+  coupling_gain: float = 1.0
+  b: float = 5.0
+  dt: float = 0.001
+  hip_offsets_deg: tuple = (-25.0, -25.0, 25.0, 25.0)
+  knee_flex_sign: tuple = (1.0, 1.0, -1.0, -1.0)
+  theta_swing_deg: float = 10.0
+  theta_stance_deg: float = 0.0
+  mu_nominal: float = 100.0
+  mu_reflex: float = 400.0
+  reflex_knee_factor: float = 2.0
+  n_phases: int = 16
+
+  def __post_init__(self):
+    for field in ("alpha", "dt", "mu_nominal", "mu_reflex", "b"):
+      value = getattr(self, field)
+      if not (math.isfinite(value) and value > 0):
+        raise ValueError(f"CPGParams.{field} must be a positive number, got {value!r}.")
+    if len(self.hip_offsets_deg) != NUM_LEGS or len(self.knee_flex_sign) != NUM_LEGS:
+      raise ValueError("hip_offsets_deg and knee_flex_sign need one value per leg "
+                       f"{constants.LEGS}.")
+    if int(self.n_phases) != self.n_phases or self.n_phases < 1:
+      raise ValueError(f"n_phases must be a positive integer, got {self.n_phases!r}.")
+
+
+@numba.njit(cache=True)
+def _integrate(u, z, s, p, cos_t, sin_t, substeps, action, lower, upper):
+  """`substeps` Euler steps of the network; writes the 12-joint action (rad),
+  clipped to [lower, upper].
+
+  Returns the OR of the EVENT_* bits that occurred.
+  """
+  alpha, gain, b, dt = p[_P_ALPHA], p[_P_GAIN], p[_P_B], p[_P_DT]
+  w_sw, w_st = p[_P_WSW], p[_P_WST]
+  events = 0
+  ur = np.empty(4)
+  zr = np.empty(4)
+  du = np.empty(4)
+  dz = np.empty(4)
+  for _ in range(substeps):
+    reflex = s[_S_REFLEX]
+    mu_adapted = s[_S_MU]
+    for i in range(4):
+      r = math.sqrt(u[i] * u[i] + z[i] * z[i])
+      if r < 1e-9:
+        r = 1e-9
+      ur[i] = u[i] / r
+      zr[i] = z[i] / r
+    for i in range(4):
+      mu = mu_adapted
+      if i == RF and reflex == REFLEX_ACTIVE:
+        mu = p[_P_MUREF]
+      r2 = u[i] * u[i] + z[i] * z[i]
+      bz = b * z[i]
+      if bz > 50.0:
+        w = w_sw
+      elif bz < -50.0:
+        w = w_st
+      else:
+        w = w_st / (1.0 + math.exp(bz)) + w_sw / (1.0 + math.exp(-bz))
+      cu = 0.0
+      cz = 0.0
+      for j in range(4):
+        cu += cos_t[i, j] * ur[j] - sin_t[i, j] * zr[j]
+        cz += sin_t[i, j] * ur[j] + cos_t[i, j] * zr[j]
+      g = alpha * (mu - r2)
+      du[i] = g * u[i] - w * z[i] + gain * cu
+      dz[i] = g * z[i] + w * u[i] + gain * cz
+    z_lf_old = z[0]
+    z_rf_old = z[RF]
+    for i in range(4):
+      u[i] += dt * du[i]
+      z[i] += dt * dz[i]
+    s[_S_T] += dt
+    s[_S_TIME] += dt
+    if z_lf_old <= 0.0 < z[0]:
+      events |= 1
+      s[_S_STRIDE] += 1.0
+      s[_S_PERIOD] = s[_S_T]
+      s[_S_T] = 0.0
+    if z_rf_old <= 0.0 < z[RF] and reflex == REFLEX_ARMED:
+      s[_S_REFLEX] = REFLEX_ACTIVE
+      events |= 2
+    elif z_rf_old > 0.0 >= z[RF] and reflex == REFLEX_ACTIVE:
+      s[_S_REFLEX] = REFLEX_DONE
+      events |= 4
+  phase = int(s[_S_T] / s[_S_PERIOD] * p[_P_NPH])
+  if phase > p[_P_NPH] - 1:
+    phase = int(p[_P_NPH]) - 1
+  s[_S_PHASE] = phase
+  deg = math.pi / 180.0
+  for i in range(4):
+    factor = 0.0
+    if z[i] > 0.0:
+      factor = 1.0
+      if i == RF and s[_S_REFLEX] == REFLEX_ACTIVE:
+        factor = p[_P_KREF]
+    action[3 * i] = 0.0
+    action[3 * i + 1] = (p[_P_OFFSET + i] + u[i]) * deg
+    action[3 * i + 2] = p[_P_SIGN + i] * (p[_P_THST] + p[_P_THSW] * factor) * deg
+  for k in range(action.size):
+    if action[k] < lower[k]:
+      action[k] = lower[k]
+    elif action[k] > upper[k]:
+      action[k] = upper[k]
+  return events
+
+
+class CPG:
+  """The coupled Hopf network, its knee rule, the reflex hook and the stride phase.
+
+  All angles are degrees inside, the action is radians (12 joint targets in the MJCF's
+  actuator order, LF, RF, LH, RH × roll, pitch, knee). The state is explicit:
+  `state_dict()` / `load_state_dict()` give and take plain arrays.
+  """
+
+  def __init__(self, params=None, gait="default"):
+    self.params = params or CPGParams()
+    self._p = np.zeros(_P_SIZE)
+    self._cos = np.zeros((NUM_LEGS, NUM_LEGS))
+    self._sin = np.zeros((NUM_LEGS, NUM_LEGS))
+    self.u = np.zeros(NUM_LEGS)
+    self.z = np.zeros(NUM_LEGS)
+    self._s = np.zeros(_S_SIZE)
+    self.action = np.zeros(3 * NUM_LEGS)
+    self._lower = np.full(3 * NUM_LEGS, -np.inf)
+    self._upper = np.full(3 * NUM_LEGS, np.inf)
+    self.gait = None
+    self._set_static_params()
+    self.set_gait(gait)
+    self.reset()
+
+  def _set_static_params(self):
+    prm = self.params
+    p = self._p
+    p[_P_ALPHA], p[_P_GAIN], p[_P_B], p[_P_DT] = prm.alpha, prm.coupling_gain, prm.b, prm.dt
+    p[_P_THSW], p[_P_THST] = prm.theta_swing_deg, prm.theta_stance_deg
+    p[_P_MUREF], p[_P_KREF] = prm.mu_reflex, prm.reflex_knee_factor
+    p[_P_NPH] = prm.n_phases
+    p[_P_OFFSET:_P_OFFSET + 4] = prm.hip_offsets_deg
+    p[_P_SIGN:_P_SIGN + 4] = prm.knee_flex_sign
+
+  def set_gait(self, gait):
+    """Sets the oscillator frequencies and the coupling angles of a `Gait` (or name)."""
+    gait = gaits_lib.get_gait(gait)
+    if gait == self.gait:
+      return
+    self.gait = gait
+    self._p[_P_WSW], self._p[_P_WST] = gait.omega_swing, gait.omega_stance
+    self._p[_P_PERIOD] = gait.period
+    self._s[_S_PERIOD] = gait.period   # until the next stride is measured
+    lags = gait.lags
+    theta = 2.0 * np.pi * (lags[:, None] - lags[None, :])
+    self._cos[:] = np.cos(theta)
+    self._sin[:] = np.sin(theta)
+    np.fill_diagonal(self._cos, 0.0)
+    np.fill_diagonal(self._sin, 0.0)
+
+  def reset(self, lags=None, mu=None):
+    """Puts every oscillator on its limit cycle at its lag behind LF.
+
+    LF starts at its swing onset (u = −√μ, z = 0), so a stride begins at t = 0. Each
+    other leg starts where it would be `lag` of a stride later in time (swing takes a
+    share `1 − duty factor` of the stride but half a turn).
+
+    Args:
+      lags: optional lags behind LF, fractions of a stride (default: the gait's).
+      mu: optional starting μ (default: `params.mu_nominal`).
+    """
+    mu = self.params.mu_nominal if mu is None else float(mu)
+    lags = self.gait.lags if lags is None else np.asarray(lags, dtype=float)
+    beta = self.gait.duty_factor
+    # Progress through the stride in time, as a turn of the oscillator: the first
+    # (1 − β) of the stride is the swing half-turn, the rest the stance half-turn.
+    tau = (-lags) % 1.0
+    turn = np.where(tau < 1 - beta, 0.5 * tau / (1 - beta),
+                    0.5 + 0.5 * (tau - (1 - beta)) / beta)
+    angle = np.pi - 2 * np.pi * turn   # clockwise from (u, z) = (−r, 0)
+    amplitude = math.sqrt(mu)
+    self.u[:] = amplitude * np.cos(angle)
+    self.z[:] = amplitude * np.sin(angle)
+    self._s[:] = 0.0
+    self._s[_S_MU] = mu
+    self._s[_S_REFLEX] = REFLEX_IDLE
+    self._s[_S_STRIDE] = 0.0
+    self._s[_S_PERIOD] = self.gait.period
+    # Output for t = 0 without moving the oscillators.
+    self.step(0)
+
+  # -- Inputs --------------------------------------------------------------------
+
+  def set_action_bounds(self, lower, upper):
+    """Clips the action to these bounds (rad; e.g. the action spec's)."""
+    self._lower[:] = lower
+    self._upper[:] = upper
+    self.step(0)
+
+  @property
+  def mu(self):
+    """The adapted μ applied to every hip outside the reflex swing, deg²."""
+    return self._s[_S_MU]
+
+  def set_mu(self, mu):
+    """Sets the adapted μ (deg²) of every hip oscillator outside the reflex swing."""
+    mu = float(mu)
+    if not (math.isfinite(mu) and mu > 0):
+      raise ValueError(f"mu must be a positive finite number (deg²), got {mu!r}.")
+    self._s[_S_MU] = mu
+
+  def arm_reflex(self):
+    """Arms the step-over reflex for RF's next swing; a no-op once armed or used."""
+    if self._s[_S_REFLEX] == REFLEX_IDLE:
+      self._s[_S_REFLEX] = REFLEX_ARMED
+
+  def clear_reflex(self):
+    self._s[_S_REFLEX] = REFLEX_IDLE
+
+  # -- Integration -----------------------------------------------------------------
+
+  def step(self, substeps):
+    """Integrates `substeps` Euler steps; returns the OR of the EVENT_* bits.
+
+    The new joint targets are in `self.action` (a buffer reused between calls).
+    """
+    return _integrate(self.u, self.z, self._s, self._p, self._cos, self._sin,
+                      substeps, self.action, self._lower, self._upper)
+
+  # -- Read-outs ---------------------------------------------------------------------
+
+  @property
+  def hip_angles_deg(self):
+    """Commanded hip swing angles x_i, deg."""
+    return self.u + np.asarray(self.params.hip_offsets_deg)
+
+  @property
+  def in_swing(self):
+    """Boolean per leg: z > 0."""
+    return self.z > 0.0
+
+  @property
+  def amplitude(self):
+    """r per oscillator, deg."""
+    return np.hypot(self.u, self.z)
+
+  @property
+  def phase(self):
+    """Current stride phase bin, 0-based in [0, n_phases)."""
+    return int(self._s[_S_PHASE])
+
+  @property
+  def time_in_stride(self):
+    """Time since LF's last swing onset, s."""
+    return self._s[_S_T]
+
+  @property
+  def period(self):
+    """Stride period used for the phase bins, s (the last stride's duration)."""
+    return self._s[_S_PERIOD]
+
+  @property
+  def time(self):
+    """Integrated time since `reset`, s."""
+    return self._s[_S_TIME]
+
+  @property
+  def stride(self):
+    """Number of LF swing onsets since `reset` (the stride index)."""
+    return int(self._s[_S_STRIDE])
+
+  @property
+  def reflex_state(self):
+    return int(self._s[_S_REFLEX])
+
+  def state_dict(self):
+    """The CPG state as plain arrays (for `.npz`)."""
+    return {"cpg_u": self.u.copy(), "cpg_z": self.z.copy(), "cpg_s": self._s.copy()}
+
+  def load_state_dict(self, state):
+    for key, target in (("cpg_u", self.u), ("cpg_z", self.z), ("cpg_s", self._s)):
+      value = np.asarray(state[key], dtype=float)
+      if value.shape != target.shape or not np.all(np.isfinite(value)):
+        raise ValueError(f"CPG state {key!r}: expected {target.shape} finite values, got "
+                         f"shape {value.shape}.")
+      target[:] = value

@@ -1,0 +1,99 @@
+"""The paper's gaits: oscillator frequencies and the phase relation (SPEC "Locomotion").
+
+A gait is what the `gait` observable carries: `(omega_swing, omega_stance,
+phase_relation)`, frequencies in rad/s (negative: the Hopf oscillators turn clockwise,
+so that x rises while z > 0, i.e. swing is z > 0), the phase relation a fraction of a
+stride. Each leg's lag behind LF follows from the phase relation (LH's lag):
+LF 0, RF 0.5, LH p, RH p + 0.5 (mod 1); with p = 0.75 the foot sequence is LF, RH,
+RF, LH (a lateral-sequence walk).
+"""
+
+import dataclasses
+import math
+
+import numpy as np
+
+
+@dataclasses.dataclass(frozen=True)
+class Gait:
+  """One gait of the CPG.
+
+  Attributes:
+    name: label used in tables (`default`, `fast`, `slow`).
+    omega_swing: oscillator frequency during swing (z > 0), rad/s, negative.
+    omega_stance: oscillator frequency during stance (z < 0), rad/s, negative.
+    phase_relation: LH's lag behind LF, fraction of a stride.
+  """
+  name: str
+  omega_swing: float
+  omega_stance: float
+  phase_relation: float = 0.75
+
+  def __post_init__(self):
+    if not (self.omega_swing < 0 and self.omega_stance < 0):
+      raise ValueError(
+          f"Gait {self.name!r}: frequencies must be negative rad/s (swing is z > 0), "
+          f"got omega_swing={self.omega_swing}, omega_stance={self.omega_stance}.")
+    if not 0.0 <= self.phase_relation < 1.0:
+      raise ValueError(f"Gait {self.name!r}: phase_relation must be in [0, 1), got "
+                       f"{self.phase_relation}.")
+
+  @property
+  def swing_duration(self):
+    """Commanded swing duration, s (half a turn at omega_swing)."""
+    return math.pi / abs(self.omega_swing)
+
+  @property
+  def stance_duration(self):
+    """Commanded stance duration, s."""
+    return math.pi / abs(self.omega_stance)
+
+  @property
+  def period(self):
+    """Commanded stride period, s."""
+    return self.swing_duration + self.stance_duration
+
+  @property
+  def duty_factor(self):
+    """Commanded duty factor (stance share of the stride)."""
+    return self.stance_duration / self.period
+
+  @property
+  def lags(self):
+    """Each leg's lag behind LF, fraction of a stride, in LF, RF, LH, RH order."""
+    p = self.phase_relation
+    return np.array([0.0, 0.5, p % 1.0, (p + 0.5) % 1.0])
+
+  def as_observation(self):
+    """The `gait` observable: `[omega_swing, omega_stance, phase_relation]`."""
+    return np.array([self.omega_swing, self.omega_stance, self.phase_relation])
+
+  @classmethod
+  def from_observation(cls, values, name=""):
+    values = np.asarray(values, dtype=float).reshape(-1)
+    if values.shape != (3,) or not np.all(np.isfinite(values)):
+      raise ValueError(
+          f"A gait observation is 3 finite numbers (omega_swing, omega_stance, "
+          f"phase_relation), got {values!r}.")
+    return cls(name, float(values[0]), float(values[1]), float(values[2]))
+
+
+GAITS = {
+    # Swing 0.3 s, stance 0.9 s, stride period 1.2 s.
+    "default": Gait("default", omega_swing=-10.472, omega_stance=-3.491),
+    # Swing 0.28 s, stance 0.84 s.
+    "fast": Gait("fast", omega_swing=-11.22, omega_stance=-3.74),
+    # Swing 0.32 s, stance 0.96 s (the paper calls its duty factor 0.8; these
+    # frequencies give 0.75, SPEC "Choices the paper leaves open").
+    "slow": Gait("slow", omega_swing=-9.82, omega_stance=-3.27),
+}
+
+
+def get_gait(gait):
+  """A `Gait` from a name in `GAITS` or a `Gait` itself."""
+  if isinstance(gait, Gait):
+    return gait
+  try:
+    return GAITS[gait]
+  except (KeyError, TypeError):
+    raise ValueError(f"Unknown gait {gait!r}; allowed: {sorted(GAITS)}.") from None

@@ -1,0 +1,83 @@
+"""Stateful policies over a stepover environment's observations.
+
+A policy is built from the environment's specs only (`observation_spec()`,
+`action_spec()`, `control_timestep()`): it never reads `physics` or the task. Its state
+is explicit and reset by `begin_trial()`.
+"""
+
+import numpy as np
+
+from stepover_suite import constants as names
+from stepover_suite.controllers import cpg as cpg_lib
+from stepover_suite.controllers import gaits as gaits_lib
+
+# Observations every stepover policy needs.
+REQUIRED_OBSERVATIONS = (names.OBS_GAIT, names.OBS_STEPOVER_CUE)
+
+
+def check_specs(observation_spec, action_spec, required=REQUIRED_OBSERVATIONS):
+  """Checks that an environment offers what a stepover policy needs."""
+  missing = [k for k in required if k not in observation_spec]
+  if missing:
+    raise ValueError(f"The environment lacks the observations {missing}; a stepover "
+                     f"policy needs {list(required)}.")
+  if tuple(action_spec.shape) != (3 * cpg_lib.NUM_LEGS,):
+    raise ValueError(f"Expected an action of 12 joint targets, the spec has shape "
+                     f"{action_spec.shape}.")
+
+
+class CPGPolicy:
+  """Walks on the CPG with the nominal μ and the step-over reflex; no learning.
+
+  Each `step` integrates `control_timestep / cpg.dt` Euler steps of the CPG, follows
+  the commanded gait (`gait` observation) and arms the reflex when `stepover_cue`
+  rises.
+  """
+
+  def __init__(self, observation_spec, action_spec, control_timestep,
+               cpg_params=None):
+    check_specs(observation_spec, action_spec)
+    self.cpg = cpg_lib.CPG(cpg_params)
+    substeps = control_timestep / self.cpg.params.dt
+    if abs(substeps - round(substeps)) > 1e-6 or round(substeps) < 1:
+      raise ValueError(f"control_timestep {control_timestep} s is not a whole number of "
+                       f"CPG steps of {self.cpg.params.dt} s.")
+    self._substeps = int(round(substeps))
+    # The CPG writes its clipped action into this buffer at every step.
+    self._action = self.cpg.action
+    self.cpg.set_action_bounds(action_spec.minimum, action_spec.maximum)
+    self._gait_obs = None
+    self.last_events = 0
+    self.begin_trial()
+
+  @property
+  def substeps(self):
+    return self._substeps
+
+  def begin_trial(self):
+    """Resets the CPG to the start pose and phase, nominal μ, reflex unarmed."""
+    self.cpg.reset()
+    self._gait_obs = None
+    self.last_events = 0
+
+  def _follow_gait(self, observation):
+    gait_obs = observation[names.OBS_GAIT]
+    if self._gait_obs is None or gait_obs.tobytes() != self._gait_obs:
+      self._gait_obs = gait_obs.tobytes()
+      gait = gaits_lib.Gait.from_observation(gait_obs)
+      known = [g for g in gaits_lib.GAITS.values()
+               if np.allclose(g.as_observation(), gait.as_observation())]
+      self.cpg.set_gait(known[0] if known else gait)
+
+  def step(self, timestep):
+    """The 12 joint targets (rad) for the next control step."""
+    observation = timestep.observation
+    self._follow_gait(observation)
+    if observation[names.OBS_STEPOVER_CUE][0] > 0.5:
+      self.cpg.arm_reflex()
+    self.last_events = self.cpg.step(self._substeps)
+    return self._action.copy()
+
+  def trial_record(self):
+    return {"delta": 0, "n_detections": 0, "approach_mu": float(self.cpg.mu),
+            "approach_bl": 0.0}

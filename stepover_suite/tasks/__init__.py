@@ -1,0 +1,1 @@
+"""Composer tasks of stepover_suite, one module per experiment family."""

@@ -1,0 +1,5 @@
+"""Shared test settings: no rendering backend is needed by the tests."""
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "disable")

@@ -1,0 +1,184 @@
+"""The coupled Hopf CPG alone (no physics)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from stepover_suite.controllers import cpg as cpg_lib
+from stepover_suite.controllers import gaits
+
+TARGET_LAGS = {"LF": 0.0, "RF": 0.5, "LH": 0.75, "RH": 0.25}
+
+
+def _run(c, seconds):
+  """Steps the CPG by 1 ms; returns times of each leg's swing onsets and ends, s."""
+  onsets, ends = [[] for _ in range(4)], [[] for _ in range(4)]
+  prev = c.z.copy()
+  for _ in range(int(round(seconds / c.params.dt))):
+    c.step(1)
+    for i in range(4):
+      if prev[i] <= 0 < c.z[i]:
+        onsets[i].append(c.time)
+      elif prev[i] > 0 >= c.z[i]:
+        ends[i].append(c.time)
+    prev = c.z.copy()
+  return [np.array(o) for o in onsets], [np.array(e) for e in ends]
+
+
+def _lags(onsets, n_last=3):
+  lf = onsets[0]
+  period = np.mean(np.diff(lf[-5:]))
+  lags = []
+  for times in onsets:
+    values = [((t - lf[lf <= t + 1e-9][-1]) / period) % 1.0 for t in times[-n_last:]]
+    lags.append(np.mean(values))
+  return np.array(lags)
+
+
+def test_uncoupled_amplitude_settles_at_sqrt_mu():
+  for mu in (16.0, 100.0, 144.0):
+    c = cpg_lib.CPG(cpg_lib.CPGParams(coupling_gain=0.0))
+    c.reset(mu=mu)
+    c.u[:] *= 0.5   # start off the limit cycle
+    _run(c, 5.0)
+    # Euler at 1 ms inflates a rotation by ≈ (ω dt)²/2 per step, which the Hopf term
+    # balances at r² ≈ μ + ω² dt / (2α): ≈ 2% above √μ at μ = 16, 0.3% at μ = 100.
+    np.testing.assert_allclose(c.amplitude, math.sqrt(mu), rtol=0.025)
+
+
+def test_coupled_amplitude_settles_near_sqrt_mu():
+  # Coupling pushes along the radius: r² = μ + k Σcos/(α r) ≈ μ + 3k/(α r) in lock.
+  c = cpg_lib.CPG()
+  for mu in (100.0, 144.0):
+    c.reset(mu=mu)
+    _run(c, 5.0)
+    r = math.sqrt(mu)
+    predicted = math.sqrt(mu + 3 * c.params.coupling_gain / (c.params.alpha * r))
+    np.testing.assert_allclose(c.amplitude, predicted, rtol=0.01)
+    np.testing.assert_allclose(c.amplitude, r, rtol=0.03)
+
+
+def test_set_mu_changes_the_amplitude():
+  c = cpg_lib.CPG(cpg_lib.CPGParams(coupling_gain=0.0))
+  c.reset(mu=100.0)
+  c.set_mu(64.0)
+  _run(c, 5.0)
+  np.testing.assert_allclose(c.amplitude, 8.0, rtol=0.01)
+  with pytest.raises(ValueError, match="mu"):
+    c.set_mu(float("nan"))
+
+
+@pytest.mark.parametrize("gait", ["default", "fast", "slow"])
+def test_swing_and_stance_durations(gait):
+  c = cpg_lib.CPG(gait=gait)
+  onsets, ends = _run(c, 10.0)
+  g = gaits.GAITS[gait]
+  for i in range(4):
+    on, en = onsets[i][2:], ends[i]
+    swing = [en[en > t][0] - t for t in on if np.any(en > t)]
+    stance = [on[on > t][0] - t for t in en[2:] if np.any(on > t)]
+    assert np.mean(swing) == pytest.approx(g.swing_duration, rel=0.03)
+    assert np.mean(stance) == pytest.approx(g.stance_duration, rel=0.03)
+  assert g.duty_factor == pytest.approx(0.75, abs=0.01)
+
+
+def test_default_gait_is_0p3_s_swing_0p9_s_stance():
+  g = gaits.GAITS["default"]
+  assert g.swing_duration == pytest.approx(0.3, abs=1e-3)
+  assert g.stance_duration == pytest.approx(0.9, abs=1e-3)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_each_leg_lag_converges_to_its_target_from_a_random_start(seed):
+  c = cpg_lib.CPG()
+  rng = np.random.default_rng(seed)
+  angle = rng.uniform(0, 2 * np.pi, 4)
+  c.u[:] = 10 * np.cos(angle)
+  c.z[:] = 10 * np.sin(angle)
+  onsets, _ = _run(c, 40.0)
+  lags = _lags(onsets)
+  target = np.array([TARGET_LAGS[leg] for leg in ("LF", "RF", "LH", "RH")])
+  error = np.abs((lags - target + 0.5) % 1.0 - 0.5)
+  # LH and RH are the legs that tell the coupling's sign (RF is 0.5 either way).
+  assert np.all(error < 0.02), lags
+
+
+def test_reset_starts_at_the_target_lags_with_lf_at_swing_onset():
+  c = cpg_lib.CPG()
+  assert c.u[0] == pytest.approx(-10.0) and c.z[0] == pytest.approx(0.0)
+  onsets, _ = _run(c, 6.0)
+  target = np.array([0.0, 0.5, 0.75, 0.25])
+  assert np.all(np.abs((_lags(onsets) - target + 0.5) % 1.0 - 0.5) < 0.02)
+
+
+def test_sixteen_phase_bins_are_equal_in_time():
+  c = cpg_lib.CPG()
+  _run(c, 3.0)
+  durations = np.zeros(16)
+  start_stride = c.stride
+  while c.stride == start_stride:   # to the next stride boundary
+    c.step(1)
+  while c.stride == start_stride + 1:
+    durations[c.phase] += c.params.dt
+    c.step(1)
+  assert np.all(durations > 0)
+  np.testing.assert_allclose(durations, durations.mean(), atol=1.5e-3)
+  assert durations.sum() == pytest.approx(c.period, abs=2e-3)
+  assert durations.mean() == pytest.approx(0.075, rel=0.02)   # 1.2 s / 16
+
+
+def test_knee_flexes_by_theta_swing_during_swing():
+  c = cpg_lib.CPG()
+  for _ in range(400):
+    c.step(1)
+    knees = np.rad2deg(c.action[2::3])
+    expected = np.where(c.z > 0, 10.0, 0.0) * np.array([1, 1, -1, -1])
+    np.testing.assert_allclose(knees, expected, atol=1e-9)
+    np.testing.assert_allclose(c.action[0::3], 0.0)   # hip roll held at 0
+    np.testing.assert_allclose(np.rad2deg(c.action[1::3]), c.hip_angles_deg)
+
+
+def test_reflex_uses_mu_400_and_double_knee_flexion_for_one_rf_swing():
+  c = cpg_lib.CPG()
+  _run(c, 2.0)
+  while c.z[cpg_lib.RF] > 0:   # into RF's stance
+    c.step(1)
+  c.arm_reflex()
+  assert c.reflex_state == cpg_lib.REFLEX_ARMED
+  events = 0
+  peak = 0.0
+  while not events & cpg_lib.EVENT_REFLEX_START:
+    events = c.step(1)
+  while c.reflex_state == cpg_lib.REFLEX_ACTIVE:
+    knee = np.rad2deg(c.action[3 * cpg_lib.RF + 2])
+    assert knee == pytest.approx(20.0)
+    peak = max(peak, c.amplitude[cpg_lib.RF])
+    events = c.step(1)
+  assert events & cpg_lib.EVENT_REFLEX_END
+  assert peak > 17.0   # heading for sqrt(400) = 20 deg
+  assert c.amplitude[0] < 11.0   # the other legs keep the adapted amplitude
+  # One swing only: the next RF swing is a normal one.
+  c.arm_reflex()
+  assert c.reflex_state == cpg_lib.REFLEX_DONE
+  _run(c, 1.5)
+  assert np.rad2deg(c.action[3 * cpg_lib.RF + 2]) in (0.0, pytest.approx(10.0))
+
+
+def test_state_dict_round_trip_gives_identical_actions():
+  a, b = cpg_lib.CPG(), cpg_lib.CPG()
+  _run(a, 1.3)
+  b.load_state_dict(a.state_dict())
+  for _ in range(100):
+    a.step(8)
+    b.step(8)
+    np.testing.assert_array_equal(a.action, b.action)
+  with pytest.raises(ValueError, match="cpg_u"):
+    b.load_state_dict({"cpg_u": np.zeros(3), "cpg_z": np.zeros(4), "cpg_s": a._s})  # pylint: disable=protected-access
+
+
+def test_bad_params_are_refused():
+  with pytest.raises(ValueError, match="alpha"):
+    cpg_lib.CPGParams(alpha=-1.0)
+  with pytest.raises(ValueError, match="one value per leg"):
+    cpg_lib.CPGParams(hip_offsets_deg=(0.0, 0.0))

@@ -1,0 +1,51 @@
+"""The IR array: beams hit the floor where designed; no hit reads the maximum range."""
+
+import numpy as np
+import pytest
+from dm_control import mjcf
+
+from stepover_suite import ir_array
+from stepover_suite import suite
+
+
+def test_map_ranges_maps_no_hit_and_too_far_to_max_range():
+  raw = np.array([-1.0, 0.3, 0.95, 0.0])
+  np.testing.assert_allclose(ir_array.map_ranges(raw, 0.8), [0.8, 0.3, 0.8, 0.0])
+
+
+def test_beam_that_hits_nothing_reads_max_range():
+  # The IR array alone, in empty space: every beam misses.
+  array = ir_array.IRArray(max_range=0.6)
+  physics = mjcf.Physics.from_mjcf_model(array.mjcf_model)
+  physics.forward()
+  np.testing.assert_allclose(array.ranges(physics), 0.6)
+
+
+def test_standing_beams_hit_floor_10_to_50_cm_ahead_in_order():
+  env = suite.load("stepover", "walk", task_kwargs={"random": 0, "noise": False})
+  ts = env.reset()
+  ranges = ts.observation["ir_ranges"]
+  physics = env.physics
+  sites = physics.bind(env.task.ir_array.sites)
+  origin = sites.xpos
+  beams = sites.xmat.reshape(-1, 3, 3)[:, :, 2]
+  hits = origin + ranges[:, None] * beams
+  np.testing.assert_allclose(hits[:, 2], 0.0, atol=2e-3)        # on the floor
+  ahead = hits[:, 0] - origin[:, 0]
+  assert np.all(np.diff(ahead) > 0)                              # sensor 1 nearest
+  assert ahead[0] == pytest.approx(0.10, abs=0.01)
+  assert ahead[-1] == pytest.approx(0.50, abs=0.03)
+  # On a line in front of the right foreleg (y of the right legs).
+  np.testing.assert_allclose(hits[:, 1], -0.075, atol=0.005)
+
+
+def test_hit_distances_reaim_the_beams():
+  d = np.linspace(0.2, 0.6, 10)
+  axes = ir_array.beam_axes(d, mount_height=0.175)
+  np.testing.assert_allclose(np.linalg.norm(axes, axis=1), 1.0)
+  # Following each axis down 0.175 m lands d ahead.
+  np.testing.assert_allclose(0.175 * axes[:, 0] / -axes[:, 2], d)
+  with pytest.raises(ValueError, match="10 values"):
+    ir_array.IRArray(hit_distances=d[:5])
+  with pytest.raises(ValueError, match="positive"):
+    ir_array.beam_axes([0.1, -0.2])

@@ -1,0 +1,72 @@
+"""The quadruped entity: MJCF compiles and steps cleanly, observables are well formed."""
+
+import mujoco
+import numpy as np
+import pytest
+from dm_control import mjcf
+
+from stepover_suite import assets
+from stepover_suite import quadruped
+from stepover_suite import suite
+
+
+@pytest.mark.parametrize("filename", ["quadruped.xml", "ir_array.xml", "arena.xml"])
+def test_each_mjcf_compiles(filename):
+  model = mujoco.MjModel.from_xml_path(assets.xml_path(filename))
+  assert model.nbody >= 1
+
+
+def test_walker_mass_and_shape():
+  walker = quadruped.Quadruped()
+  physics = mjcf.Physics.from_mjcf_model(walker.mjcf_model)
+  total = float(np.sum(physics.model.body_mass))
+  assert 1.5 <= total <= 2.0   # SPEC: 1.5-2 kg
+  assert len(walker.actuators) == 12 and len(walker.joints) == 12
+  # Force limit near a Dynamixel AX-12's.
+  assert np.allclose(physics.bind(walker.actuators).forcerange, [[-1.5, 1.5]] * 12)
+
+
+def test_full_model_steps_one_second_under_random_controls_without_warnings():
+  env = suite.load("stepover", "walk", task_kwargs={"random": 0})
+  env.reset()
+  physics = env.physics
+  rng = np.random.default_rng(0)
+  lo, hi = physics.model.actuator_ctrlrange.T
+  for _ in range(int(1.0 / physics.model.opt.timestep)):
+    physics.data.ctrl[:] = rng.uniform(lo, hi)
+    mujoco.mj_step(physics.model.ptr, physics.data.ptr)
+  assert np.all(np.isfinite(physics.data.qpos))
+  assert physics.data.warning.number.sum() == 0, physics.data.warning.number
+
+
+def test_every_observable_is_finite_with_its_declared_shape():
+  env = suite.load("stepover", "walk", task_kwargs={"random": 0})
+  spec = env.observation_spec()
+  expected = {"ir_ranges": (10,), "hip_angles": (4,), "sole_touch": (4,),
+              "paw_fore_touch": (4,), "paw_back_touch": (4,), "stepover_cue": (1,),
+              "gait": (3,)}
+  for key, shape in expected.items():
+    assert spec[key].shape == shape, key
+  ts = env.reset()
+  for _ in range(50):
+    for key, value in ts.observation.items():
+      value = np.asarray(value)
+      assert value.ndim >= 1, key
+      assert value.shape == spec[key].shape, key
+      assert np.all(np.isfinite(value)), key
+    ts = env.step(np.zeros(12) + env.physics.data.ctrl)
+
+
+def test_standing_paws_load_the_soles_not_the_sides():
+  env = suite.load("stepover", "walk", task_kwargs={"random": 0, "noise": False})
+  env.reset()
+  stand = env.physics.data.ctrl.copy()
+  for _ in range(60):
+    ts = env.step(stand)
+  weight = 9.81 * float(np.sum(env.physics.model.body_mass))
+  sole = ts.observation["sole_touch"]
+  assert np.sum(sole) == pytest.approx(weight, rel=0.1)
+  assert np.all(ts.observation["paw_fore_touch"] == 0)
+  assert np.all(ts.observation["paw_back_touch"] == 0)
+  hips = ts.observation["hip_angles"]
+  assert np.allclose(hips, np.deg2rad([-25, -25, 25, 25]), atol=np.deg2rad(2))
