@@ -21,7 +21,7 @@ def test_beam_that_hits_nothing_reads_max_range():
   np.testing.assert_allclose(array.ranges(physics), 0.6)
 
 
-def test_standing_beams_hit_floor_10_to_50_cm_ahead_in_order():
+def test_standing_beams_hit_floor_8_to_30_cm_ahead_in_order():
   env = suite.load("stepover", "walk", task_kwargs={"random": 0, "noise": False})
   ts = env.reset()
   ranges = ts.observation["ir_ranges"]
@@ -33,8 +33,8 @@ def test_standing_beams_hit_floor_10_to_50_cm_ahead_in_order():
   np.testing.assert_allclose(hits[:, 2], 0.0, atol=2e-3)        # on the floor
   ahead = hits[:, 0] - origin[:, 0]
   assert np.all(np.diff(ahead) > 0)                              # sensor 1 nearest
-  assert ahead[0] == pytest.approx(0.10, abs=0.01)
-  assert ahead[-1] == pytest.approx(0.50, abs=0.03)
+  assert ahead[0] == pytest.approx(0.08, abs=0.01)
+  assert ahead[-1] == pytest.approx(0.30, abs=0.02)
   # On a line in front of the right foreleg (y of the right legs).
   np.testing.assert_allclose(hits[:, 1], -0.075, atol=0.005)
 

@@ -8,6 +8,7 @@ from dm_control import mjcf
 from stepover_suite import assets
 from stepover_suite import quadruped
 from stepover_suite import suite
+from stepover_suite.controllers import cpg
 
 
 @pytest.mark.parametrize("filename", ["quadruped.xml", "ir_array.xml", "arena.xml"])
@@ -68,5 +69,6 @@ def test_standing_paws_load_the_soles_not_the_sides():
   assert np.sum(sole) == pytest.approx(weight, rel=0.1)
   assert np.all(ts.observation["paw_fore_touch"] == 0)
   assert np.all(ts.observation["paw_back_touch"] == 0)
+  # It stands in its start pose: the CPG's posture at the start of a stride.
   hips = ts.observation["hip_angles"]
-  assert np.allclose(hips, np.deg2rad([-25, -25, 25, 25]), atol=np.deg2rad(2))
+  assert np.allclose(hips, cpg.start_posture()[1::3], atol=np.deg2rad(2))

@@ -3,8 +3,12 @@
   quadruped's chest, front-right corner (in front of the right foreleg), as in the
   paper's Fig. 4. Each site's +z axis is its beam. The pitches are set so that, with the
   bracket 17.5 cm above the floor (the standing pose), the floor hits lie on a line
-  along the walking direction, 10 to 50 cm ahead of the bracket, evenly spaced.
-  Sensor 1 (ir01) is the nearest beam, sensor 10 (ir10) the farthest.
+  along the walking direction, 8 to 30 cm ahead of the bracket, evenly spaced (pitches
+  65 to 30 deg). Sensor 1 (ir01) is the nearest beam, sensor 10 (ir10) the farthest.
+  Why not 10-50 cm (18-63 deg, the paper's span): the shallow far beams turn the trunk's
+  stride-to-stride pitch jitter (a few tenths of a degree) into range noise of 5-15 mm,
+  as large as the 0.85 cm bar's signature; at 30 cm and nearer the flat-ground residual
+  stays under th and the bar is still seen 4-5 strides ahead (benchmarks/detection.py).
   The IRArray entity may re-aim the beams (`hit_distances`); the no-hit reading (-1 in
   MuJoCo) is mapped to the sensor's maximum range in IRArray, in one place.
 -->
@@ -18,16 +22,16 @@
   <worldbody>
     <body name="bracket" childclass="ir">
       <geom name="bracket" type="box" size="0.006 0.012 0.006" pos="-0.006 0 0" mass="0.005"/>
-      <site name="ir01" zaxis="0.49614 0 -0.86824"/>  <!-- 60.3 deg down, floor hit 10.0 cm ahead -->
-      <site name="ir02" zaxis="0.63657 0 -0.77122"/>  <!-- 50.5 deg down, floor hit 14.4 cm ahead -->
-      <site name="ir03" zaxis="0.73356 0 -0.67962"/>  <!-- 42.8 deg down, floor hit 18.9 cm ahead -->
-      <site name="ir04" zaxis="0.80000 0 -0.60000"/>  <!-- 36.9 deg down, floor hit 23.3 cm ahead -->
-      <site name="ir05" zaxis="0.84609 0 -0.53304"/>  <!-- 32.2 deg down, floor hit 27.8 cm ahead -->
-      <site name="ir06" zaxis="0.87876 0 -0.47726"/>  <!-- 28.5 deg down, floor hit 32.2 cm ahead -->
-      <site name="ir07" zaxis="0.90248 0 -0.43073"/>  <!-- 25.5 deg down, floor hit 36.7 cm ahead -->
-      <site name="ir08" zaxis="0.92011 0 -0.39167"/>  <!-- 23.1 deg down, floor hit 41.1 cm ahead -->
-      <site name="ir09" zaxis="0.93349 0 -0.35860"/>  <!-- 21.0 deg down, floor hit 45.6 cm ahead -->
-      <site name="ir10" zaxis="0.94386 0 -0.33035"/>  <!-- 19.3 deg down, floor hit 50.0 cm ahead -->
+      <site name="ir01" zaxis="0.41576 0 -0.90947"/>  <!-- 65.4 deg down, floor hit 8.0 cm ahead -->
+      <site name="ir02" zaxis="0.51249 0 -0.85869"/>  <!-- 59.2 deg down, floor hit 10.4 cm ahead -->
+      <site name="ir03" zaxis="0.59302 0 -0.80518"/>  <!-- 53.6 deg down, floor hit 12.9 cm ahead -->
+      <site name="ir04" zaxis="0.65901 0 -0.75213"/>  <!-- 48.8 deg down, floor hit 15.3 cm ahead -->
+      <site name="ir05" zaxis="0.71265 0 -0.70152"/>  <!-- 44.5 deg down, floor hit 17.8 cm ahead -->
+      <site name="ir06" zaxis="0.75617 0 -0.65438"/>  <!-- 40.9 deg down, floor hit 20.2 cm ahead -->
+      <site name="ir07" zaxis="0.79154 0 -0.61112"/>  <!-- 37.7 deg down, floor hit 22.7 cm ahead -->
+      <site name="ir08" zaxis="0.82042 0 -0.57176"/>  <!-- 34.9 deg down, floor hit 25.1 cm ahead -->
+      <site name="ir09" zaxis="0.84415 0 -0.53610"/>  <!-- 32.4 deg down, floor hit 27.6 cm ahead -->
+      <site name="ir10" zaxis="0.86378 0 -0.50387"/>  <!-- 30.3 deg down, floor hit 30.0 cm ahead -->
     </body>
   </worldbody>
   <sensor>

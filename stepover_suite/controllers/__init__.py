@@ -1,14 +1,19 @@
 """Stateful controllers of stepover_suite: `make(name, env)`.
 
 - `cpg`: the CPG locomotion with the step-over reflex, no learning.
+- `learning`: the paper's controller: the CPG plus the attention (FIM, novelty) and
+  adaptation (STM, δ, W, bl, μ) mechanisms.
 """
 
 from stepover_suite.controllers.cpg import CPG, CPGParams
 from stepover_suite.controllers.gaits import GAITS, Gait, get_gait
+from stepover_suite.controllers.learning import LearningPolicy
+from stepover_suite.controllers.params import LearningParams
 from stepover_suite.controllers.policy import CPGPolicy
 
 _FACTORIES = {
     "cpg": CPGPolicy,
+    "learning": LearningPolicy,
 }
 
 CONTROLLERS = tuple(_FACTORIES)

@@ -188,6 +188,13 @@ def _integrate(u, z, s, p, cos_t, sin_t, substeps, action, lower, upper):
   return events
 
 
+def start_posture(gait="default", params=None):
+  """The 12 joint targets (rad) a CPG outputs at `reset`: the walking posture at the
+  start of a stride (LF at swing onset) at the nominal μ. Tasks start the robot in this
+  pose, so that the first control step does not jolt it."""
+  return CPG(params, gait).action.copy()
+
+
 class CPG:
   """The coupled Hopf network, its knee rule, the reflex hook and the stride phase.
 

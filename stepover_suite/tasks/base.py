@@ -21,6 +21,7 @@ from dm_control import composer
 from dm_control.composer.observation import observable
 
 from stepover_suite import constants as names
+from stepover_suite.controllers import cpg as cpg_lib
 from stepover_suite.controllers import gaits as gaits_lib
 
 DEFAULT_PHYSICS_TIMESTEP = 0.002   # s; 1 ms gives the same gait table (benchmarks/gait.py)
@@ -28,9 +29,11 @@ DEFAULT_CONTROL_TIMESTEP = 0.008   # s; the paper's sensing period
 # A fall: trunk centre below this height (m) or its z axis tilted past 60°.
 FALL_HEIGHT = 0.07
 FALL_MIN_UPRIGHT = 0.5
-# Standing pose (rad): hip roll 0, hip pitch at the CPG's offset O, knees at their
-# stance reference; the trunk high enough that the paws just touch the floor.
-STAND_HIP_PITCH = np.deg2rad([-25.0, -25.0, 25.0, 25.0])
+# Start pose: the nominal CPG's posture at the start of a stride of the commanded gait
+# (`cpg.start_posture`: LF at swing onset, the other legs at their lags, μ = 100), the
+# trunk high enough that the paws just touch the floor. Starting in the walking posture
+# rather than a symmetric stand avoids a jolt at the first step, whose odd first
+# stride the forward model would otherwise flag in every trial.
 STAND_HEIGHT = 0.1555
 
 
@@ -116,6 +119,7 @@ class StepOverTask(composer.Task):
     if abs(ratio - round(ratio)) > 1e-6:
       raise ValueError(f"control_timestep ({control_timestep}) must be a whole multiple "
                        f"of physics_timestep ({physics_timestep}).")
+    self._postures = {}
     self._arena = arena
     self._walker = walker
     self._ir_array = ir_array
@@ -162,6 +166,12 @@ class StepOverTask(composer.Task):
     """Sets the commanded gait (a name in `gaits.GAITS` or a `Gait`)."""
     self._gait = gaits_lib.get_gait(gait)
     self._gait_obs = self._gait.as_observation()
+
+  def _start_posture(self):
+    posture = self._postures.get(self._gait)
+    if posture is None:
+      posture = self._postures[self._gait] = cpg_lib.start_posture(self._gait)
+    return posture
 
   @property
   def noise(self):
@@ -221,10 +231,9 @@ class StepOverTask(composer.Task):
     self._cue[:] = 0.0
 
   def _place_walker(self, physics):
-    """Puts the walker in the standing pose at `start_x`, at rest."""
+    """Puts the walker in the start pose at `start_x`, at rest."""
     idx = self._walker.indices(physics)
-    qpos = np.zeros(self._num_actuators)
-    qpos[1::3] = STAND_HIP_PITCH
+    qpos = self._start_posture()
     physics.data.qpos[idx.qpos] = qpos
     physics.data.qvel[idx.qvel] = 0.0
     physics.data.ctrl[idx.ctrl] = qpos

@@ -1,0 +1,128 @@
+"""Adaptation mechanism (paper §4.2, SPEC "Adaptation mechanism"): changing the stride.
+
+Updated once per stride phase, with dt the phase's duration in seconds:
+
+4. Short-term memory: τ_ij dx_ij/dt = −x_ij + |o_ij|, τ_ij = 1 + 2/(1 + e^{x_ij − |o_ij|})
+   (Eqs. 5-6), all traces integrated at every phase update; o enters in the phase it is
+   computed (or is held until its cell's next update, an option).
+5. Learning signal δ (`LearningSignal`): from the right fore paw's touch readings around
+   the reflex swing: any touch while the paw is in the air → −1; a fore or back touch
+   after touchdown, within the settle window → +1; at most one per trial.
+6. Weights: on δ ≠ 0, for every cell with x_ij > ε, Δw_ij = δ x_ij (|w_ij| + c) α_STM;
+   clip to [−1, 1]; then each non-zero phase column is normalised to Σ_i |w_ij| = 1
+   (or capped at 1, an option) (Eq. 7).
+7. Burst length neuron: s_j = Σ_i w_ij |o_ij|, τ_bl dbl/dt = −bl + s_j (Eqs. 8-9), s_j
+   held during phase j.
+8. Stride modulation: μ = (a_k + clip(A bl, a₋, a₊))² (Eq. 11).
+"""
+
+import numpy as np
+
+DELTA_NONE, DELTA_SHORTEN, DELTA_LENGTHEN = 0, -1, 1
+
+
+class ShortTermMemory:
+  """The traces x_ij ≥ 0 (Eqs. 5-6)."""
+
+  def __init__(self, n_sensors, n_phases, hold=False):
+    self.x = np.zeros((n_sensors, n_phases))
+    self._o = np.zeros((n_sensors, n_phases))   # |o| driving each trace
+    self._hold = hold
+
+  def reset(self):
+    self.x[:] = 0.0
+    self._o[:] = 0.0
+
+  def update(self, j, o, dt):
+    """Enters |o| of column j and integrates every trace over dt seconds (Euler)."""
+    drive = self._o
+    if not self._hold:
+      drive[:] = 0.0
+    drive[:, j] = np.abs(o)
+    tau = 1.0 + 2.0 / (1.0 + np.exp(self.x - drive))
+    self.x += (dt / tau) * (drive - self.x)
+    np.maximum(self.x, 0.0, out=self.x)
+
+  def state_dict(self):
+    return {"stm_x": self.x.copy(), "stm_drive": self._o.copy()}
+
+  def load_state_dict(self, state):
+    self.x[:] = state["stm_x"]
+    self._o[:] = state["stm_drive"]
+
+
+def update_weights(w, x, delta, params):
+  """Eq. 7 in place on W for the cells with an active trace; returns the cells changed.
+
+  Args:
+    w: (n_s, n_p) weights, modified in place.
+    x: (n_s, n_p) traces.
+    delta: the learning signal, −1 or +1.
+    params: `LearningParams` (alpha_stm, c, trace_eps, column_rule).
+  """
+  active = x > params.trace_eps
+  w[active] += delta * x[active] * (np.abs(w[active]) + params.c) * params.alpha_stm
+  np.clip(w, -1.0, 1.0, out=w)
+  column_sum = np.abs(w).sum(axis=0)
+  if params.column_rule == "normalize":
+    rescale = column_sum > 0
+  else:   # "cap"
+    rescale = column_sum > 1.0
+  w[:, rescale] /= column_sum[rescale]
+  return active
+
+
+class BurstLength:
+  """The burst length neuron bl and the stride modulation μ (Eqs. 8, 9, 11)."""
+
+  def __init__(self, params):
+    self.params = params
+    self.bl = 0.0
+    self.s = 0.0
+
+  def reset(self):
+    self.bl = 0.0
+    self.s = 0.0
+
+  def update(self, w_column, o, dt):
+    """s_j = Σ_i w_ij |o_ij|; integrates bl over dt seconds; returns bl."""
+    self.s = float(w_column @ np.abs(o))
+    self.bl += dt / self.params.tau_bl * (self.s - self.bl)
+    return self.bl
+
+  @property
+  def mu(self):
+    """μ = (a_k + clip(A bl, a₋, a₊))², deg²."""
+    prm = self.params
+    shift = min(max(prm.gain_a * self.bl, prm.a_minus), prm.a_plus)
+    return (prm.a_k + shift) ** 2
+
+
+class LearningSignal:
+  """δ from the right fore paw's touches around the reflex swing (SPEC item 5).
+
+  Call `observe` at every control step with RF's three touch readings and whether the
+  reflex swing is under way (`in_air`) or done (`placed`, with the time since the paw
+  was placed). While the paw is in the air any touch can only be the obstacle: δ = −1
+  (the step-over started too close). After placement, a fore or back touch within
+  `settle_window` gives δ = +1 (started too far); a sole touch there is the landing.
+  """
+
+  def __init__(self, params):
+    self.params = params
+    self.delta = DELTA_NONE
+
+  def reset(self):
+    self.delta = DELTA_NONE
+
+  def observe(self, sole, fore, back, in_air, placed, time_since_placed):
+    """Returns the new δ (−1 or +1) the first time one is raised, else 0."""
+    if self.delta != DELTA_NONE:
+      return DELTA_NONE
+    th = self.params.touch_threshold
+    if in_air and (sole > th or fore > th or back > th):
+      self.delta = DELTA_SHORTEN
+    elif placed and time_since_placed <= self.params.settle_window and (
+        fore > th or back > th):
+      self.delta = DELTA_LENGTHEN
+    return self.delta

@@ -1,0 +1,160 @@
+"""Attention mechanism (paper §4.1, SPEC "Attention mechanism"): seeing the obstacle.
+
+Three layers over the (n_s sensors × n_p phases) cells, each a vectorised numpy update of
+one phase column at a time:
+
+1. Raw data: r_ij(n), the mean of range sensor i's samples during phase j of stride n;
+   p_j(n), the same for the n_f = 8 locomotion inputs (4 hip angles, 4 sole touches).
+2. Prevision (forward internal model, FIM): h_ij = v_ij · [p_j, 1], one normalised-LMS
+   predictor per cell, updated every time its cell is observed (always learning);
+   d_ij = r_ij − h_ij (Eq. 1). The prediction is made before the update.
+3. Novelty: g_ij ← clip(g_ij + F(d_ij) g_ij α_g, g_min, g_max), with
+   F(d) = −1/2 + exp(−d² / (2σ_F²)); then o_ij = g_ij d_ij where |g_ij d_ij| > th, else 0
+   (Eqs. 2-4, the paper's order: g first).
+
+Units: ranges and d, h, o in metres; g dimensionless.
+"""
+
+import numpy as np
+
+
+class PhaseAverager:
+  """Means of the samples of each stride phase (the raw data layer)."""
+
+  def __init__(self, n_sensors, n_inputs):
+    self._sum_r = np.zeros(n_sensors)
+    self._sum_p = np.zeros(n_inputs)
+    self._count = 0
+
+  def reset(self):
+    self._sum_r[:] = 0.0
+    self._sum_p[:] = 0.0
+    self._count = 0
+
+  def add(self, ranges, inputs):
+    """Adds one sample (one control step) of the current phase."""
+    self._sum_r += ranges
+    self._sum_p += inputs
+    self._count += 1
+
+  @property
+  def count(self):
+    return self._count
+
+  def take(self):
+    """(r, p) means of the phase just ended, and starts the next phase; None if empty."""
+    if self._count == 0:
+      return None
+    r, p = self._sum_r / self._count, self._sum_p / self._count
+    self.reset()
+    return r, p
+
+  def state_dict(self):
+    return {"avg_sum_r": self._sum_r.copy(), "avg_sum_p": self._sum_p.copy(),
+            "avg_count": np.array(self._count)}
+
+  def load_state_dict(self, state):
+    self._sum_r[:] = state["avg_sum_r"]
+    self._sum_p[:] = state["avg_sum_p"]
+    self._count = int(state["avg_count"])
+
+
+class ForwardModel:
+  """One normalised-LMS linear predictor with bias per (sensor, phase) cell."""
+
+  def __init__(self, n_sensors, n_phases, n_inputs, step, eps):
+    self.weights = np.zeros((n_sensors, n_phases, n_inputs + 1))
+    self._step = step
+    self._eps = eps
+    self._x = np.ones(n_inputs + 1)
+
+  def reset(self):
+    self.weights[:] = 0.0
+
+  def predict_and_learn(self, j, r, p):
+    """Predicts column j from inputs p, learns from the readings r; returns (h, d)."""
+    x = self._x
+    x[:-1] = p
+    w = self.weights[:, j, :]
+    h = w @ x
+    d = r - h
+    w += (self._step / (self._eps + x @ x)) * np.outer(d, x)
+    return h, d
+
+
+class Novelty:
+  """Reliability g and detections o (Eqs. 2-4)."""
+
+  def __init__(self, n_sensors, n_phases, params):
+    self.g = np.full((n_sensors, n_phases), params.g_min)
+    self._params = params
+    self._inv_two_sigma2 = 1.0 / (2.0 * params.sigma_f ** 2)
+
+  def reset(self):
+    self.g[:] = self._params.g_min
+
+  def F(self, d):  # pylint: disable=invalid-name
+    """F(d) = −1/2 + exp(−d² / (2σ_F²)): > 0 for reliable (small) differences."""
+    return -0.5 + np.exp(-np.square(d) * self._inv_two_sigma2)
+
+  def update(self, j, d):
+    """Updates g of column j from d, then returns the detections o of that column."""
+    prm = self._params
+    g = self.g[:, j]
+    g += self.F(d) * g * prm.alpha_g
+    np.clip(g, prm.g_min, prm.g_max, out=g)
+    o = g * d
+    o[np.abs(o) <= prm.th] = 0.0
+    return o
+
+
+class Attention:
+  """The three layers together, updated once per completed stride phase."""
+
+  def __init__(self, params):
+    self.params = params
+    n_s, n_p, n_f = params.n_sensors, params.n_phases, params.n_inputs
+    self.averager = PhaseAverager(n_s, n_f)
+    self.fim = ForwardModel(n_s, n_p, n_f, params.lms_step, params.lms_eps)
+    self.novelty = Novelty(n_s, n_p, params)
+    self._inputs = np.zeros(n_f)
+    self._hip_scale = params.hip_scale
+    self._touch_scale = params.touch_scale
+
+  def reset_learning(self):
+    """A fresh learner: FIM weights 0, g = g_min."""
+    self.fim.reset()
+    self.novelty.reset()
+    self.averager.reset()
+
+  def begin_trial(self):
+    self.averager.reset()
+
+  def add_sample(self, ranges, hip_angles, sole_touch):
+    """One control step's readings (m, rad, N) in the current phase."""
+    inputs = self._inputs
+    inputs[:4] = hip_angles
+    inputs[:4] *= self._hip_scale
+    inputs[4:] = sole_touch
+    inputs[4:] *= self._touch_scale
+    self.averager.add(ranges, inputs)
+
+  def end_phase(self, j):
+    """Closes phase j: returns (r, h, d, o) of column j, or None if it had no sample."""
+    means = self.averager.take()
+    if means is None:
+      return None
+    r, p = means
+    h, d = self.fim.predict_and_learn(j, r, p)
+    o = self.novelty.update(j, d)
+    return r, h, d, o
+
+  def state_dict(self):
+    state = {"fim_weights": self.fim.weights.copy(), "g": self.novelty.g.copy()}
+    state.update(self.averager.state_dict())
+    return state
+
+  def load_state_dict(self, state):
+    self.fim.weights[:] = state["fim_weights"]
+    self.novelty.g[:] = state["g"]
+    self.averager.load_state_dict(state)

@@ -1,0 +1,267 @@
+"""The paper's learning controller: CPG + attention + adaptation, as a stateful policy.
+
+Per control step (8 ms): the readings are added to the current stride phase; the CPG is
+integrated; the step-over reflex is armed on `stepover_cue`; RF's touches feed the
+learning signal δ, which updates W once per trial. When a phase ends, its column goes
+through the attention layers (raw means, FIM, novelty), then the adaptation layers
+(STM, bl, μ), and the new μ is handed to the CPG.
+
+State: the learned state (FIM weights, g, W) persists across trials until
+`reset_learning()`; the per-trial state (CPG phase and pose, traces, bl, reflex, δ)
+resets in `begin_trial()`. `save(path)` / `load(path)` write and read all of it as
+`.npz` (no pickle).
+"""
+
+import dataclasses
+import json
+import os
+import zipfile
+
+import numpy as np
+
+from stepover_suite import constants as names
+from stepover_suite.controllers import adaptation
+from stepover_suite.controllers import attention
+from stepover_suite.controllers import cpg as cpg_lib
+from stepover_suite.controllers import params as params_lib
+from stepover_suite.controllers import policy
+
+REQUIRED_OBSERVATIONS = policy.REQUIRED_OBSERVATIONS + (
+    names.OBS_IR_RANGES, names.OBS_HIP_ANGLES, names.OBS_SOLE_TOUCH,
+    names.OBS_PAW_FORE_TOUCH, names.OBS_PAW_BACK_TOUCH)
+_FORMAT_VERSION = 1
+_RF = names.RIGHT_FORE_INDEX
+
+
+class LearningPolicy(policy.CPGPolicy):
+  """The CPG policy plus the attention and adaptation mechanisms."""
+
+  def __init__(self, observation_spec, action_spec, control_timestep, params=None,
+               cpg_params=None, trace=False):
+    """Builds a fresh learner (SPEC initial state).
+
+    Args:
+      observation_spec, action_spec, control_timestep: the environment's specs.
+      params: `LearningParams` (default: the suite's calibrated values).
+      cpg_params: `CPGParams` of the locomotion.
+      trace: record per-stride traces of every cell for the paper's Figs. 6-7.
+    """
+    policy.check_specs(observation_spec, action_spec, REQUIRED_OBSERVATIONS)
+    self.params = params or params_lib.LearningParams()
+    n_s = observation_spec[names.OBS_IR_RANGES].shape[0]
+    if n_s != self.params.n_sensors:
+      raise ValueError(f"The environment has {n_s} IR sensors, the params "
+                       f"{self.params.n_sensors}.")
+    self._dt = float(control_timestep)
+    self.attention = attention.Attention(self.params)
+    self.stm = adaptation.ShortTermMemory(self.params.n_sensors, self.params.n_phases,
+                                          hold=self.params.hold_detections)
+    self.w = np.zeros((self.params.n_sensors, self.params.n_phases))
+    self.burst = adaptation.BurstLength(self.params)
+    self.signal = adaptation.LearningSignal(self.params)
+    self._trace = bool(trace)
+    super().__init__(observation_spec, action_spec, control_timestep, cpg_params)
+    if self.cpg.params.n_phases != self.params.n_phases:
+      raise ValueError("CPGParams.n_phases and LearningParams.n_phases differ.")
+
+  # -- Episodes --------------------------------------------------------------------
+
+  def reset_learning(self):
+    """A fresh learner: W = 0, g = 1, FIM weights 0; then a fresh trial."""
+    self.attention.reset_learning()
+    self.w[:] = 0.0
+    self.begin_trial()
+
+  def begin_trial(self):
+    """Resets the per-trial state (CPG, traces, bl, reflex, δ); keeps FIM, g, W."""
+    super().begin_trial()
+    self.attention.begin_trial()
+    self.stm.reset()
+    self.burst.reset()
+    self.signal.reset()
+    self.cpg.set_mu(self.burst.mu)
+    self._phase = self.cpg.phase
+    self._stride = self.cpg.stride
+    self._since_placed = 0.0
+    self._n_detections = 0
+    self._activation = np.zeros((self.params.n_sensors, self.params.n_phases), int)
+    self._approach = False
+    self._approach_sum = np.zeros(3)   # phases, Σμ, Σbl
+    self._stride_rows = []
+    self._stride_acc = np.zeros(4)     # phases, Σμ, Σbl, detections
+    self._trace_rows = []
+    self._trace_stride = self._new_trace_stride() if self._trace else None
+
+  # -- Per step ----------------------------------------------------------------------
+
+  def step(self, timestep):
+    """The 12 joint targets (rad) for the next control step."""
+    obs = timestep.observation
+    self._follow_gait(obs)
+    if obs[names.OBS_STEPOVER_CUE][0] > 0.5:
+      self.cpg.arm_reflex()
+    self.attention.add_sample(obs[names.OBS_IR_RANGES], obs[names.OBS_HIP_ANGLES],
+                              obs[names.OBS_SOLE_TOUCH])
+    self._observe_touch(obs)
+    events = self.cpg.step(self._substeps)
+    self.last_events = events
+    if events & cpg_lib.EVENT_REFLEX_START:
+      self._approach = False
+    if events & cpg_lib.EVENT_REFLEX_END:
+      self._since_placed = 0.0
+    phase, stride = self.cpg.phase, self.cpg.stride
+    if phase != self._phase or stride != self._stride:
+      self._end_phase(self._phase)
+      if stride != self._stride:
+        self._end_stride()
+      self._phase, self._stride = phase, stride
+    return self._action.copy()
+
+  def _observe_touch(self, obs):
+    state = self.cpg.reflex_state
+    placed = state == cpg_lib.REFLEX_DONE
+    if placed:
+      self._since_placed += self._dt
+    delta = self.signal.observe(
+        obs[names.OBS_SOLE_TOUCH][_RF], obs[names.OBS_PAW_FORE_TOUCH][_RF],
+        obs[names.OBS_PAW_BACK_TOUCH][_RF], in_air=state == cpg_lib.REFLEX_ACTIVE,
+        placed=placed, time_since_placed=self._since_placed)
+    if delta:
+      adaptation.update_weights(self.w, self.stm.x, delta, self.params)
+
+  def _end_phase(self, j):
+    dt = self.attention.averager.count * self._dt
+    result = self.attention.end_phase(j)
+    if result is None:
+      return
+    r, h, d, o = result
+    fired = o != 0.0
+    n_fired = int(np.count_nonzero(fired))
+    if n_fired:
+      self._n_detections += n_fired
+      self._activation[:, j] += fired
+      if self.cpg.reflex_state in (cpg_lib.REFLEX_IDLE, cpg_lib.REFLEX_ARMED):
+        self._approach = True
+    self.stm.update(j, o, dt)
+    bl = self.burst.update(self.w[:, j], o, dt)
+    mu = self.burst.mu
+    self.cpg.set_mu(mu)
+    if self._approach:
+      self._approach_sum += (1.0, mu, bl)
+    self._stride_acc += (1.0, mu, bl, n_fired)
+    if self._trace:
+      t = self._trace_stride
+      for key, value in (("r", r), ("h", h), ("d", d), ("o", o)):
+        t[key][:, j] = value
+      t["g"][:, j] = self.attention.novelty.g[:, j]
+
+  def _end_stride(self):
+    n, mu, bl, det = self._stride_acc
+    row = {"stride": self._stride,
+           "mu": mu / n if n else float(self.cpg.mu),
+           "bl": bl / n if n else 0.0,
+           "n_detections": int(det),
+           "delta": int(self.signal.delta)}
+    self._stride_rows.append(row)
+    self._stride_acc[:] = 0.0
+    if self._trace:
+      t = self._trace_stride
+      t.update(stride=self._stride, x=self.stm.x.copy(), w=self.w.copy(),
+               bl=self.burst.bl, mu=float(self.cpg.mu), delta=int(self.signal.delta),
+               reflex_state=self.cpg.reflex_state)
+      self._trace_rows.append(t)
+      self._trace_stride = self._new_trace_stride()
+
+  def _new_trace_stride(self):
+    shape = (self.params.n_sensors, self.params.n_phases)
+    return {k: np.full(shape, np.nan) for k in ("r", "h", "d", "o", "g")}
+
+  # -- Records -----------------------------------------------------------------------
+
+  def trial_record(self):
+    """The controller's record of the trial (SPEC "Interfaces")."""
+    n, mu, bl = self._approach_sum
+    return {"delta": int(self.signal.delta),
+            "n_detections": int(self._n_detections),
+            "approach_mu": mu / n if n else float(self.burst.params.a_k ** 2),
+            "approach_bl": bl / n if n else 0.0}
+
+  def stride_records(self):
+    """One row per completed stride: stride, mu (deg²), bl, n_detections, delta."""
+    return [dict(r) for r in self._stride_rows]
+
+  def activation_pattern(self):
+    """(n_s, n_p) count of detections per cell in this trial (Figs. 7, 9)."""
+    return self._activation.copy()
+
+  def trace_records(self):
+    """Per completed stride of this trial: r, h, d, o, g (n_s × n_p, at each cell's
+    update; NaN where not updated), x and w at the stride's end, bl, mu, delta."""
+    if not self._trace:
+      raise ValueError("Tracing is off: make the controller with trace=True.")
+    return [dict(t) for t in self._trace_rows]
+
+  # -- Saving ------------------------------------------------------------------------
+
+  def state_dict(self):
+    state = {"format_version": np.array(_FORMAT_VERSION),
+             "params_json": np.array(json.dumps(dataclasses.asdict(self.params),
+                                                sort_keys=True)),
+             "w": self.w.copy(),
+             "bl": np.array(self.burst.bl), "s": np.array(self.burst.s),
+             "delta": np.array(self.signal.delta),
+             "since_placed": np.array(self._since_placed),
+             "phase_stride": np.array([self._phase, self._stride])}
+    state.update(self.attention.state_dict())
+    state.update(self.stm.state_dict())
+    state.update(self.cpg.state_dict())
+    return state
+
+  def save(self, path):
+    """Writes the whole controller state to `path` (.npz, no pickle)."""
+    np.savez(path, **self.state_dict())
+
+  def load(self, path):
+    """Restores a state written by `save`.
+
+    Raises:
+      FileNotFoundError: no file at `path`.
+      ValueError: the file is not a learner state, is corrupt, or was saved with other
+        parameters or shapes.
+    """
+    if not os.path.exists(path):
+      raise FileNotFoundError(f"No saved learner state at {path!r}.")
+    try:
+      with np.load(path, allow_pickle=False) as data:
+        state = {k: data[k] for k in data.files}
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as e:
+      raise ValueError(f"{path!r} is not a readable .npz learner state: {e}") from e
+    expected = self.state_dict()
+    missing = sorted(set(expected) - set(state))
+    if missing:
+      raise ValueError(f"{path!r} is not a learner state: missing {missing}.")
+    if int(state["format_version"]) != _FORMAT_VERSION:
+      raise ValueError(f"{path!r} has format version {int(state['format_version'])}, "
+                       f"expected {_FORMAT_VERSION}.")
+    saved = json.loads(str(state["params_json"]))
+    ours = dataclasses.asdict(self.params)
+    differ = sorted(k for k in set(saved) | set(ours) if saved.get(k) != ours.get(k))
+    if differ:
+      raise ValueError(f"{path!r} was saved with other LearningParams: {differ}.")
+    for key, value in expected.items():
+      if key in ("params_json",):
+        continue
+      got = np.asarray(state[key])
+      if got.shape != value.shape:
+        raise ValueError(f"{path!r}: {key!r} has shape {got.shape}, expected "
+                         f"{value.shape}.")
+      if got.dtype.kind == "f" and not np.all(np.isfinite(got)):
+        raise ValueError(f"{path!r}: {key!r} holds non-finite values.")
+    self.w[:] = state["w"]
+    self.burst.bl, self.burst.s = float(state["bl"]), float(state["s"])
+    self.signal.delta = int(state["delta"])
+    self._since_placed = float(state["since_placed"])
+    self._phase, self._stride = (int(v) for v in state["phase_stride"])
+    self.attention.load_state_dict(state)
+    self.stm.load_state_dict(state)
+    self.cpg.load_state_dict(state)

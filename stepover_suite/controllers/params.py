@@ -1,0 +1,111 @@
+"""Every parameter of the learning controller, in one frozen object (SPEC "Parameters").
+
+Where ours differ from the paper's Table 1, the field's comment says why; the values
+chosen by calibration are those the detection benchmark (`benchmarks/detection.py`)
+decided.
+"""
+
+import dataclasses
+import math
+
+
+@dataclasses.dataclass(frozen=True)
+class LearningParams:
+  """Parameters of the attention and adaptation layers.
+
+  Attributes:
+    n_sensors: n_s, IR range sensors.
+    n_phases: n_p, equal-time stride phases.
+    th: novelty threshold on |g d|, m. Paper 0.05; our beams see the 0.85 cm bar as a
+      1-3 cm shortening, so 0.05 detects nothing (SPEC "Novelty layer").
+    sigma_f_ratio: σ_F = sigma_f_ratio · th, m (paper 0.04 with th 0.05; F changes sign
+      at |d| = 1.18 σ_F ≈ th).
+    alpha_g: α_g, reliability gain.
+    g_min, g_max: clip range of the reliability g.
+    lms_step: normalised-LMS step of the forward internal model (probe: 0.05; 0.05
+      needed ≈ 60 strides, two opening walks, to converge; 0.1 converges within the
+      opening 2 m walk and is as quiet as 0.05 afterwards).
+    lms_eps: regulariser of the NLMS normalisation.
+    hip_scale: locomotion input scale for hip angles (rad → FIM input).
+    touch_scale: locomotion input scale for sole touches (N → FIM input, 1/N). The
+      soles of this rigid-trunk robot load and unload erratically (it rocks onto two or
+      three paws); at 0.1/N they dominated the NLMS inputs and tripled the residual,
+      at 0.01/N (a loaded paw ≈ 0.08) they stay in the model without adding noise.
+    alpha_stm: α_STM, learning rate of W (Eq. 7).
+    c: c, the offset that starts learning from W = 0 (Eq. 7).
+    trace_eps: ε, a trace x > ε is active and learns on δ, m.
+    column_rule: "normalize" (the paper: Σ_i |w_ij| = 1 for each non-zero column) or
+      "cap" (Σ_i |w_ij| ≤ 1).
+    hold_detections: hold o_ij in the STM until the cell's next update (an option; the
+      default lets o enter only in the phase it is computed).
+    tau_bl: τ_bl, burst length neuron time constant, s.
+    a_k: a_k, nominal hip amplitude, deg (μ = a_k² = 100).
+    a_plus, a_minus: clip of A · bl, deg (μ ∈ [(a_k + a₋)², (a_k + a₊)²]).
+    gain_a: A, deg per unit bl. Paper 200; bl scales with the detections, ≈ 5× smaller
+      with our geometry (SPEC item 8).
+    touch_threshold: a touch reading above this is a contact, N.
+    settle_window: after the reflex swing's paw is placed, how long a fore or back
+      touch still gives δ = +1, s.
+  """
+  n_sensors: int = 10
+  n_phases: int = 16
+  th: float = 0.01
+  sigma_f_ratio: float = 0.8
+  alpha_g: float = 1.0
+  g_min: float = 1.0
+  g_max: float = 1.2
+  lms_step: float = 0.1
+  lms_eps: float = 1e-6
+  hip_scale: float = 1.0
+  touch_scale: float = 0.01
+  alpha_stm: float = 10.0
+  c: float = 0.1
+  trace_eps: float = 1e-5
+  column_rule: str = "normalize"
+  hold_detections: bool = False
+  tau_bl: float = 0.5
+  a_k: float = 10.0
+  a_plus: float = 2.0
+  a_minus: float = -2.0
+  gain_a: float = 600.0
+  touch_threshold: float = 0.05
+  settle_window: float = 0.3
+
+  def __post_init__(self):
+    positive = ("th", "sigma_f_ratio", "alpha_g", "lms_step", "lms_eps", "alpha_stm",
+                "tau_bl", "a_k", "gain_a", "settle_window", "g_min")
+    for name in positive:
+      value = getattr(self, name)
+      if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+        raise ValueError(f"LearningParams.{name} must be a positive number, got {value!r}.")
+    for name in ("c", "trace_eps", "touch_threshold", "hip_scale", "touch_scale"):
+      value = getattr(self, name)
+      if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+        raise ValueError(f"LearningParams.{name} must be a number >= 0, got {value!r}.")
+    if not self.g_max >= self.g_min:
+      raise ValueError(f"g_max ({self.g_max}) must be >= g_min ({self.g_min}).")
+    if not self.a_minus <= 0 <= self.a_plus or self.a_k + self.a_minus <= 0:
+      raise ValueError(f"Need a_minus <= 0 <= a_plus and a_k + a_minus > 0, got "
+                       f"a_k={self.a_k}, a_minus={self.a_minus}, a_plus={self.a_plus}.")
+    if self.column_rule not in ("normalize", "cap"):
+      raise ValueError(f"column_rule must be 'normalize' or 'cap', got "
+                       f"{self.column_rule!r}.")
+    for name in ("n_sensors", "n_phases"):
+      value = getattr(self, name)
+      if int(value) != value or value < 1:
+        raise ValueError(f"LearningParams.{name} must be a positive integer, got {value!r}.")
+
+  @property
+  def sigma_f(self):
+    """σ_F of the novelty function F, m."""
+    return self.sigma_f_ratio * self.th
+
+  @property
+  def n_inputs(self):
+    """n_f locomotion inputs (4 hip angles, 4 sole touches)."""
+    return 8
+
+  @property
+  def mu_range(self):
+    """(lowest, highest) adapted μ, deg²."""
+    return (self.a_k + self.a_minus) ** 2, (self.a_k + self.a_plus) ** 2
