@@ -22,9 +22,10 @@ class LearningParams:
       at |d| = 1.18 σ_F ≈ th).
     alpha_g: α_g, reliability gain.
     g_min, g_max: clip range of the reliability g.
-    lms_step: normalised-LMS step of the forward internal model (probe: 0.05; 0.05
-      needed ≈ 60 strides, two opening walks, to converge; 0.1 converges within the
-      opening 2 m walk and is as quiet as 0.05 afterwards).
+    lms_step: normalised-LMS step of the forward internal model (probe: 0.05). The
+      error along a phase's mean input decays by ≈ (1 − step) per stride: 0.1 left
+      11 strides with false detections per 100 after the one opening 2 m walk (27
+      strides), 0.3 none, with no more flat-ground noise afterwards.
     lms_eps: regulariser of the NLMS normalisation.
     hip_scale: locomotion input scale for hip angles (rad → FIM input).
     touch_scale: locomotion input scale for sole touches (N → FIM input, 1/N). The
@@ -54,7 +55,7 @@ class LearningParams:
   alpha_g: float = 1.0
   g_min: float = 1.0
   g_max: float = 1.2
-  lms_step: float = 0.1
+  lms_step: float = 0.3
   lms_eps: float = 1e-6
   hip_scale: float = 1.0
   touch_scale: float = 0.01

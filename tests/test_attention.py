@@ -1,0 +1,106 @@
+"""Attention layers on synthetic signals: phase means, NLMS forward model, novelty."""
+
+import numpy as np
+import pytest
+
+from stepover_suite.controllers import attention
+from stepover_suite.controllers import params as params_lib
+
+P = params_lib.LearningParams()
+
+
+def test_phase_averager_means_each_phase():
+  avg = attention.PhaseAverager(2, 3)
+  assert avg.take() is None
+  for k in range(4):
+    avg.add(np.array([k, 2.0 * k]), np.full(3, 1.0 + k))
+  r, p = avg.take()
+  np.testing.assert_allclose(r, [1.5, 3.0])
+  np.testing.assert_allclose(p, 2.5)
+  assert avg.count == 0
+
+
+def test_lms_learns_a_periodic_stride_pattern_within_a_walk():
+  rng = np.random.default_rng(0)
+  fim = attention.ForwardModel(10, 16, 8, step=P.lms_step, eps=P.lms_eps)
+  # Flat-ground walking: each phase's inputs repeat every stride with a little jitter,
+  # each cell's reading is a smooth function of them plus 0.3 mm of noise.
+  true_w = rng.normal(0, 0.05, (10, 16, 8))
+  bias = rng.uniform(0.15, 0.35, (10, 16))
+  base_inputs = rng.uniform(-0.5, 0.5, (16, 8))
+  errors = []
+  for _ in range(60):
+    d_stride = np.zeros((10, 16))
+    for j in range(16):
+      p = base_inputs[j] + rng.normal(0, 0.005, 8)
+      r = true_w[:, j] @ p + bias[:, j] + rng.normal(0, 0.0003, 10)
+      h, d = fim.predict_and_learn(j, r, p)
+      np.testing.assert_allclose(d, r - h)
+      d_stride[:, j] = d
+    errors.append(np.abs(d_stride))
+  assert np.max(errors[0]) > 0.1                     # weights 0: it knows nothing
+  # After ~50 strides it predicts well under th (what is left is the stride-to-stride
+  # jitter of the inputs times the not-yet-learned weights, and the noise).
+  assert np.percentile(errors[-10:], 99) < 0.3 * P.th
+  assert np.median(errors[-10:]) < 0.001
+
+
+def test_nlms_converges_to_the_true_linear_map_under_rich_excitation():
+  rng = np.random.default_rng(1)
+  fim = attention.ForwardModel(1, 1, 8, step=0.5, eps=P.lms_eps)
+  true_w = rng.normal(0, 0.1, 9)
+  for _ in range(3000):
+    p = rng.normal(0, 1.0, 8)
+    fim.predict_and_learn(0, np.array([true_w[:8] @ p + true_w[8]]), p)
+  np.testing.assert_allclose(fim.weights[0, 0], true_w, atol=1e-6)
+
+
+def test_novelty_function_changes_sign_near_th():
+  nov = attention.Novelty(1, 1, P)
+  assert nov.F(0.0) == pytest.approx(0.5)
+  crossing = P.sigma_f * np.sqrt(2 * np.log(2))   # F = 0 at 1.18 sigma_F
+  assert nov.F(crossing) == pytest.approx(0.0, abs=1e-12)
+  assert abs(crossing - P.th) < 0.1 * P.th
+
+
+def test_g_stays_in_range_and_rises_for_reliable_cells():
+  nov = attention.Novelty(2, 1, P)
+  rng = np.random.default_rng(1)
+  for _ in range(50):
+    d = np.array([rng.normal(0, 0.0005), rng.normal(0, 0.05)])   # reliable, unreliable
+    nov.update(0, d)
+    assert np.all(nov.g >= P.g_min) and np.all(nov.g <= P.g_max)
+  assert nov.g[0, 0] == pytest.approx(P.g_max)
+  assert nov.g[1, 0] < 1.1
+
+
+def test_dip_above_th_is_flagged_and_noise_below_is_not():
+  rng = np.random.default_rng(2)
+  att = attention.Attention(P)
+  readings = rng.uniform(0.2, 0.4, (10, 16))
+  inputs = rng.uniform(-0.5, 0.5, (16, 8))
+
+  def stride(dip=None):
+    fired = np.zeros((10, 16), bool)
+    for j in range(16):
+      for _ in range(9):   # 9 samples of 8 ms per phase
+        r = readings[:, j] + rng.normal(0, 0.001, 10)
+        if dip is not None and j == dip[1]:
+          r[dip[0]] -= 0.02
+        att.add_sample(r, inputs[j, :4], inputs[j, 4:] / P.touch_scale)
+      _, _, _, o = att.end_phase(j)
+      fired[:, j] = o != 0
+    return fired
+
+  for _ in range(60):   # learn the flat-ground pattern
+    stride()
+  noise_only = sum(stride().sum() for _ in range(20))
+  assert noise_only == 0
+  fired = stride(dip=(8, 10))   # a 2 cm dip on sensor 9, phase 11 (1-based)
+  assert fired[8, 10] and fired.sum() == 1
+  # The detection carries the dip's sign and size (g ≥ 1 scales it up a little).
+  att2 = attention.Attention(P)
+  att2.novelty.g[:] = 1.2
+  att2.add_sample(np.full(10, 0.3), np.zeros(4), np.zeros(4))
+  _, _, d, o = att2.end_phase(0)   # FIM weights 0: d = r = 0.3
+  np.testing.assert_allclose(o[d != 0], (att2.novelty.g[:, 0] * d)[d != 0])

@@ -1,0 +1,164 @@
+"""The composed learning controller: state handling, records, save/load, δ → W → μ."""
+
+import dm_env
+import numpy as np
+import pytest
+
+from stepover_suite import controllers
+from stepover_suite import suite
+from stepover_suite.controllers import cpg as cpg_lib
+
+
+@pytest.fixture(scope="module")
+def env():
+  return suite.load("stepover", "walk", task_kwargs={"random": 0})
+
+
+def _obs(ranges=0.3, fore=0.0, back=0.0, sole=4.0, cue=0.0, gait=None):
+  from stepover_suite.controllers import gaits  # pylint: disable=g-import-not-at-top
+  return {"ir_ranges": np.full(10, ranges) if np.isscalar(ranges) else ranges,
+          "hip_angles": np.zeros(4), "sole_touch": np.full(4, sole),
+          "paw_fore_touch": np.where(np.arange(4) == 1, fore, 0.0),
+          "paw_back_touch": np.where(np.arange(4) == 1, back, 0.0),
+          "stepover_cue": np.array([cue]),
+          "gait": (gait or gaits.GAITS["default"]).as_observation()}
+
+
+def _ts(obs):
+  return dm_env.transition(0.0, obs)
+
+
+def test_fresh_learner_state(env):
+  ctrl = controllers.make("learning", env)
+  assert np.all(ctrl.w == 0) and np.all(ctrl.attention.fim.weights == 0)
+  assert np.all(ctrl.attention.novelty.g == 1.0)
+  assert np.all(ctrl.stm.x == 0) and ctrl.burst.bl == 0.0
+  assert ctrl.cpg.mu == 100.0
+  assert ctrl.trial_record() == {"delta": 0, "n_detections": 0, "approach_mu": 100.0,
+                                 "approach_bl": 0.0}
+
+
+def test_begin_trial_keeps_learned_state_and_reset_learning_clears_it(env):
+  ctrl = controllers.make("learning", env)
+  for _ in range(400):
+    ctrl.step(_ts(_obs()))
+  ctrl.w[:] = 0.05
+  ctrl.stm.x[:] = 0.001
+  fim, g = ctrl.attention.fim.weights.copy(), ctrl.attention.novelty.g.copy()
+  assert np.any(fim != 0)
+  ctrl.begin_trial()
+  np.testing.assert_array_equal(ctrl.attention.fim.weights, fim)
+  np.testing.assert_array_equal(ctrl.attention.novelty.g, g)
+  assert np.all(ctrl.w == 0.05)
+  assert np.all(ctrl.stm.x == 0) and ctrl.burst.bl == 0 and ctrl.signal.delta == 0
+  assert ctrl.cpg.time == 0.0 and ctrl.cpg.reflex_state == cpg_lib.REFLEX_IDLE
+  ctrl.reset_learning()
+  assert np.all(ctrl.w == 0) and np.all(ctrl.attention.fim.weights == 0)
+  assert np.all(ctrl.attention.novelty.g == 1.0)
+
+
+def test_detections_then_a_stumble_in_the_air_shorten_the_stride(env):
+  ctrl = controllers.make("learning", env)
+  for _ in range(int(30.0 / 0.008)):   # learn flat "ground": constant readings
+    ctrl.step(_ts(_obs()))
+  ctrl.begin_trial()
+  for _ in range(int(2.0 / 0.008)):
+    ctrl.step(_ts(_obs()))
+  dip = np.full(10, 0.3)
+  dip[7:] -= 0.02   # the far beams see a 2 cm shortening for a stride
+  for _ in range(150):
+    ctrl.step(_ts(_obs(ranges=dip)))
+  assert ctrl.trial_record()["n_detections"] > 0
+  active = ctrl.stm.x > ctrl.params.trace_eps
+  assert active.any() and not active[:7].any()
+  # Cue; wait for the reflex swing, then a fore-side touch while the paw is in the air.
+  while ctrl.cpg.reflex_state != cpg_lib.REFLEX_ACTIVE:
+    ctrl.step(_ts(_obs(cue=1.0)))
+  ctrl.step(_ts(_obs(cue=1.0, fore=0.5)))
+  assert ctrl.signal.delta == -1
+  assert np.all(ctrl.w[active] < 0) and np.all(ctrl.w[~active] == 0)
+  cols = np.abs(ctrl.w).sum(axis=0)
+  np.testing.assert_allclose(cols[cols > 0], 1.0)
+  # Only one signal per trial.
+  ctrl.step(_ts(_obs(back=1.0)))
+  assert ctrl.trial_record()["delta"] == -1
+  # Next trial: the same detections now drive bl < 0 and μ below nominal, within range.
+  ctrl.begin_trial()
+  for _ in range(int(2.0 / 0.008)):
+    ctrl.step(_ts(_obs()))
+  mus = []
+  for _ in range(150):
+    ctrl.step(_ts(_obs(ranges=dip)))
+    mus.append(ctrl.cpg.mu)
+  lo, hi = ctrl.params.mu_range
+  assert min(mus) < 100.0 and all(lo <= m <= hi for m in mus)
+  assert ctrl.trial_record()["approach_bl"] < 0
+
+
+def test_mu_is_400_on_rf_during_the_reflex_and_adapted_elsewhere(env):
+  ctrl = controllers.make("learning", env)
+  while ctrl.cpg.reflex_state != cpg_lib.REFLEX_ACTIVE:
+    ctrl.step(_ts(_obs(cue=1.0)))
+  peak = 0.0
+  while ctrl.cpg.reflex_state == cpg_lib.REFLEX_ACTIVE:
+    ctrl.step(_ts(_obs()))
+    peak = max(peak, ctrl.cpg.amplitude[cpg_lib.RF])
+    lo, hi = ctrl.params.mu_range
+    assert lo <= ctrl.cpg.mu <= hi   # the adapted μ (other legs) stays in range
+  assert peak > 16.0   # RF heads for sqrt(400) = 20 deg
+
+
+def test_records_and_traces(env):
+  ctrl = controllers.make("learning", env, trace=True)
+  for _ in range(int(4.0 / 0.008)):
+    ctrl.step(_ts(_obs()))
+  rows = ctrl.stride_records()
+  assert len(rows) >= 3
+  assert set(rows[0]) == {"stride", "mu", "bl", "n_detections", "delta"}
+  traces = ctrl.trace_records()
+  assert len(traces) == len(rows)
+  assert traces[-1]["r"].shape == (10, 16) and not np.any(np.isnan(traces[-1]["d"]))
+  assert ctrl.activation_pattern().shape == (10, 16)
+  with pytest.raises(ValueError, match="trace=True"):
+    controllers.make("learning", env).trace_records()
+
+
+def test_save_then_load_gives_identical_actions(env, tmp_path):
+  a = controllers.make("learning", env)
+  rng = np.random.default_rng(0)
+  stream = [_obs(ranges=0.3 + rng.normal(0, 0.003, 10)) for _ in range(900)]
+  for obs in stream[:500]:
+    a.step(_ts(obs))
+  path = str(tmp_path / "learner.npz")
+  a.save(path)
+  b = controllers.make("learning", env)
+  b.load(path)
+  for obs in stream[500:]:
+    np.testing.assert_array_equal(a.step(_ts(obs)), b.step(_ts(obs)))
+  np.testing.assert_array_equal(a.attention.fim.weights, b.attention.fim.weights)
+
+
+def test_bad_saved_files_give_clear_errors(env, tmp_path):
+  ctrl = controllers.make("learning", env)
+  with pytest.raises(FileNotFoundError, match="No saved learner"):
+    ctrl.load(str(tmp_path / "missing.npz"))
+  corrupt = tmp_path / "corrupt.npz"
+  corrupt.write_bytes(b"not a zip file at all")
+  with pytest.raises(ValueError, match="not a readable"):
+    ctrl.load(str(corrupt))
+  good = str(tmp_path / "good.npz")
+  ctrl.save(good)
+  with np.load(good) as data:
+    state = {k: data[k] for k in data.files}
+  state["w"] = np.zeros((10, 8))
+  np.savez(tmp_path / "shape.npz", **state)
+  with pytest.raises(ValueError, match="'w' has shape"):
+    ctrl.load(str(tmp_path / "shape.npz"))
+  del state["w"]
+  np.savez(tmp_path / "partial.npz", **state)
+  with pytest.raises(ValueError, match="missing \\['w'\\]"):
+    ctrl.load(str(tmp_path / "partial.npz"))
+  other = controllers.make("learning", env,
+                           params=controllers.LearningParams(gain_a=200.0))
+  with pytest.raises(ValueError, match="gain_a"):
+    other.load(good)
