@@ -13,12 +13,15 @@ domain; `TASKS.tagged("paper")` filters by tag. Unknown names raise the same
 import collections
 import inspect
 
+import numpy as np
 from dm_control import composer
 from dm_control.utils import containers
 
 from stepover_suite import arena as arena_lib
 from stepover_suite import ir_array as ir_array_lib
 from stepover_suite import quadruped
+from stepover_suite.tasks import schedules
+from stepover_suite.tasks import stepover as stepover_lib
 from stepover_suite.tasks import walk as walk_lib
 
 DOMAIN = "stepover"
@@ -63,6 +66,141 @@ def walk(random=None, distance=2.0, gait="default", noise=True,
                        control_timestep=control_timestep)
   return _environment(task, random, time_limit, environment_kwargs)
 
+
+_TRIAL_TIME_LIMIT = 120.0   # s: 2 m + a stride at the shortest adapted stride
+
+
+def _schedule_rng(random):
+  """The schedule's generator: from the task seed when it is an int."""
+  if isinstance(random, (int, np.integer)):
+    return np.random.default_rng(int(random))
+  if isinstance(random, np.random.RandomState):
+    return np.random.default_rng(random.randint(2**31))
+  return np.random.default_rng()
+
+
+def stepover_environment(schedule, random=None, base_distance=2.0, noise=True,
+                         d_trig=stepover_lib.DEFAULT_D_TRIG, physics_timestep=0.002,
+                         control_timestep=0.008, time_limit=_TRIAL_TIME_LIMIT,
+                         environment_kwargs=None):
+  """An environment running a custom schedule (a sequence of `schedules.Trial`).
+
+  The registered tasks are this with the paper's schedules; see their arguments.
+  """
+  task = stepover_lib.StepOver(
+      quadruped.Quadruped(), ir_array_lib.IRArray(), arena_lib.StepOverArena(),
+      schedule=schedule, base_distance=base_distance, d_trig=d_trig, noise=noise,
+      physics_timestep=physics_timestep, control_timestep=control_timestep)
+  return _environment(task, random, time_limit, environment_kwargs)
+
+
+def _check_height(obstacle_height):
+  if not (isinstance(obstacle_height, (int, float)) and 0 < obstacle_height < 0.05):
+    raise ValueError(f"obstacle_height must be a number of metres in (0, 0.05), got "
+                     f"{obstacle_height!r}.")
+  return float(obstacle_height)
+
+
+def _count(num_trials, default):
+  n = default if num_trials is None else num_trials
+  if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+    raise ValueError(f"num_trials must be a positive integer, got {num_trials!r}.")
+  return int(n)
+
+
+_COMMON_DOC = """
+  Args:
+    random: seed (int; also seeds the schedule), `np.random.RandomState` or None.
+    num_trials: {num_trials}
+    base_distance: toe-to-obstacle distance at psl = 0, m (the paper's 2 m).
+    obstacle_height: m.
+    noise: sensor and actuator noise (`True`: the documented defaults; on by default).
+    d_trig: trigger distance of the step-over cue, m.
+    physics_timestep, control_timestep: s.
+    time_limit: per trial, s.
+    environment_kwargs: extra keyword arguments of `composer.Environment`.
+"""
+
+
+def _register(name, tags, build, num_trials_doc, fixed_height=True):
+  """Registers a step-over task whose schedule is `build(n, height, rng)`."""
+  def factory(random=None, num_trials=None, base_distance=2.0,
+              obstacle_height=schedules.PAPER_HEIGHT, noise=True,
+              d_trig=stepover_lib.DEFAULT_D_TRIG, physics_timestep=0.002,
+              control_timestep=0.008, time_limit=_TRIAL_TIME_LIMIT,
+              environment_kwargs=None):
+    height = _check_height(obstacle_height)
+    schedule = build(num_trials, height, _schedule_rng(random))
+    return stepover_environment(schedule, random, base_distance, noise, d_trig,
+                                physics_timestep, control_timestep, time_limit,
+                                environment_kwargs)
+  factory.__name__ = name
+  factory.__doc__ = (build.__doc__ or "") + _COMMON_DOC.format(num_trials=num_trials_doc)
+  TASKS.add(*tags)(factory)
+
+
+def _single_ap(n, h, rng):
+  """Figs. 5-7: psl = 0.57; the opening walk, then `num_trials` (10) trials."""
+  return schedules.single_ap(_count(n, 10), h)
+
+
+def _paired(a, b):
+  def build(n, h, rng):
+    """Figs. 8-9: a fresh learner; n at psl a, n at b, 5 walks, n at a, n at b."""
+    return schedules.paired(a, b, _count(n, 10), 5, h)
+  return build
+
+
+def _psl_sweep(n, h, rng):
+  """Fig. 10: psl 0, 0.1, ..., 0.9 and 0.85; `num_trials` (10) each, fresh learner each."""
+  return schedules.psl_sweep(_count(n, 10), height=h)
+
+
+def _random(n_positions):
+  def build(n, h, rng):
+    """Fig. 11: psl = k/N, k uniform with replacement; `num_trials` (500) trials."""
+    return schedules.random_psl_block(n_positions, _count(n, 500), rng, h)
+  return build
+
+
+def _scaled_counts(n, default=(100, 200, 200)):
+  if n is None:
+    return default
+  total = _count(n, 500)
+  counts = [max(1, round(total * c / sum(default))) for c in default]
+  counts[-1] = max(1, total - sum(counts[:-1]))
+  return tuple(counts)
+
+
+def _gait_change(n, h, rng):
+  """Fig. 12a: N = 10000; default gait 100 trials, fast 200, slow 200."""
+  del h
+  return schedules.gait_change(rng, _scaled_counts(n))
+
+
+def _size_change(n, h, rng):
+  """Fig. 12b: N = 10000; 0.85 cm 100 trials, 0.5 cm 200, 1 cm 200."""
+  del h
+  return schedules.size_change(rng, _scaled_counts(n))
+
+
+_register("single_ap", ("paper", "fig5", "fig6", "fig7", "short"), _single_ap,
+          "obstacle trials after the opening walk (10).")
+_register("paired_equivalent", ("paper", "fig8", "fig9"), _paired(0.0, 1.0),
+          "trials per block (10).")
+_register("paired_disjoint", ("paper", "fig8", "fig9"), _paired(0.0, 0.7),
+          "trials per block (10).")
+_register("paired_interfering", ("paper", "fig8", "fig9"), _paired(0.0, 0.4),
+          "trials per block (10).")
+_register("psl_sweep", ("paper", "fig10"), _psl_sweep, "trials per psl (10).")
+for _n in (6, 8, 10, 15, 20, 10000):
+  _register(f"random_psl_n{_n}", ("paper", "fig11", "random"), _random(_n),
+            "obstacle trials after the opening walk (500).")
+_register("gait_change", ("paper", "fig12"), _gait_change,
+          "obstacle trials, split 1:2:2 over the gaits (500).")
+_register("size_change", ("paper", "fig12"), _size_change,
+          "obstacle trials, split 1:2:2 over the sizes (500); obstacle_height is "
+          "ignored.")
 
 _DOMAINS = {DOMAIN: TASKS}
 

@@ -72,10 +72,14 @@ def test_detections_then_a_stumble_in_the_air_shorten_the_stride(env):
   assert ctrl.trial_record()["n_detections"] > 0
   active = ctrl.stm.x > ctrl.params.trace_eps
   assert active.any() and not active[:7].any()
-  # Cue; wait for the reflex swing, then a fore-side touch while the paw is in the air.
+  # Cue; wait for the reflex swing. The paw is still standing (sole loaded) when the
+  # swing begins: that is not a contact in the air.
   while ctrl.cpg.reflex_state != cpg_lib.REFLEX_ACTIVE:
     ctrl.step(_ts(_obs(cue=1.0)))
-  ctrl.step(_ts(_obs(cue=1.0, fore=0.5)))
+  ctrl.step(_ts(_obs(cue=1.0)))
+  assert ctrl.signal.delta == 0
+  ctrl.step(_ts(_obs(cue=1.0, sole=0.0)))   # lift-off
+  ctrl.step(_ts(_obs(cue=1.0, sole=0.0, fore=0.5)))   # stumble in the air
   assert ctrl.signal.delta == -1
   assert np.all(ctrl.w[active] < 0) and np.all(ctrl.w[~active] == 0)
   cols = np.abs(ctrl.w).sum(axis=0)

@@ -83,6 +83,7 @@ class LearningPolicy(policy.CPGPolicy):
     self._phase = self.cpg.phase
     self._stride = self.cpg.stride
     self._since_placed = 0.0
+    self._lifted = False
     self._n_detections = 0
     self._activation = np.zeros((self.params.n_sensors, self.params.n_phases), int)
     self._approach = False
@@ -122,9 +123,15 @@ class LearningPolicy(policy.CPGPolicy):
     placed = state == cpg_lib.REFLEX_DONE
     if placed:
       self._since_placed += self._dt
+    sole = obs[names.OBS_SOLE_TOUCH][_RF]
+    fore, back = obs[names.OBS_PAW_FORE_TOUCH][_RF], obs[names.OBS_PAW_BACK_TOUCH][_RF]
+    # In the air: from the paw's lift-off (its touches all read 0 after the reflex
+    # swing began) to the end of the swing.
+    if state == cpg_lib.REFLEX_ACTIVE and not self._lifted:
+      th = self.params.touch_threshold
+      self._lifted = sole <= th and fore <= th and back <= th
     delta = self.signal.observe(
-        obs[names.OBS_SOLE_TOUCH][_RF], obs[names.OBS_PAW_FORE_TOUCH][_RF],
-        obs[names.OBS_PAW_BACK_TOUCH][_RF], in_air=state == cpg_lib.REFLEX_ACTIVE,
+        sole, fore, back, in_air=state == cpg_lib.REFLEX_ACTIVE and self._lifted,
         placed=placed, time_since_placed=self._since_placed)
     if delta:
       adaptation.update_weights(self.w, self.stm.x, delta, self.params)

@@ -59,6 +59,7 @@ class CPGPolicy:
     self.cpg.reset()
     self._gait_obs = None
     self.last_events = 0
+    self._strides = []
 
   def _follow_gait(self, observation):
     gait_obs = observation[names.OBS_GAIT]
@@ -76,7 +77,14 @@ class CPGPolicy:
     if observation[names.OBS_STEPOVER_CUE][0] > 0.5:
       self.cpg.arm_reflex()
     self.last_events = self.cpg.step(self._substeps)
+    if self.last_events & cpg_lib.EVENT_STRIDE:
+      self._strides.append({"stride": self.cpg.stride - 1, "mu": float(self.cpg.mu),
+                            "bl": 0.0, "n_detections": 0, "delta": 0})
     return self._action.copy()
+
+  def stride_records(self):
+    """One row per completed stride (the CPG has constant μ, no learning)."""
+    return [dict(r) for r in self._strides]
 
   def trial_record(self):
     return {"delta": 0, "n_detections": 0, "approach_mu": float(self.cpg.mu),

@@ -1,0 +1,78 @@
+"""Calibration sweep of the step-over reflex (issue "experiments").
+
+Sweeps where the right fore paw stands when the cue comes, i.e. the gap between toe and
+obstacle at the reflex swing, across a whole stride in `--step` steps (≤ 5 mm), by
+moving the start distance. For each run it prints the gap at the reflex, the outcome,
+the simulator's first RF-obstacle contact (and whether the paw was still in the air),
+and the δ the `learning` controller raises from its touch sensors. Then: the clean
+window's width (share of a stride), whether every contact in the air gave δ = −1 and
+every contact after placement δ = +1, and whether any run ended `short`.
+
+  python benchmarks/reflex_calibration.py [--d_trig=0.095] [--step=0.003] [--noise]
+"""
+
+import numpy as np
+from absl import app
+from absl import flags
+
+from stepover_suite import controllers
+from stepover_suite import suite
+from stepover_suite.tasks import schedules
+from stepover_suite.tasks import stepover
+
+_D_TRIG = flags.DEFINE_float("d_trig", stepover.DEFAULT_D_TRIG, "Trigger distance, m.")
+_STEP = flags.DEFINE_float("step", 0.003, "Start-distance step, m (<= 5 mm).")
+_BASE = flags.DEFINE_float("base_distance", 0.5, "Shortest start distance, m.")
+_NOISE = flags.DEFINE_bool("noise", False, "Sensor and actuator noise.")
+_HEIGHT = flags.DEFINE_float("height", schedules.PAPER_HEIGHT, "Obstacle height, m.")
+
+
+def sweep(d_trig, step, base, noise, height):
+  sl = stepover.nominal_stride()
+  rows = []
+  for offset in np.arange(0.0, sl + 1e-9, step):
+    env = suite.stepover_environment(
+        (schedules.Trial(0.0, height),), random=0, base_distance=base + offset,
+        noise=noise, d_trig=d_trig)
+    ctrl = controllers.make("learning", env)
+    ts = env.reset()
+    ctrl.begin_trial()
+    while not ts.last():
+      ts = env.step(ctrl.step(ts))
+    rec = env.task.trial_record()
+    rows.append(dict(offset=offset, gap=rec["gap_at_reflex_m"], outcome=rec["outcome"],
+                     contact=rec["contact"], in_air=env.task.contact_in_air,
+                     delta=ctrl.trial_record()["delta"], step=env.task.reflex_step))
+  return sl, sorted(rows, key=lambda r: r["gap"])
+
+
+def main(argv):
+  del argv
+  sl, rows = sweep(_D_TRIG.value, _STEP.value, _BASE.value, _NOISE.value, _HEIGHT.value)
+  print(f"d_trig {_D_TRIG.value * 100:.1f} cm, nominal stride {sl * 100:.2f} cm, "
+        f"obstacle {_HEIGHT.value * 100:.2f} cm, noise {'on' if _NOISE.value else 'off'}")
+  print(f"{'gap cm':>8s} {'outcome':>10s} {'contact':>8s} {'when':>7s} {'delta':>6s} "
+        f"{'reflex step cm':>15s}")
+  for r in rows:
+    when = "" if r["contact"] == "none" else ("air" if r["in_air"] else "placed")
+    print(f"{r['gap'] * 100:8.2f} {r['outcome']:>10s} {r['contact']:>8s} {when:>7s} "
+          f"{r['delta']:6d} {r['step'] * 100:15.2f}")
+  gaps = np.array([r["gap"] for r in rows])
+  clean = gaps[[r["outcome"] == "clean" for r in rows]]
+  width = (clean.max() - clean.min() + _STEP.value) if clean.size else 0.0
+  agree = all((r["delta"] == -1) if r["in_air"] else (r["delta"] in (1, 0))
+              for r in rows if r["contact"] != "none")
+  placed_plus = all(r["delta"] == 1 for r in rows
+                    if r["contact"] in ("fore", "back") and not r["in_air"])
+  shorts = sum(r["outcome"] == "short" for r in rows)
+  print(f"\nclean window: {clean.min() * 100 if clean.size else float('nan'):.2f}-"
+        f"{clean.max() * 100 if clean.size else float('nan'):.2f} cm, width "
+        f"{width * 100:.2f} cm = {width / sl:.2f} of a stride (target <= 0.25)")
+  print(f"contacts in the air all gave delta = -1 (and after placement never -1): "
+        f"{'yes' if agree else 'NO'}; fore/back contacts after placement all gave "
+        f"delta = +1: {'yes' if placed_plus else 'NO'}")
+  print(f"'short' outcomes: {shorts} (target 0)")
+
+
+if __name__ == "__main__":
+  app.run(main)

@@ -1,0 +1,107 @@
+"""Trial schedules of the paper's experiments (SPEC "Experiments").
+
+A schedule is a tuple of `Trial`s: each trial's psl (start position as a fraction of a
+stride), obstacle height (0: a 2 m walk without obstacle) and gait, and whether the
+learner is reset before it. Every fresh learner begins with one no-obstacle trial that
+trains the forward model; it is part of the schedule and recorded. Random schedules
+draw from a `numpy.random.Generator` seeded by the task's seed.
+"""
+
+import dataclasses
+
+import numpy as np
+
+PAPER_HEIGHT = 0.0085   # m
+
+
+@dataclasses.dataclass(frozen=True)
+class Trial:
+  """One trial of a schedule.
+
+  Attributes:
+    psl: start at base distance + psl · (nominal stride) from the obstacle, in [0, 1].
+    obstacle_height: m; 0 for a walk without obstacle.
+    gait: `default`, `fast` or `slow`.
+    reset_learner: the runner starts a fresh learner before this trial.
+  """
+  psl: float = 0.0
+  obstacle_height: float = PAPER_HEIGHT
+  gait: str = "default"
+  reset_learner: bool = False
+
+  def __post_init__(self):
+    if not 0.0 <= self.psl <= 1.0:
+      raise ValueError(f"psl must be in [0, 1], got {self.psl!r}.")
+    if not self.obstacle_height >= 0.0:
+      raise ValueError(f"obstacle_height must be >= 0 m, got {self.obstacle_height!r}.")
+
+  @property
+  def has_obstacle(self):
+    return self.obstacle_height > 0
+
+
+def _fresh(trials, gait="default"):
+  """A fresh learner's block: the opening no-obstacle walk, then `trials`."""
+  return (Trial(0.0, 0.0, gait, reset_learner=True),) + tuple(trials)
+
+
+def repeat_psl(psl, n, height=PAPER_HEIGHT, gait="default"):
+  return tuple(Trial(psl, height, gait) for _ in range(n))
+
+
+def single_ap(num_trials=10, height=PAPER_HEIGHT):
+  """Figs. 5-7: psl = 0.57 repeated."""
+  return _fresh(repeat_psl(0.57, num_trials, height))
+
+
+def paired(psl_a, psl_b, n=10, n_walk=5, height=PAPER_HEIGHT):
+  """Figs. 8-9: n at a, n at b, n_walk without obstacle, n at a, n at b."""
+  return _fresh(repeat_psl(psl_a, n, height) + repeat_psl(psl_b, n, height)
+                + repeat_psl(0.0, n_walk, 0.0) + repeat_psl(psl_a, n, height)
+                + repeat_psl(psl_b, n, height))
+
+
+PSL_SWEEP = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.85, 0.9)
+
+
+def psl_sweep(n=10, psls=PSL_SWEEP, height=PAPER_HEIGHT):
+  """Fig. 10: n trials at each psl, a fresh learner for each psl."""
+  out = ()
+  for psl in psls:
+    out += _fresh(repeat_psl(psl, n, height))
+  return out
+
+
+def random_psl(n_positions, num_trials, rng, height=PAPER_HEIGHT, gait="default"):
+  """Fig. 11: psl = k/N with k uniform in {0 … N−1}, with replacement."""
+  ks = rng.integers(0, n_positions, size=num_trials)
+  return tuple(Trial(float(k) / n_positions, height, gait) for k in ks)
+
+
+def random_psl_block(n_positions, num_trials, rng, height=PAPER_HEIGHT):
+  return _fresh(random_psl(n_positions, num_trials, rng, height))
+
+
+def gait_change(rng, counts=(100, 200, 200), n_positions=10000):
+  """Fig. 12a: default gait, then fast, then slow; N = 10000 positions."""
+  trials = ()
+  for gait, n in zip(("default", "fast", "slow"), counts):
+    trials += random_psl(n_positions, n, rng, gait=gait)
+  return _fresh(trials)
+
+
+def size_change(rng, counts=(100, 200, 200), n_positions=10000):
+  """Fig. 12b: 0.85 cm, then 0.5 cm, then 1 cm; N = 10000 positions."""
+  trials = ()
+  for height, n in zip((0.0085, 0.005, 0.01), counts):
+    trials += random_psl(n_positions, n, rng, height=height)
+  return _fresh(trials)
+
+
+def truncate(schedule, num_trials):
+  """The first `num_trials` trials of a schedule (the opening walk included)."""
+  if num_trials is None:
+    return schedule
+  if int(num_trials) != num_trials or num_trials < 1:
+    raise ValueError(f"num_trials must be a positive integer, got {num_trials!r}.")
+  return tuple(schedule[:int(num_trials)])
