@@ -17,6 +17,7 @@ from absl import flags
 
 from stepover_suite import controllers
 from stepover_suite import suite
+from stepover_suite.controllers import cpg as cpg_lib
 from stepover_suite.tasks import schedules
 from stepover_suite.tasks import stepover
 
@@ -25,16 +26,19 @@ _STEP = flags.DEFINE_float("step", 0.003, "Start-distance step, m (<= 5 mm).")
 _BASE = flags.DEFINE_float("base_distance", 0.5, "Shortest start distance, m.")
 _NOISE = flags.DEFINE_bool("noise", False, "Sensor and actuator noise.")
 _HEIGHT = flags.DEFINE_float("height", schedules.PAPER_HEIGHT, "Obstacle height, m.")
+_KNEE = flags.DEFINE_float("reflex_knee_factor", None,
+                           "Knee flexion of the reflex swing in units of theta_sw.")
+_MU_REFLEX = flags.DEFINE_float("mu_reflex", None, "RF mu during the reflex swing.")
 
 
-def sweep(d_trig, step, base, noise, height):
+def sweep(d_trig, step, base, noise, height, cpg_params=None):
   sl = stepover.nominal_stride()
   rows = []
   for offset in np.arange(0.0, sl + 1e-9, step):
     env = suite.stepover_environment(
         (schedules.Trial(0.0, height),), random=0, base_distance=base + offset,
         noise=noise, d_trig=d_trig)
-    ctrl = controllers.make("learning", env)
+    ctrl = controllers.make("learning", env, cpg_params=cpg_params)
     ts = env.reset()
     ctrl.begin_trial()
     while not ts.last():
@@ -48,7 +52,13 @@ def sweep(d_trig, step, base, noise, height):
 
 def main(argv):
   del argv
-  sl, rows = sweep(_D_TRIG.value, _STEP.value, _BASE.value, _NOISE.value, _HEIGHT.value)
+  overrides = {k: f.value for k, f in (("reflex_knee_factor", _KNEE),
+                                       ("mu_reflex", _MU_REFLEX)) if f.value is not None}
+  cpg_params = cpg_lib.CPGParams(**overrides) if overrides else None
+  sl, rows = sweep(_D_TRIG.value, _STEP.value, _BASE.value, _NOISE.value, _HEIGHT.value,
+                   cpg_params)
+  if overrides:
+    print(f"CPG overrides: {overrides}")
   print(f"d_trig {_D_TRIG.value * 100:.1f} cm, nominal stride {sl * 100:.2f} cm, "
         f"obstacle {_HEIGHT.value * 100:.2f} cm, noise {'on' if _NOISE.value else 'off'}")
   print(f"{'gap cm':>8s} {'outcome':>10s} {'contact':>8s} {'when':>7s} {'delta':>6s} "

@@ -139,8 +139,8 @@ def test_knee_flexes_by_theta_swing_during_swing():
     np.testing.assert_allclose(np.rad2deg(c.action[1::3]), c.hip_angles_deg)
 
 
-def test_reflex_uses_mu_400_and_double_knee_flexion_for_one_rf_swing():
-  c = cpg_lib.CPG()
+def test_reflex_uses_mu_400_and_extra_knee_flexion_for_one_rf_swing():
+  c = cpg_lib.CPG(cpg_lib.CPGParams(reflex_knee_factor=2.0))   # the paper's 2 θ_sw
   _run(c, 2.0)
   while c.z[cpg_lib.RF] > 0:   # into RF's stance
     c.step(1)

@@ -77,7 +77,11 @@ class CPGParams:
     theta_stance_deg: θ_st, the knees' stance reference, deg.
     mu_nominal: μ = a_k² of an unadapted stride, deg² (100: 10° amplitude, ≈ 7 cm).
     mu_reflex: μ of RF during the reflex swing, deg² ((2 a_k)² = 400).
-    reflex_knee_factor: knee flexion of the reflex swing in units of θ_sw (2).
+    reflex_knee_factor: knee flexion of the reflex swing in units of θ_sw. The paper
+      doubles it (2); on this robot 2 θ_sw lifts the paw ≈ 3 cm and clears the bar from
+      every gap between 1.2 and 4.7 cm (half a stride, where the paper's Fig. 10 implies
+      under a fifth), so the suite uses 1.5: a clean window of 4.6-5.0 cm
+      (benchmarks/reflex_calibration.py).
     n_phases: number of equal-time stride phases n_p.
   """
   alpha: float = 0.05
@@ -90,7 +94,7 @@ class CPGParams:
   theta_stance_deg: float = 0.0
   mu_nominal: float = 100.0
   mu_reflex: float = 400.0
-  reflex_knee_factor: float = 2.0
+  reflex_knee_factor: float = 1.5
   n_phases: int = 16
 
   def __post_init__(self):

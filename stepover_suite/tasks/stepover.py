@@ -3,9 +3,10 @@
 One episode is one trial of the task's schedule. The robot starts in the same pose and
 CPG phase every trial, with the right fore toe at base_distance + psl · sl from the
 obstacle's near face (sl: the nominal stride of the trial's gait, measured by
-`nominal_stride`). The task raises `stepover_cue` while the right fore toe stands
-within the constant trigger distance `d_trig` of the obstacle; the controller's next
-right-fore swing is the reflex swing. The episode ends `settle_time` after that swing
+`nominal_stride`). The task raises `stepover_cue` once the right fore paw stands (its
+sole loaded) with its toe within the constant trigger distance `d_trig` of the
+obstacle; the controller's next right-fore swing is the reflex swing, which the task
+sees begin when that paw leaves the ground (gap at the reflex: where it stood). The episode ends `settle_time` after that swing
 (its paw placed), on a fall, or at the time limit. Trials without obstacle are 2 m
 walks.
 
@@ -28,11 +29,13 @@ from stepover_suite import constants as names
 from stepover_suite.tasks import base
 from stepover_suite.tasks import schedules as schedules_lib
 
-DEFAULT_D_TRIG = 0.095       # m (calibrated: benchmarks/reflex_calibration.py)
+DEFAULT_D_TRIG = 0.085       # m (calibrated: benchmarks/reflex_calibration.py)
 DEFAULT_SETTLE = 0.4         # s after the reflex swing
 APPROACH_DISTANCE = 0.40     # m: strides that begin this close are the approach
 WALK_DISTANCE = 2.0          # m: trials without obstacle
 _TOE = 0.01                  # m: paw box half-length (toe = its front face)
+LIFT_HEIGHT = 0.003          # m: a paw whose lowest corner is this high has lifted
+TOUCH_THRESHOLD = 0.05       # N: a sole reading above this is a standing paw
 _SIDE_X = 0.0085             # m: |x| beyond this (paw frame) is a fore or back contact
 _SOLE_Z = -0.0085            # m: z below this (paw frame) is a sole contact
 
@@ -138,6 +141,8 @@ class StepOver(base.StepOverTask):
     self._phase = "approach"   # approach → cued → reflex → settle → done
     self._gap_at_reflex = float("nan")
     self._reflex_toe = float("nan")
+    self._standing_gap = float("nan")
+    self._standing_toe = float("nan")
     self._reflex_step = float("nan")
     self._reflex_end_time = None
     self._contact = "none"
@@ -159,20 +164,36 @@ class StepOver(base.StepOverTask):
     self._track_rf_swing(physics, action[3 * names.RIGHT_FORE_INDEX + 1])
 
   def _track_rf_swing(self, physics, rf_pitch):
-    """The reflex swing: RF's commanded hip pitch rises (swing) after the cue."""
+    """The reflex swing: it begins when the RF paw leaves the ground after the cue
+    (the gap is the one it stood at), and ends when RF's commanded hip pitch stops
+    rising (the end of the swing: the paw is being placed)."""
     prev = self._rf_prev
     self._rf_prev = rf_pitch
+    if self._phase == "cued":
+      if self._rf_sole(physics) > TOUCH_THRESHOLD:
+        self._standing_gap = self.gap(physics)
+        self._standing_toe = self._toe_x(physics)
+      elif self._paw_height(physics) > LIFT_HEIGHT:
+        self._phase = "reflex"
+        self._gap_at_reflex = self._standing_gap
+        self._reflex_toe = self._standing_toe
     if prev is None:
       return
     rising = rf_pitch > prev
-    if rising and not self._rf_rising and self._phase == "cued":
-      self._phase = "reflex"
-      self._gap_at_reflex = self.gap(physics)
-      self._reflex_toe = self._toe_x(physics)
-    elif not rising and self._rf_rising and self._phase == "reflex":
+    if not rising and self._rf_rising and self._phase == "reflex":
       self._phase = "settle"
       self._reflex_end_time = float(physics.time())
     self._rf_rising = rising
+
+  def _rf_sole(self, physics):
+    return float(self._walker.touch(physics, "sole")[names.RIGHT_FORE_INDEX])
+
+  def _paw_height(self, physics):
+    """Height of the RF paw box's lowest corner above the floor, m."""
+    xmat = physics.data.geom_xmat[self._paw_geom]
+    half = physics.model.geom_size[self._paw_geom]
+    return float(physics.data.geom_xpos[self._paw_geom, 2]
+                 - abs(xmat[6]) * half[0] - abs(xmat[7]) * half[1] - abs(xmat[8]) * half[2])
 
   def _close_stride(self, physics):
     super()._close_stride(physics)
@@ -202,9 +223,12 @@ class StepOver(base.StepOverTask):
         self._finish("none")
       return
     gap = self.gap(physics)
-    if self._phase == "approach" and gap <= self._d_trig:
+    if (self._phase == "approach" and gap <= self._d_trig
+        and self._rf_sole(physics) > TOUCH_THRESHOLD):
       self._phase = "cued"
       self._cue[0] = 1.0
+      self._standing_gap = gap
+      self._standing_toe = self._toe_x(physics)
     if gap < 0.05 or self._phase in ("reflex", "settle"):
       self._check_contact(physics)
     if self._phase == "settle" and (

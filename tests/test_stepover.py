@@ -1,0 +1,117 @@
+"""The step-over tasks: registry, trial protocol, records, reproducibility."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from stepover_suite import controllers
+from stepover_suite import experiment
+from stepover_suite import suite
+from stepover_suite.tasks import schedules
+
+TASKS = [t for t in suite.TASKS_BY_DOMAIN["stepover"] if t != "walk"]
+SHORT = {"num_trials": 2, "base_distance": 0.3}
+
+
+@pytest.mark.parametrize("name", TASKS)
+def test_every_task_loads_resets_and_steps(name):
+  env = suite.load("stepover", name, task_kwargs=dict(SHORT, random=0))
+  assert env.task.num_trials >= 2
+  assert env.task.schedule[0].reset_learner and not env.task.schedule[0].has_obstacle
+  ts = env.reset()
+  for _ in range(5):
+    ts = env.step(env.physics.data.ctrl.copy())
+  assert not ts.last()
+
+
+def test_schedules_follow_the_paper():
+  sched = suite.load("stepover", "paired_disjoint", task_kwargs={"random": 0}).task.schedule
+  psl = [t.psl for t in sched[1:] if t.has_obstacle]
+  assert len(sched) == 1 + 10 + 10 + 5 + 10 + 10
+  assert psl == [0.0] * 10 + [0.7] * 10 + [0.0] * 10 + [0.7] * 10
+  sweep = suite.load("stepover", "psl_sweep", task_kwargs={"random": 0}).task.schedule
+  assert sum(t.reset_learner for t in sweep) == 11
+  assert sorted({t.psl for t in sweep if t.has_obstacle}) == sorted(schedules.PSL_SWEEP)
+  rnd = suite.load("stepover", "random_psl_n6", task_kwargs={"random": 0}).task.schedule
+  assert len(rnd) == 501 and {t.psl * 6 for t in rnd[1:]} <= set(range(6))
+  again = suite.load("stepover", "random_psl_n6", task_kwargs={"random": 0}).task.schedule
+  other = suite.load("stepover", "random_psl_n6", task_kwargs={"random": 1}).task.schedule
+  assert again == rnd and other != rnd
+  gaits = suite.load("stepover", "gait_change", task_kwargs={"random": 0}).task.schedule
+  assert [t.gait for t in gaits[1:]].count("fast") == 200
+  sizes = suite.load("stepover", "size_change", task_kwargs={"random": 0}).task.schedule
+  assert {t.obstacle_height for t in sizes[1:]} == {0.0085, 0.005, 0.01}
+
+
+def test_bad_task_kwargs_are_value_errors():
+  with pytest.raises(ValueError, match="num_trials"):
+    suite.load("stepover", "single_ap", task_kwargs={"num_trials": 0})
+  with pytest.raises(ValueError, match="obstacle_height"):
+    suite.load("stepover", "single_ap", task_kwargs={"obstacle_height": -1})
+  with pytest.raises(ValueError, match="base_distance"):
+    suite.load("stepover", "single_ap", task_kwargs={"base_distance": 0})
+  with pytest.raises(ValueError, match="Unknown task_kwargs"):
+    suite.load("stepover", "single_ap", task_kwargs={"psl": 0.3})
+  with pytest.raises(ValueError, match="psl"):
+    schedules.Trial(psl=1.5)
+
+
+@pytest.fixture(scope="module")
+def short_table():
+  return experiment.run("single_ap", controller="learning", seed=0, num_trials=2,
+                        task_kwargs={"base_distance": 0.3}, strides=True)
+
+
+def test_short_schedule_runs_end_to_end_with_the_spec_columns(short_table):
+  trials, strides = short_table
+  assert list(trials.columns) == list(experiment.TRIAL_COLUMNS)
+  assert list(strides.columns) == list(experiment.STRIDE_COLUMNS)
+  assert len(trials) == 3
+  walk, obstacle = trials.iloc[0], trials.iloc[1:]
+  assert walk["outcome"] == "none" and walk["obstacle_height_m"] == 0
+  assert set(obstacle["outcome"]) <= {"clean", "collision", "short", "fall", "timeout"}
+  assert set(obstacle["contact"]) <= {"none", "fore", "back", "sole"}
+  assert np.all(np.isfinite(obstacle["gap_at_reflex_m"]))
+  assert np.all((obstacle["approach_stride_m"] > 0.05) & (obstacle["approach_stride_m"] < 0.1))
+  assert set(trials["delta"]) <= {-1, 0, 1}
+  assert strides["in_approach"].dtype == bool and strides["in_approach"].any()
+
+
+def test_same_seed_same_table(short_table):
+  again = experiment.run("single_ap", controller="learning", seed=0, num_trials=2,
+                         task_kwargs={"base_distance": 0.3}, strides=True)
+  cols = [c for c in experiment.TRIAL_COLUMNS if c != "wall_time_s"]
+  pd.testing.assert_frame_equal(short_table[0][cols], again[0][cols])
+  pd.testing.assert_frame_equal(short_table[1], again[1])
+
+
+def test_cue_comes_within_d_trig_and_reward_matches_outcome():
+  env = suite.load("stepover", "single_ap", task_kwargs={"random": 0, "num_trials": 1,
+                                                          "base_distance": 0.3})
+  ctrl = controllers.make("cpg", env)
+  env.reset()   # the opening walk: skipped here
+  ts = env.reset()
+  ctrl.begin_trial()
+  cue_gaps, reward = [], 0.0
+  while not ts.last():
+    ts = env.step(ctrl.step(ts))
+    if ts.observation["stepover_cue"][0] and not cue_gaps:
+      cue_gaps.append(env.task.gap(env.physics))
+    reward += ts.reward or 0.0
+  record = env.task.trial_record()
+  assert cue_gaps and cue_gaps[0] <= env.task._d_trig  # pylint: disable=protected-access
+  assert record["gap_at_reflex_m"] <= env.task._d_trig  # pylint: disable=protected-access
+  assert reward == {"clean": 1.0, "collision": -1.0}.get(record["outcome"], 0.0)
+
+
+def test_a_fall_ends_the_trial_with_outcome_fall():
+  env = suite.load("stepover", "single_ap", task_kwargs={"random": 0, "num_trials": 1})
+  env.reset()
+  ts = env.reset()
+  folded = np.tile([0.0, 1.2, 1.4], 4)
+  folded[7:12:3], folded[8:12:3] = -1.2, -1.4
+  steps = 0
+  while not ts.last() and steps < 500:
+    ts = env.step(folded)
+    steps += 1
+  assert ts.last() and env.task.trial_record()["outcome"] == "fall"
