@@ -80,8 +80,9 @@ class CPGParams:
     reflex_knee_factor: knee flexion of the reflex swing in units of θ_sw. The paper
       doubles it (2); on this robot 2 θ_sw lifts the paw ≈ 3 cm and clears the bar from
       every gap between 1.2 and 4.7 cm (half a stride, where the paper's Fig. 10 implies
-      under a fifth), so the suite uses 1.5: a clean window of 4.6-5.0 cm
-      (benchmarks/reflex_calibration.py).
+      under a fifth), so the suite uses 1.6: a clean window of 3.8-5.0 cm, 0.22 of a
+      stride (1.5: 0.11, too narrow for the noise; 1.7: 0.27; from
+      benchmarks/reflex_calibration.py).
     n_phases: number of equal-time stride phases n_p.
   """
   alpha: float = 0.05
@@ -94,7 +95,7 @@ class CPGParams:
   theta_stance_deg: float = 0.0
   mu_nominal: float = 100.0
   mu_reflex: float = 400.0
-  reflex_knee_factor: float = 1.5
+  reflex_knee_factor: float = 1.6
   n_phases: int = 16
 
   def __post_init__(self):
