@@ -39,6 +39,10 @@ class Walk(base.StepOverTask):
   def distance(self):
     return self._distance
 
+  # A one-trial schedule, so that runners treat `walk` like the other tasks.
+  num_trials = 1
+  next_trial = None
+
   def initialize_episode(self, physics, random_state):
     super().initialize_episode(physics, random_state)
     self._arena.place_obstacle(physics, random_state, height=0.0)

@@ -1,0 +1,121 @@
+"""Batch runs: tables, determinism, kill-and-resume, refusals."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pandas as pd
+import pytest
+from absl import app
+
+from stepover_suite import experiment
+from stepover_suite import run
+
+FLAGS = {"task": "single_ap", "controller": "learning", "repeats": 3, "trials": 1,
+         "seed": 7, "trace_cell": None, "base_distance": 0.3}
+
+
+def _batch(tmp_path, name, **overrides):
+  out = str(tmp_path / name)
+  return out, run.run_batch(dict(FLAGS, **overrides), out, workers=2)
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+  tmp = tmp_path_factory.mktemp("ref")
+  out, trials = _batch(tmp, "ref")
+  return out, trials
+
+
+def _rows(out):
+  trials = pd.read_parquet(os.path.join(out, "trials.parquet"))
+  strides = pd.read_parquet(os.path.join(out, "strides.parquet"))
+  return (trials.drop(columns="wall_time_s").sort_values(["repeat", "trial"])
+          .reset_index(drop=True), strides.sort_values(["repeat", "trial", "stride"])
+          .reset_index(drop=True))
+
+
+def test_tables_have_the_spec_columns_and_types(reference):
+  out, trials = reference
+  assert list(trials.columns) == list(experiment.TRIAL_COLUMNS)
+  strides = pd.read_parquet(os.path.join(out, "strides.parquet"))
+  assert list(strides.columns) == list(experiment.STRIDE_COLUMNS)
+  assert sorted(trials["repeat"].unique()) == [0, 1, 2]
+  assert len(trials) == 3 * 2   # the opening walk + one obstacle trial, per repeat
+  assert pd.api.types.is_string_dtype(trials["outcome"]) and trials["delta"].dtype.kind == "i"
+  assert strides["in_approach"].dtype == bool
+  meta = json.load(open(os.path.join(out, "run.json")))
+  assert meta["flags"] == FLAGS and len(meta["repeat_seeds"]) == 3
+  assert list(trials.groupby("repeat")["seed"].first()) == meta["repeat_seeds"]
+  assert {"mujoco", "dm_control", "numpy", "pandas"} <= set(meta["versions"])
+
+
+def test_same_flags_same_tables(reference, tmp_path):
+  out, _ = _batch(tmp_path, "again")
+  for a, b in zip(_rows(reference[0]), _rows(out)):
+    pd.testing.assert_frame_equal(a, b)
+
+
+def test_lost_repeat_is_rerun_on_resume_with_the_same_rows(reference, tmp_path):
+  out, _ = _batch(tmp_path, "partial")
+  # As if killed while repeat 1 ran: its parts and the merged tables never written.
+  for kind in ("trials", "strides"):
+    os.remove(os.path.join(out, "parts", f"repeat_00001.{kind}.parquet"))
+    os.remove(os.path.join(out, f"{kind}.parquet"))
+  assert run.done_repeats(out) == {0, 2}
+  run.run_batch(dict(FLAGS), out, resume=True, workers=1)
+  for a, b in zip(_rows(reference[0]), _rows(out)):
+    pd.testing.assert_frame_equal(a, b)
+
+
+def test_killed_process_resumes_to_the_uninterrupted_rows(reference, tmp_path):
+  out = str(tmp_path / "killed")
+  args = [sys.executable, "-m", "stepover_suite.run", "--task=single_ap",
+          "--controller=learning", "--repeats=3", "--trials=1", "--seed=7",
+          "--base_distance=0.3", "--workers=1", f"--output_dir={out}"]
+  proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                          start_new_session=True)
+  deadline = time.time() + 120
+  while not run.done_repeats(out) and time.time() < deadline:
+    time.sleep(0.05)
+  os.killpg(proc.pid, signal.SIGKILL)
+  proc.wait()
+  assert 1 <= len(run.done_repeats(out)) < 3
+  subprocess.run(args + ["--resume"], check=True, stdout=subprocess.DEVNULL,
+                 stderr=subprocess.DEVNULL)
+  for a, b in zip(_rows(reference[0]), _rows(out)):
+    pd.testing.assert_frame_equal(a, b)
+
+
+def test_existing_directory_and_changed_flags_are_refused(reference):
+  out, _ = reference
+  with pytest.raises(app.UsageError, match="exists and is not empty.*--resume"):
+    run.run_batch(dict(FLAGS), out)
+  with pytest.raises(app.UsageError, match="other flags.*seed"):
+    run.run_batch(dict(FLAGS, seed=8), out, resume=True)
+
+
+def test_bad_flags_exit_with_a_clear_message(tmp_path):
+  result = subprocess.run(
+      [sys.executable, "-m", "stepover_suite.run", "--task=single_ap", "--repeats=0",
+       f"--output_dir={tmp_path / 'x'}"], capture_output=True, text=True)
+  assert result.returncode != 0 and "repeats" in result.stderr
+  result = subprocess.run(
+      [sys.executable, "-m", "stepover_suite.run", "--task=single_ap",
+       "--trace_cell=11,3", f"--output_dir={tmp_path / 'y'}"],
+      capture_output=True, text=True)
+  assert result.returncode != 0 and "trace_cell" in result.stderr
+
+
+def test_trace_table_for_a_cell(tmp_path):
+  out, _ = _batch(tmp_path, "traced", repeats=1, trace_cell="9,11")
+  traces = pd.read_parquet(os.path.join(out, "traces.parquet"))
+  assert set(traces["cell_i"]) == {9} and set(traces["cell_j"]) == {11}
+  assert {"r", "h", "d", "o", "g", "x", "w", "bl", "mu", "delta"} <= set(traces.columns)
+
+
+def test_seeds_are_stable_in_the_number_of_repeats():
+  assert run.repeat_seeds(0, 5)[:3] == run.repeat_seeds(0, 3)
