@@ -58,7 +58,7 @@ def check(rows):
 
 def run_table(physics_timestep):
   """Seed 0's row per configuration, printed; plus every seed's drift and fall."""
-  rows, spread = [], []
+  rows = []
   for gait, mu in CONFIGS:
     walks = [gait_report.measure(gait, mu, physics_timestep, seed, _NOISE.value,
                                  _DISTANCE.value) for seed in range(_SEEDS.value)]

@@ -12,7 +12,7 @@ import pytest
 from absl import app
 
 from stepover_suite import experiment
-from stepover_suite import run
+from stepover_suite import batch as run
 
 FLAGS = {"task": "single_ap", "controller": "learning", "repeats": 3, "trials": 1,
          "seed": 7, "trace_cell": None, "base_distance": 0.3}
@@ -119,3 +119,11 @@ def test_trace_table_for_a_cell(tmp_path):
 
 def test_seeds_are_stable_in_the_number_of_repeats():
   assert run.repeat_seeds(0, 5)[:3] == run.repeat_seeds(0, 3)
+
+
+def test_dask_executor_gives_the_rows_of_the_process_executor(reference, tmp_path):
+  pytest.importorskip("dask.distributed")
+  out = str(tmp_path / "dask")
+  run.run_batch(dict(FLAGS), out, workers=2, executor="dask")
+  for a, b in zip(_rows(reference[0]), _rows(out)):
+    pd.testing.assert_frame_equal(a, b)

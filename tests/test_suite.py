@@ -1,6 +1,5 @@
 """suite.load, the registry and its errors (as dm_control.suite)."""
 
-import numpy as np
 import pytest
 from dm_control import composer
 

@@ -9,7 +9,6 @@ draw from a `numpy.random.Generator` seeded by the task's seed.
 
 import dataclasses
 
-import numpy as np
 
 PAPER_HEIGHT = 0.0085   # m
 

@@ -1,0 +1,248 @@
+"""Batch runs as a library: repeats of one task's schedule, in parallel, as tables.
+
+`run_batch(run_flags, output_dir, ...)` is what `python -m stepover_suite.run` calls
+(see there for the command line); `stepover_suite.reproduce` calls it for every task.
+A repeat is written atomically, as its own parquet files under `parts/`, when it
+finishes; a restarted run with `resume=True` runs only the missing repeats.
+"""
+
+
+import concurrent.futures
+import dataclasses
+import json
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pandas as pd
+from absl import app
+
+from stepover_suite import controllers
+from stepover_suite import experiment
+from stepover_suite import suite
+from stepover_suite.controllers import learning
+
+RUN_FLAGS = ("task", "controller", "repeats", "trials", "seed", "trace_cell",
+             "base_distance")
+
+@dataclasses.dataclass(frozen=True)
+class RepeatJob:
+  task: str
+  controller: str
+  repeat: int
+  seed: int
+  num_trials: int = None
+  base_distance: float = None
+  trace_cell: str = None
+
+
+def repeat_seeds(seed, repeats):
+  """Per-repeat seeds from `SeedSequence(seed)` (stable for any `repeats`)."""
+  children = np.random.SeedSequence(seed).spawn(repeats)
+  return [int(c.generate_state(1, dtype=np.uint32)[0]) for c in children]
+
+
+def run_repeat(job):
+  """One repeat: returns (trials, strides, traces, patterns) DataFrames (the last two
+  None without --trace_cell)."""
+  kwargs = {"random": job.seed}
+  if job.num_trials is not None:
+    kwargs["num_trials"] = job.num_trials
+  if job.base_distance is not None:
+    kwargs["base_distance"] = job.base_distance
+  env = suite.load(suite.DOMAIN, job.task, task_kwargs=kwargs)
+  trace = job.trace_cell is not None and job.controller == "learning"
+  ctrl = controllers.make(job.controller, env, **({"trace": True} if trace else {}))
+  traces, patterns = [], []
+
+  def collect(row):
+    if trace:
+      for t in ctrl.trace_records():
+        traces.append({"trial": row["trial"], **t})
+      counts = ctrl.activation_pattern()
+      for i, j in zip(*np.nonzero(counts)):
+        patterns.append({"task": job.task, "repeat": job.repeat, "trial": row["trial"],
+                         "psl": row["psl"], "i": int(i) + 1, "j": int(j) + 1,
+                         "count": int(counts[i, j])})
+
+  trial_rows, stride_rows = experiment.run_trials(
+      env, ctrl, task_name=job.task, repeat=job.repeat, seed=job.seed,
+      on_trial=collect)
+  trials = pd.DataFrame(trial_rows, columns=list(experiment.TRIAL_COLUMNS))
+  strides = pd.DataFrame(stride_rows, columns=list(experiment.STRIDE_COLUMNS))
+  if not trace:
+    return trials, strides, None, None
+  return (trials, strides, _trace_table(job, traces),
+          pd.DataFrame(patterns, columns=["task", "repeat", "trial", "psl", "i", "j",
+                                          "count"]))
+
+
+def _trace_table(job, traces):
+  if not traces:
+    return pd.DataFrame()
+  cell = None if job.trace_cell == "auto" else tuple(
+      int(v) for v in job.trace_cell.split(","))
+  (i, j), rows = learning.cell_trace(traces, cell)
+  table = pd.DataFrame(rows)
+  table.insert(0, "trial", [t["trial"] for t in traces])
+  table.insert(0, "repeat", job.repeat)
+  table.insert(0, "task", job.task)
+  table["cell_i"], table["cell_j"] = i, j
+  return table
+
+
+def _part(output_dir, repeat, kind):
+  return os.path.join(output_dir, "parts", f"repeat_{repeat:05d}.{kind}.parquet")
+
+
+def write_repeat(output_dir, repeat, tables):
+  """Writes one repeat's tables atomically (temporary file, then rename)."""
+  trials, strides, traces, patterns = tables
+  os.makedirs(os.path.join(output_dir, "parts"), exist_ok=True)
+  # The trials part is renamed last: its presence marks the repeat as done.
+  for kind, table in (("strides", strides), ("traces", traces), ("patterns", patterns),
+                      ("trials", trials)):
+    if table is None:
+      continue
+    path = _part(output_dir, repeat, kind)
+    tmp = path + ".tmp"
+    table.to_parquet(tmp, index=False)
+    os.replace(tmp, path)
+
+
+def done_repeats(output_dir):
+  parts = os.path.join(output_dir, "parts")
+  if not os.path.isdir(parts):
+    return set()
+  return {int(name.split("_")[1].split(".")[0]) for name in os.listdir(parts)
+          if name.endswith(".trials.parquet")}
+
+
+def merge(output_dir, repeats):
+  """Concatenates the parts of repeats 0..repeats-1 into the run's tables."""
+  for kind in ("trials", "strides", "traces", "patterns"):
+    paths = [_part(output_dir, r, kind) for r in range(repeats)]
+    paths = [p for p in paths if os.path.exists(p)]
+    if not paths:
+      continue
+    table = pd.concat([pd.read_parquet(p) for p in paths], ignore_index=True)
+    tmp = os.path.join(output_dir, f"{kind}.parquet.tmp")
+    table.to_parquet(tmp, index=False)
+    os.replace(tmp, os.path.join(output_dir, f"{kind}.parquet"))
+
+
+def _versions():
+  import dm_control  # pylint: disable=g-import-not-at-top
+  import mujoco  # pylint: disable=g-import-not-at-top
+  try:
+    from importlib import metadata  # pylint: disable=g-import-not-at-top
+    ours = metadata.version("stepover_suite")
+  except Exception:  # pylint: disable=broad-except
+    ours = "unknown"
+  return {"stepover_suite": ours, "mujoco": mujoco.__version__,
+          "dm_control": getattr(dm_control, "__version__", "unknown"),
+          "numpy": np.__version__, "pandas": pd.__version__,
+          "python": sys.version.split()[0]}
+
+
+def _git_revision():
+  try:
+    return subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
+                          cwd=os.path.dirname(__file__), check=True).stdout.strip()
+  except (OSError, subprocess.CalledProcessError):
+    return None
+
+
+def prepare_output(output_dir, run_flags, resume):
+  """Creates the run's directory and run.json, or checks them on --resume."""
+  meta_path = os.path.join(output_dir, "run.json")
+  if os.path.exists(output_dir) and os.listdir(output_dir):
+    if not resume:
+      raise app.UsageError(f"--output_dir {output_dir!r} exists and is not empty; pass "
+                           "--resume to continue that run, or choose a new directory.")
+    if not os.path.exists(meta_path):
+      raise app.UsageError(f"--resume: {output_dir!r} has no run.json; it is not a run "
+                           "directory.")
+    with open(meta_path) as f:
+      saved = json.load(f)["flags"]
+    differ = {k: (saved.get(k), v) for k, v in run_flags.items() if saved.get(k) != v}
+    if differ:
+      raise app.UsageError(f"--resume with other flags than the run in {output_dir!r}: "
+                           + ", ".join(f"{k}: was {a!r}, now {b!r}"
+                                       for k, (a, b) in differ.items()))
+    return
+  os.makedirs(output_dir, exist_ok=True)
+  meta = {"flags": run_flags, "versions": _versions(), "git_revision": _git_revision(),
+          "repeat_seeds": repeat_seeds(run_flags["seed"], run_flags["repeats"])}
+  tmp = meta_path + ".tmp"
+  with open(tmp, "w") as f:
+    json.dump(meta, f, indent=2)
+  os.replace(tmp, meta_path)
+
+
+class _Progress:
+  """Trials done, clean rate so far and time left, on stderr."""
+
+  def __init__(self, total_repeats, already):
+    self._total, self._done, self._start = total_repeats, already, time.time()
+    self._trials = self._clean = self._obstacle = 0
+    self._new = 0
+
+  def update(self, trials):
+    self._done += 1
+    self._new += 1
+    self._trials += len(trials)
+    obstacle = trials[trials["obstacle_height_m"] > 0]
+    self._obstacle += len(obstacle)
+    self._clean += int((obstacle["outcome"] == "clean").sum())
+    elapsed = time.time() - self._start
+    left = elapsed / self._new * (self._total - self._done)
+    rate = 100.0 * self._clean / max(self._obstacle, 1)
+    print(f"[stepover run] repeats {self._done}/{self._total}, {self._trials} trials "
+          f"this session, clean {rate:.1f}% of obstacle trials, ~{left / 60:.1f} min "
+          "left", file=sys.stderr, flush=True)
+
+
+def _executor(kind, workers, scheduler):
+  if kind == "process":
+    return concurrent.futures.ProcessPoolExecutor(workers), None
+  try:
+    from dask import distributed  # pylint: disable=g-import-not-at-top
+  except ImportError:
+    raise app.UsageError("--executor=dask needs dask.distributed: pip install "
+                         "'stepover_suite[cluster]'") from None
+  if scheduler:
+    client = distributed.Client(scheduler)
+  else:
+    client = distributed.Client(distributed.LocalCluster(
+        n_workers=workers, threads_per_worker=1, processes=True))
+  return client.get_executor(), client
+
+
+def run_batch(run_flags, output_dir, resume=False, workers=1, executor="process",
+              scheduler=None):
+  """Runs (or resumes) a batch; returns the merged trials table."""
+  prepare_output(output_dir, run_flags, resume)
+  seeds = repeat_seeds(run_flags["seed"], run_flags["repeats"])
+  finished = done_repeats(output_dir)
+  jobs = [RepeatJob(run_flags["task"], run_flags["controller"], r, seeds[r],
+                    run_flags["trials"], run_flags["base_distance"],
+                    run_flags["trace_cell"])
+          for r in range(run_flags["repeats"]) if r not in finished]
+  progress = _Progress(run_flags["repeats"], len(finished))
+  if jobs:
+    pool, client = _executor(executor, workers, scheduler)
+    try:
+      futures = {pool.submit(run_repeat, job): job for job in jobs}
+      for future in concurrent.futures.as_completed(futures):
+        tables = future.result()
+        write_repeat(output_dir, futures[future].repeat, tables)
+        progress.update(tables[0])
+    finally:
+      pool.shutdown(wait=True)
+      if client is not None:
+        client.close()
+  merge(output_dir, run_flags["repeats"])
+  return pd.read_parquet(os.path.join(output_dir, "trials.parquet"))

@@ -1,0 +1,200 @@
+"""The paper's figures from the result tables (matplotlib, Agg; the `figures` extra).
+
+Each `fig*` function takes the tables of `stepover_suite.run` (pandas DataFrames) and a
+PNG path, draws one figure with labelled axes and units, and returns the path. The
+scripts in `analysis/` call them on a run directory; `stepover_suite.reproduce` calls
+them all.
+"""
+
+import os
+
+import numpy as np
+import pandas as pd
+
+WINDOW = 50   # trials of the moving count of learning signals (Figs. 11-12)
+
+
+def _plt():
+  import matplotlib  # pylint: disable=g-import-not-at-top
+  matplotlib.use("Agg")
+  import matplotlib.pyplot as plt  # pylint: disable=g-import-not-at-top
+  return plt
+
+
+def _save(fig, path):
+  os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+  fig.tight_layout()
+  fig.savefig(path, dpi=80)
+  _plt().close(fig)
+  return path
+
+
+def moving_signal_count(trials, window=WINDOW):
+  """Per repeat: the number of learning signals in the last `window` trials."""
+  out = []
+  for repeat, t in trials.sort_values("trial").groupby("repeat"):
+    signals = (t["delta"] != 0).astype(float).to_numpy()
+    count = np.convolve(signals, np.ones(window))[:len(signals)]
+    out.append(pd.DataFrame({"repeat": repeat, "trial": t["trial"].to_numpy(),
+                             "count": count}))
+  return pd.concat(out, ignore_index=True)
+
+
+def fig6_cell_trace(traces, path):
+  """Fig. 6: one cell through the layers, per stride, with the events."""
+  plt = _plt()
+  t = traces.reset_index(drop=True)
+  x = np.arange(len(t))
+  panels = [("r", "range r (m)"), ("h", "prediction h (m)"), ("d", "difference d (m)"),
+            ("o", "novelty o (m)"), ("g", "reliability g"), ("x", "STM trace x (m)"),
+            ("w", "weight w"), ("bl", "burst length bl"), ("mu", "CPG mu (deg²)")]
+  fig, axes = plt.subplots(len(panels), 1, figsize=(8, 11), sharex=True)
+  detect = x[np.nan_to_num(t["o"].to_numpy()) != 0]
+  deltas = t["delta"].to_numpy()
+  signal_at = x[np.r_[deltas[:1] != 0, (deltas[1:] != deltas[:-1]) & (deltas[1:] != 0)]]
+  reflex = x[t["reflex_state"].to_numpy() >= 2]
+  for ax, (key, label) in zip(axes, panels):
+    ax.plot(x, t[key], lw=1)
+    ax.set_ylabel(label, fontsize=7)
+    for s in detect:
+      ax.axvspan(s - 0.5, s + 0.5, color="orange", alpha=0.15, lw=0)
+  for s in reflex:
+    axes[0].axvline(s, color="green", lw=0.8)
+  for s in signal_at:
+    for ax in axes:
+      ax.axvline(s, color="red", lw=0.8, ls="--")
+  i, j = int(t["cell_i"].iloc[0]), int(t["cell_j"].iloc[0])
+  axes[0].set_title(f"Cell i = {i}, j = {j} through the layers (orange: detection, "
+                    "green: reflex, red dashed: learning signal)", fontsize=8)
+  axes[-1].set_xlabel("stride (all trials of repeat, in order)")
+  return _save(fig, path)
+
+
+def pattern_matrix(patterns, n_s=10, n_p=16):
+  m = np.zeros((n_s, n_p))
+  for _, row in patterns.iterrows():
+    m[int(row["i"]) - 1, int(row["j"]) - 1] += row["count"]
+  return m
+
+
+def fig7_activation_patterns(patterns, path, repeat=0, max_trials=6):
+  """Fig. 7: the activation patterns (cells that fired) of successive approaches."""
+  plt = _plt()
+  p = patterns[patterns["repeat"] == repeat]
+  trials = sorted(p["trial"].unique())[:max_trials]
+  fig, axes = plt.subplots(1, max(len(trials), 1), figsize=(2.2 * max(len(trials), 1), 3),
+                           squeeze=False)
+  for ax, trial in zip(axes[0], trials):
+    ax.imshow(pattern_matrix(p[p["trial"] == trial]) > 0, origin="lower", cmap="Greys",
+              aspect="auto", extent=(0.5, 16.5, 0.5, 10.5))
+    ax.set_title(f"trial {trial}", fontsize=8)
+    ax.set_xlabel("phase j")
+    ax.set_ylabel("sensor i")
+  return _save(fig, path)
+
+
+def jaccard(a, b):
+  a, b = a > 0, b > 0
+  union = np.logical_or(a, b).sum()
+  return float(np.logical_and(a, b).sum() / union) if union else float("nan")
+
+
+def fig8_paired_signals(trials_by_task, path):
+  """Fig. 8: learning signals over trials for the three pairs of start positions."""
+  plt = _plt()
+  fig, axes = plt.subplots(len(trials_by_task), 1, figsize=(8, 2.2 * len(trials_by_task)),
+                           squeeze=False)
+  for ax, (task, trials) in zip(axes[:, 0], trials_by_task.items()):
+    for repeat, t in trials.groupby("repeat"):
+      t = t.sort_values("trial")
+      ax.plot(t["trial"], t["delta"] + 0.08 * repeat, ".", ms=4,
+              label=f"repeat {repeat}")
+    ax.set_ylabel("signal delta")
+    ax.set_yticks([-1, 0, 1])
+    ax.set_title(task, fontsize=9)
+    for edge in (1, 11, 21, 26, 36):
+      ax.axvline(edge - 0.5, color="grey", lw=0.6)
+  axes[-1, 0].set_xlabel("trial (blocks: a, b, no obstacle, a, b)")
+  return _save(fig, path)
+
+
+def fig9_paired_patterns(patterns_by_task, path):
+  """Fig. 9: the two start positions' activation patterns, with their Jaccard overlap."""
+  plt = _plt()
+  fig, axes = plt.subplots(len(patterns_by_task), 2, figsize=(6, 2.5 * len(patterns_by_task)),
+                           squeeze=False)
+  for row, (task, p) in zip(axes, patterns_by_task.items()):
+    psls = sorted(p["psl"].unique())
+    mats = [pattern_matrix(p[p["psl"] == psl]) for psl in psls[:2]]
+    for ax, m, psl in zip(row, mats, psls):
+      ax.imshow(m, origin="lower", cmap="viridis", aspect="auto",
+                extent=(0.5, 16.5, 0.5, 10.5))
+      ax.set_title(f"{task}: psl {psl:g}", fontsize=8)
+      ax.set_xlabel("phase j")
+      ax.set_ylabel("sensor i")
+    if len(mats) == 2:
+      row[1].text(1, 9.5, f"Jaccard {jaccard(*mats):.2f}", color="white", fontsize=8)
+  return _save(fig, path)
+
+
+def fig10_signals_per_psl(trials, path):
+  """Fig. 10: learning signals per start position, by sign (mean over repeats)."""
+  plt = _plt()
+  t = trials[trials["obstacle_height_m"] > 0]
+  repeats = max(t["repeat"].nunique(), 1)
+  g = t.groupby("psl")["delta"]
+  minus = g.apply(lambda d: (d == -1).sum() / repeats)
+  plus = g.apply(lambda d: (d == 1).sum() / repeats)
+  x = np.arange(len(minus))
+  fig, ax = plt.subplots(figsize=(7, 3))
+  ax.bar(x - 0.2, minus.to_numpy(), 0.4, label="delta = -1 (shorten)")
+  ax.bar(x + 0.2, plus.to_numpy(), 0.4, label="delta = +1 (lengthen)")
+  ax.set_xticks(x, [f"{v:g}" for v in minus.index])
+  ax.set_xlabel("start position psl (fraction of a stride)")
+  ax.set_ylabel("learning signals per learner")
+  ax.legend(fontsize=8)
+  return _save(fig, path)
+
+
+def _band(ax, trials, label):
+  counts = moving_signal_count(trials)
+  stats = counts.groupby("trial")["count"].agg(["mean", "std"]).fillna(0.0)
+  ax.plot(stats.index, stats["mean"], lw=1, label=label)
+  ax.fill_between(stats.index, stats["mean"] - stats["std"],
+                  stats["mean"] + stats["std"], alpha=0.2)
+
+
+def fig11_random_psl(trials_by_n, path):
+  """Fig. 11: 50-trial moving count of learning signals per N (mean ± sd over repeats)."""
+  plt = _plt()
+  fig, ax = plt.subplots(figsize=(8, 3.5))
+  for n, trials in trials_by_n.items():
+    _band(ax, trials, f"N = {n}")
+  ax.set_xlabel("trial")
+  ax.set_ylabel(f"signals in the last {WINDOW} trials")
+  ax.legend(fontsize=7, ncol=3)
+  return _save(fig, path)
+
+
+def fig12_changes(gait_trials, size_trials, path):
+  """Fig. 12: the moving count through the gait (a) and obstacle size (b) changes, and
+  the detections per trial around each gait change."""
+  plt = _plt()
+  fig, axes = plt.subplots(3, 1, figsize=(8, 7.5))
+  for ax, trials, key, title in ((axes[0], gait_trials, "gait", "a: gait change"),
+                                 (axes[1], size_trials, "obstacle_height_m",
+                                  "b: obstacle size change")):
+    _band(ax, trials, "all repeats")
+    first = trials[trials["repeat"] == trials["repeat"].min()].sort_values("trial")
+    changes = first["trial"][first[key] != first[key].shift()].iloc[1:]
+    for trial in changes:
+      ax.axvline(trial, color="grey", lw=0.8)
+    ax.set_title(title, fontsize=9)
+    ax.set_ylabel(f"signals / {WINDOW} trials")
+  per_trial = gait_trials.groupby("trial")["n_detections"].mean()
+  axes[2].plot(per_trial.index, per_trial.to_numpy(), lw=0.8)
+  axes[2].set_ylabel("detections per trial")
+  axes[2].set_title("detections per trial (mean over repeats) through the gait changes",
+                    fontsize=9)
+  axes[2].set_xlabel("trial")
+  return _save(fig, path)

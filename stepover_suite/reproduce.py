@@ -1,0 +1,201 @@
+r"""Every experiment of the paper, then its figures and REPORT.md.
+
+  python -m stepover_suite.reproduce --output_dir=DIR [--workers=2] [--scale=1.0]
+
+Runs each task of the paper with `stepover_suite.run` (one sub-directory per task;
+`--resume`-able: an interrupted reproduce continues where it stopped), then writes the
+figures (`DIR/figures/*.png`) and `DIR/REPORT.md`, which puts each result the paper
+reports beside ours, with the spread over repeats. `--scale` < 1 runs that fraction of
+the paper's trial counts (for a quick look; the report says so).
+"""
+
+import os
+import sys
+import time
+
+import numpy as np
+import pandas as pd
+from absl import app
+from absl import flags
+
+from stepover_suite import figures
+from stepover_suite import batch as run_lib
+
+_OUT = flags.DEFINE_string("output_dir", None, "Where everything goes.")
+_WORKERS = flags.DEFINE_integer("workers", os.cpu_count() or 1, "Parallel repeats.",
+                                lower_bound=1)
+_REPEATS = flags.DEFINE_integer("repeats", 5, "Repeats of every experiment.",
+                                lower_bound=1)
+_SCALE = flags.DEFINE_float("scale", 1.0, "Fraction of the paper's trial counts.",
+                            lower_bound=0.001, upper_bound=1.0)
+_SEED = flags.DEFINE_integer("seed", 0, "Root seed.", lower_bound=0)
+
+# Task: the paper's trial count (the task's num_trials option).
+EXPERIMENTS = {
+    "single_ap": 10, "paired_equivalent": 10, "paired_disjoint": 10,
+    "paired_interfering": 10, "psl_sweep": 10,
+    "random_psl_n6": 500, "random_psl_n8": 500, "random_psl_n10": 500,
+    "random_psl_n15": 500, "random_psl_n20": 500, "random_psl_n10000": 500,
+    "gait_change": 500, "size_change": 500,
+}
+TRACED = ("single_ap", "paired_equivalent", "paired_disjoint", "paired_interfering")
+
+
+def run_all(output_dir, repeats, scale, workers, seed):
+  tables = {}
+  for task, n in EXPERIMENTS.items():
+    trials = max(1, int(round(n * scale)))
+    run_flags = {"task": task, "controller": "learning", "repeats": repeats,
+                 "trials": trials, "seed": seed,
+                 "trace_cell": "auto" if task in TRACED else None,
+                 "base_distance": None}
+    directory = os.path.join(output_dir, task)
+    start = time.time()
+    tables[task] = run_lib.run_batch(run_flags, directory, resume=True, workers=workers)
+    print(f"[reproduce] {task}: {len(tables[task])} trials, {time.time() - start:.0f} s",
+          file=sys.stderr, flush=True)
+  return tables
+
+
+def _read(output_dir, task, kind):
+  path = os.path.join(output_dir, task, f"{kind}.parquet")
+  return pd.read_parquet(path) if os.path.exists(path) else None
+
+
+def make_figures(output_dir):
+  out = os.path.join(output_dir, "figures")
+  made = []
+  traces = _read(output_dir, "single_ap", "traces")
+  if traces is not None and len(traces):
+    made.append(figures.fig6_cell_trace(traces[traces["repeat"] == 0],
+                                        os.path.join(out, "fig6_cell_trace.png")))
+  patterns = _read(output_dir, "single_ap", "patterns")
+  if patterns is not None and len(patterns):
+    made.append(figures.fig7_activation_patterns(
+        patterns, os.path.join(out, "fig7_activation_patterns.png")))
+  pairs = ("paired_equivalent", "paired_disjoint", "paired_interfering")
+  paired = {t: _read(output_dir, t, "trials") for t in pairs}
+  if all(v is not None for v in paired.values()):
+    made.append(figures.fig8_paired_signals(paired, os.path.join(
+        out, "fig8_paired_signals.png")))
+    pats = {t: _read(output_dir, t, "patterns") for t in pairs}
+    if all(v is not None and len(v) for v in pats.values()):
+      made.append(figures.fig9_paired_patterns(pats, os.path.join(
+          out, "fig9_paired_patterns.png")))
+  sweep = _read(output_dir, "psl_sweep", "trials")
+  if sweep is not None:
+    made.append(figures.fig10_signals_per_psl(sweep, os.path.join(
+        out, "fig10_signals_per_psl.png")))
+  by_n = {n: _read(output_dir, f"random_psl_n{n}", "trials")
+          for n in (6, 8, 10, 15, 20, 10000)}
+  by_n = {n: t for n, t in by_n.items() if t is not None}
+  if by_n:
+    made.append(figures.fig11_random_psl(by_n, os.path.join(out, "fig11_random_psl.png")))
+  gait, size = _read(output_dir, "gait_change", "trials"), _read(output_dir,
+                                                                  "size_change", "trials")
+  if gait is not None and size is not None:
+    made.append(figures.fig12_changes(gait, size, os.path.join(out, "fig12_changes.png")))
+  return made
+
+
+def _ms(values):
+  values = np.asarray(list(values), dtype=float)
+  values = values[np.isfinite(values)]
+  if not values.size:
+    return "n/a"
+  return f"{values.mean():.2f} ± {values.std():.2f}"
+
+
+def _failed_before_clean(trials):
+  out = []
+  for _, t in trials[trials["obstacle_height_m"] > 0].groupby("repeat"):
+    clean = np.flatnonzero(t.sort_values("trial")["outcome"].to_numpy() == "clean")
+    out.append(clean[0] if clean.size else np.nan)
+  return out
+
+
+def _block_signals(trials):
+  """Signals per block (a, b, walk, a, b) of a paired schedule, per repeat."""
+  rows = []
+  for _, t in trials.groupby("repeat"):
+    d = (t.sort_values("trial")["delta"].to_numpy()[1:] != 0)
+    n = (len(d) - 5) // 4
+    edges = np.cumsum([0, n, n, 5, n, n])
+    rows.append([int(d[a:b].sum()) for a, b in zip(edges[:-1], edges[1:])])
+  return np.array(rows)
+
+
+def write_report(output_dir, scale, repeats):
+  lines = ["# stepover_suite: the paper's results beside ours", "",
+           f"Repeats: {repeats}; trial counts: {scale:g} of the paper's. Values are "
+           "mean ± sd over repeats. Generated by `python -m stepover_suite.reproduce`.",
+           "", "| paper | result reported | ours |", "|---|---|---|"]
+  single = _read(output_dir, "single_ap", "trials")
+  if single is not None:
+    lines.append("| Fig. 5 | learns after 2–3 failed trials | failed trials before the "
+                 f"first clean one: {_ms(_failed_before_clean(single))} |")
+    obstacle = single[single["obstacle_height_m"] > 0]
+    lines.append("| Figs. 6–7 | three δ = −1 signals at psl 0.57 | signals per repeat: "
+                 f"−1: {_ms(obstacle.groupby('repeat')['delta'].apply(lambda d: (d == -1).sum()))}, "
+                 f"+1: {_ms(obstacle.groupby('repeat')['delta'].apply(lambda d: (d == 1).sum()))} |")
+  traces = _read(output_dir, "single_ap", "traces")
+  if traces is not None and len(traces):
+    last = traces.groupby("repeat").tail(1)
+    lines.append("| Fig. 6 | w9,11 ≈ −0.1 after three signals; bl of order −1e-3 | "
+                 f"traced cell's final w: {_ms(last['w'])}; min bl: "
+                 f"{_ms(traces.groupby('repeat')['bl'].min())} |")
+  for task, claim in (("paired_equivalent", "learning only in the first trials of a"),
+                      ("paired_disjoint", "3 signals each, none in the replay"),
+                      ("paired_interfering", "re-learning of a after b")):
+    t = _read(output_dir, task, "trials")
+    if t is not None:
+      b = _block_signals(t)
+      cells = ", ".join(f"{name} {_ms(b[:, k])}" for k, name in
+                        enumerate(("a", "b", "walk", "a'", "b'")))
+      lines.append(f"| Fig. 8 ({task}) | {claim} | signals per block: {cells} |")
+  sweep = _read(output_dir, "psl_sweep", "trials")
+  if sweep is not None:
+    s = sweep[sweep["obstacle_height_m"] > 0]
+    per = []
+    for psl, g in s.groupby("psl"):
+      m = g.groupby("repeat")["delta"].apply(lambda d: (d == -1).sum()).mean()
+      p = g.groupby("repeat")["delta"].apply(lambda d: (d == 1).sum()).mean()
+      per.append(f"{psl:g}: −{m:.1f}/+{p:.1f}")
+    lines.append("| Fig. 10 | psl 0.1: 4 (+); 0.8, 0.9: one each, opposite; 0.85: none | "
+                 + "; ".join(per) + " |")
+  for n in (6, 8, 10, 15, 20, 10000):
+    t = _read(output_dir, f"random_psl_n{n}", "trials")
+    if t is not None:
+      c = figures.moving_signal_count(t)
+      peak = c.groupby("repeat")["count"].max()
+      final = c.groupby("repeat")["count"].last()
+      lines.append(f"| Fig. 11 (N = {n}) | rise to a maximum, then a reduced oscillation "
+                   f"| peak {_ms(peak)}, final {_ms(final)} signals per "
+                   f"{figures.WINDOW} trials |")
+  for task, key in (("gait_change", "gait"), ("size_change", "obstacle_height_m")):
+    t = _read(output_dir, task, "trials")
+    if t is not None:
+      per = t[t["obstacle_height_m"] > 0].groupby(key).apply(
+          lambda g: (g["delta"] != 0).mean() * 100, include_groups=False)
+      cells = ", ".join(f"{k}: {v:.0f}%" for k, v in per.items())
+      lines.append(f"| Fig. 12 ({task}) | fast gait harder, slow easier; 0.5 cm easier, "
+                   f"1 cm harder | trials with a signal: {cells} |")
+  path = os.path.join(output_dir, "REPORT.md")
+  with open(path, "w") as f:
+    f.write("\n".join(lines) + "\n")
+  return path
+
+
+def main(argv):
+  del argv
+  if _OUT.value is None:
+    raise app.UsageError("--output_dir is required.")
+  start = time.time()
+  run_all(_OUT.value, _REPEATS.value, _SCALE.value, _WORKERS.value, _SEED.value)
+  made = make_figures(_OUT.value)
+  report = write_report(_OUT.value, _SCALE.value, _REPEATS.value)
+  print(f"{len(made)} figures and {report} in {(time.time() - start) / 60:.1f} min")
+
+
+if __name__ == "__main__":
+  app.run(main)
