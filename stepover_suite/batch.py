@@ -74,16 +74,22 @@ def run_repeat(job):
   strides = pd.DataFrame(stride_rows, columns=list(experiment.STRIDE_COLUMNS))
   if not trace:
     return trials, strides, None, None
-  return (trials, strides, _trace_table(job, traces),
+  obstacle_trials = set(trials.loc[trials["obstacle_height_m"] > 0, "trial"])
+  return (trials, strides, _trace_table(job, traces, obstacle_trials),
           pd.DataFrame(patterns, columns=["task", "repeat", "trial", "psl", "i", "j",
                                           "count"]))
 
 
-def _trace_table(job, traces):
+def _trace_table(job, traces, obstacle_trials):
+  """The trace of the chosen cell; `auto`: the cell that fired most in obstacle trials
+  (the opening walk, where the untrained forward model flags every cell, not counted)."""
   if not traces:
     return pd.DataFrame()
-  cell = None if job.trace_cell == "auto" else tuple(
-      int(v) for v in job.trace_cell.split(","))
+  if job.trace_cell == "auto":
+    approach = [t for t in traces if t["trial"] in obstacle_trials] or traces
+    cell, _ = learning.cell_trace(approach)
+  else:
+    cell = tuple(int(v) for v in job.trace_cell.split(","))
   (i, j), rows = learning.cell_trace(traces, cell)
   table = pd.DataFrame(rows)
   table.insert(0, "trial", [t["trial"] for t in traces])

@@ -1,0 +1,50 @@
+"""Trials per second of batch runs with 1 and with 2 workers (issue "batch runs").
+
+Runs the same small batch (`--task`, `--repeats` repeats of `--trials` trials each)
+with `--workers=1` and `--workers=2` (process executor) into temporary directories and
+prints trials per second and the speed-up, then what the paper-scale `reproduce` would
+take at the 2-worker rate (its trial count below).
+
+  python benchmarks/batch_throughput.py [--task=random_psl_n6] [--repeats=4] [--trials=4]
+"""
+
+import os
+import tempfile
+import time
+
+from absl import app
+from absl import flags
+
+from stepover_suite import batch
+
+_TASK = flags.DEFINE_string("task", "random_psl_n6", "Task.")
+_REPEATS = flags.DEFINE_integer("repeats", 4, "Repeats per batch.")
+_TRIALS = flags.DEFINE_integer("trials", 4, "num_trials per repeat.")
+
+# Trials of the paper-scale reproduce (5 repeats): schedules with their opening walks.
+PAPER_TRIALS = 5 * (11 + 3 * 46 + 121 + 6 * 501 + 2 * 501)
+
+
+def _rate(workers):
+  with tempfile.TemporaryDirectory() as tmp:
+    run_flags = {"task": _TASK.value, "controller": "learning", "repeats": _REPEATS.value,
+                 "trials": _TRIALS.value, "seed": 0, "trace_cell": None,
+                 "base_distance": None}
+    start = time.perf_counter()
+    trials = batch.run_batch(run_flags, os.path.join(tmp, "run"), workers=workers)
+    return len(trials) / (time.perf_counter() - start)
+
+
+def main(argv):
+  del argv
+  one = _rate(1)
+  two = _rate(2)
+  print(f"{_TASK.value}: {_REPEATS.value} repeats x ({_TRIALS.value} + 1) trials")
+  print(f"  1 worker : {one:.2f} trials/s")
+  print(f"  2 workers: {two:.2f} trials/s  (speed-up {two / one:.2f}x)")
+  print(f"  paper-scale reproduce: {PAPER_TRIALS} trials -> {PAPER_TRIALS / two / 60:.0f} "
+        "min at the 2-worker rate (target < 90 min)")
+
+
+if __name__ == "__main__":
+  app.run(main)
