@@ -46,10 +46,12 @@ def paw_geom(leg):
 
 
 PAW_TOUCH_SIDES = ("sole", "fore", "back")
+# MJCF touch sites per paw; the back-side sensor reads "back" + "under".
+PAW_TOUCH_SITES = ("sole", "fore", "back", "under")
 
 
 def paw_touch_site(leg, side):
-  """Touch site on one side of a paw: `side` in `PAW_TOUCH_SIDES`."""
+  """Touch site of a paw: `side` in `PAW_TOUCH_SITES`."""
   return f"{leg}_{side}"
 
 

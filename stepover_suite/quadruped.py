@@ -4,7 +4,8 @@ Observables (all at least 1-D, legs in LF, RF, LH, RH order):
   hip_angles       (4)  hip pitch ("hip swing") joint angles, rad.
   sole_touch       (4)  normal force on each paw's sole touch site, N.
   paw_fore_touch   (4)  normal force on each paw's fore-side touch site, N.
-  paw_back_touch   (4)  normal force on each paw's back-side touch site, N.
+  paw_back_touch   (4)  normal force on each paw's back-side touch sites (back face and
+                        underside), N.
   joints_pos      (12)  all joint angles, rad, in actuator order.
   joints_vel      (12)  all joint velocities, rad/s.
   sensors_gyro     (3)  trunk angular velocity, rad/s.
@@ -51,7 +52,7 @@ class Quadruped(composer.Entity):
     self._touch_sensors = {
         side: tuple(find("sensor", names.paw_touch_sensor(leg, side))
                     for leg in names.LEGS)
-        for side in names.PAW_TOUCH_SIDES}
+        for side in names.PAW_TOUCH_SITES}
     self._ir_mount = find("site", names.IR_MOUNT_SITE)
     self._gyro = find("sensor", names.GYRO_SENSOR)
     self._accelerometer = find("sensor", names.ACCELEROMETER_SENSOR)
@@ -130,8 +131,16 @@ class Quadruped(composer.Entity):
     return physics.data.qpos[self.indices(physics).hip_qpos]
 
   def touch(self, physics, side):
-    """Normal force on the four paws' `side` touch sites, N (LF, RF, LH, RH)."""
-    return physics.data.sensordata[self.indices(physics).touch[side]].copy()
+    """Normal force on the four paws' `side` touch sensors, N (LF, RF, LH, RH).
+
+    `side` is `sole`, `fore` or `back`; the back-side sensor sums the back face and
+    the underside sites (see xml/quadruped.xml).
+    """
+    idx = self.indices(physics).touch
+    data = physics.data.sensordata
+    if side == "back":
+      return data[idx["back"]] + data[idx["under"]]
+    return data[idx[side]].copy()
 
   def joints_pos(self, physics):
     return physics.data.qpos[self.indices(physics).qpos]
@@ -169,7 +178,7 @@ class _Indices:
     self.paw_bodies = np.asarray(bind(walker.paw_bodies).element_id, dtype=int)
     self.paw_geoms = np.asarray(bind(walker.paw_geoms).element_id, dtype=int)
     self.touch = {side: _contiguous(bind(walker.touch_sensors(side)).adr)
-                  for side in names.PAW_TOUCH_SIDES}
+                  for side in names.PAW_TOUCH_SITES}
     self.gyro = _contiguous(bind([walker._gyro]).adr, width=3)  # pylint: disable=protected-access
     self.accelerometer = _contiguous(bind([walker._accelerometer]).adr, width=3)  # pylint: disable=protected-access
     self.velocimeter = _contiguous(bind([walker._velocimeter]).adr, width=3)  # pylint: disable=protected-access

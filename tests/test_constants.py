@@ -30,7 +30,7 @@ def test_quadruped_names_exist(quadruped):
   for leg in names.LEGS:
     assert names.paw_body(leg) in bodies
     assert names.paw_geom(leg) in geoms
-    for side in names.PAW_TOUCH_SIDES:
+    for side in names.PAW_TOUCH_SITES:
       assert names.paw_touch_site(leg, side) in sites
       assert names.paw_touch_sensor(leg, side) in sensors
   assert {names.IMU_SITE, names.IR_MOUNT_SITE} <= sites

@@ -15,9 +15,13 @@
   - Position actuators: kp 10 N m/rad, kv 0.24 N m s/rad, force limit 1.5 N m (a
     Dynamixel AX-12). Each joint class holds the joint range and the actuator ctrlrange
     together.
-  - Each paw has three touch sites: sole (ground contact), fore side and back side
-    (collisions). Sole covers the bottom 1.5 mm of the paw box including its edges, so
-    contacts with the floor never register on the fore/back sites.
+  - Each paw has touch sites: sole (ground contact), fore side and back side
+    (collisions), and underside. Sole covers the bottom 1.5 mm of the paw box including
+    its edges, so contacts with the floor never register on the fore/back sites. The
+    underside site covers the middle of the bottom (|x| < 7.5 mm), where the flat floor
+    never touches a box paw (it touches its corners): a contact there is something
+    under the paw, i.e. a paw set down on the obstacle. It belongs to the back-side
+    sensor (`paw_back_touch` = back + underside).
   Every name here is also in stepover_suite/constants.py.
 -->
 <mujoco model="quadruped">
@@ -65,6 +69,9 @@
       <default class="back_side">
         <site type="box" size="0.00225 0.015 0.00575" pos="-0.01075 0 -0.00275" rgba="0 0 1 0.4"/>
       </default>
+      <default class="underside">
+        <site type="box" size="0.0075 0.015 0.00275" pos="0 0 -0.01125" rgba="0 0 1 0.3"/>
+      </default>
     </default>
   </default>
 
@@ -88,6 +95,7 @@
             <site name="LF_sole" class="sole"/>
             <site name="LF_fore" class="fore_side"/>
             <site name="LF_back" class="back_side"/>
+            <site name="LF_under" class="underside"/>
           </body>
         </body>
       </body>
@@ -104,6 +112,7 @@
             <site name="RF_sole" class="sole"/>
             <site name="RF_fore" class="fore_side"/>
             <site name="RF_back" class="back_side"/>
+            <site name="RF_under" class="underside"/>
           </body>
         </body>
       </body>
@@ -120,6 +129,7 @@
             <site name="LH_sole" class="sole"/>
             <site name="LH_fore" class="fore_side"/>
             <site name="LH_back" class="back_side"/>
+            <site name="LH_under" class="underside"/>
           </body>
         </body>
       </body>
@@ -136,6 +146,7 @@
             <site name="RH_sole" class="sole"/>
             <site name="RH_fore" class="fore_side"/>
             <site name="RH_back" class="back_side"/>
+            <site name="RH_under" class="underside"/>
           </body>
         </body>
       </body>
@@ -170,6 +181,10 @@
     <touch name="RF_back_touch" site="RF_back"/>
     <touch name="LH_back_touch" site="LH_back"/>
     <touch name="RH_back_touch" site="RH_back"/>
+    <touch name="LF_under_touch" site="LF_under"/>
+    <touch name="RF_under_touch" site="RF_under"/>
+    <touch name="LH_under_touch" site="LH_under"/>
+    <touch name="RH_under_touch" site="RH_under"/>
     <gyro name="gyro" site="imu"/>
     <accelerometer name="accelerometer" site="imu"/>
     <velocimeter name="velocimeter" site="imu"/>
