@@ -205,10 +205,11 @@ class _Progress:
     self._clean += int((obstacle["outcome"] == "clean").sum())
     elapsed = time.time() - self._start
     left = elapsed / self._new * (self._total - self._done)
-    rate = 100.0 * self._clean / max(self._obstacle, 1)
+    clean = (f"clean {100.0 * self._clean / self._obstacle:.1f}% of obstacle trials"
+             if self._obstacle else "no obstacle trials")
     print(f"[stepover run] repeats {self._done}/{self._total}, {self._trials} trials "
-          f"this session, clean {rate:.1f}% of obstacle trials, ~{left / 60:.1f} min "
-          "left", file=sys.stderr, flush=True)
+          f"this session, {clean}, ~{left / 60:.1f} min left", file=sys.stderr,
+          flush=True)
 
 
 def _executor(kind, workers, scheduler):

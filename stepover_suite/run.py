@@ -66,9 +66,10 @@ def main(argv):
   trials = batch.run_batch(run_flags, FLAGS.output_dir, FLAGS.resume, FLAGS.workers,
                            FLAGS.executor, FLAGS.scheduler)
   obstacle = trials[trials["obstacle_height_m"] > 0]
-  print(f"{len(trials)} trials in {FLAGS.output_dir}; clean "
-        f"{100 * (obstacle['outcome'] == 'clean').mean():.1f}% of obstacle trials; "
-        f"learning signals {(trials['delta'] != 0).sum()}")
+  clean = (f"clean {100 * (obstacle['outcome'] == 'clean').mean():.1f}% of "
+           f"{len(obstacle)} obstacle trials" if len(obstacle) else "no obstacle trials")
+  print(f"{len(trials)} trials in {FLAGS.output_dir}; {clean}; learning signals "
+        f"{int((trials['delta'] != 0).sum())}")
 
 
 def console_main():

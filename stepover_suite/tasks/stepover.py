@@ -289,7 +289,7 @@ class StepOver(base.StepOverTask):
   def trial_record(self):
     """The simulator's record of the trial (SPEC "Interfaces")."""
     trial = self.current_trial
-    outcome = self._outcome or ("timeout" if trial.has_obstacle else "timeout")
+    outcome = self._outcome or "timeout"
     lengths = (self._approach_lengths if trial.has_obstacle else
                list(self.completed_stride_lengths()[2:]))
     return {
