@@ -175,14 +175,16 @@ def write_report(output_dir, scale, repeats):
       lines.append(f"| Fig. 11 (N = {n}) | rise to a maximum, then a reduced oscillation "
                    f"| peak {_ms(peak)}, final {_ms(final)} signals per "
                    f"{figures.WINDOW} trials |")
-  for task, key in (("gait_change", "gait"), ("size_change", "obstacle_height_m")):
+  for task, key, claim in (
+      ("gait_change", "gait", "fast gait harder, slow easier; recovers after each change"),
+      ("size_change", "obstacle_height_m",
+       "0.5 cm easier, 1 cm harder; recovers after each change")):
     t = _read(output_dir, task, "trials")
     if t is not None:
       per = t[t["obstacle_height_m"] > 0].groupby(key).apply(
           lambda g: (g["delta"] != 0).mean() * 100, include_groups=False)
       cells = ", ".join(f"{k}: {v:.0f}%" for k, v in per.items())
-      lines.append(f"| Fig. 12 ({task}) | fast gait harder, slow easier; 0.5 cm easier, "
-                   f"1 cm harder | trials with a signal: {cells} |")
+      lines.append(f"| Fig. 12 ({task}) | {claim} | trials with a signal: {cells} |")
   path = os.path.join(output_dir, "REPORT.md")
   with open(path, "w") as f:
     f.write("\n".join(lines) + "\n")
