@@ -82,13 +82,16 @@ def _schedule_rng(random):
 def stepover_environment(schedule, random=None, base_distance=2.0, noise=True,
                          d_trig=stepover_lib.DEFAULT_D_TRIG, physics_timestep=0.002,
                          control_timestep=0.008, time_limit=_TRIAL_TIME_LIMIT,
-                         environment_kwargs=None):
+                         environment_kwargs=None, ir_hit_distances=None):
   """An environment running a custom schedule (a sequence of `schedules.Trial`).
 
   The registered tasks are this with the paper's schedules; see their arguments.
+  `ir_hit_distances` re-aims the 10 IR beams (m ahead of the bracket; default: the
+  MJCF's 8-30 cm).
   """
   task = stepover_lib.StepOver(
-      quadruped.Quadruped(), ir_array_lib.IRArray(), arena_lib.StepOverArena(),
+      quadruped.Quadruped(), ir_array_lib.IRArray(hit_distances=ir_hit_distances),
+      arena_lib.StepOverArena(),
       schedule=schedule, base_distance=base_distance, d_trig=d_trig, noise=noise,
       physics_timestep=physics_timestep, control_timestep=control_timestep)
   return _environment(task, random, time_limit, environment_kwargs)
