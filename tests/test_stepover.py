@@ -99,8 +99,8 @@ def test_cue_comes_within_d_trig_and_reward_matches_outcome():
       cue_gaps.append(env.task.gap(env.physics))
     reward += ts.reward or 0.0
   record = env.task.trial_record()
-  assert cue_gaps and cue_gaps[0] <= env.task._d_trig  # pylint: disable=protected-access
-  assert record["gap_at_reflex_m"] <= env.task._d_trig  # pylint: disable=protected-access
+  assert cue_gaps and cue_gaps[0] <= env.task.d_trig
+  assert record["gap_at_reflex_m"] <= env.task.d_trig
   assert reward == {"clean": 1.0, "collision": -1.0}.get(record["outcome"], 0.0)
 
 

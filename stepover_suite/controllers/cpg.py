@@ -52,10 +52,10 @@ EVENT_REFLEX_END = 4     # The reflex swing of RF ended (RF entered stance).
 
 # Layout of the float parameter vector passed to the kernel.
 _P_ALPHA, _P_GAIN, _P_B, _P_DT, _P_WSW, _P_WST, _P_THSW, _P_THST, _P_MUREF, \
-    _P_KREF, _P_PERIOD, _P_NPH = range(12)
-_P_OFFSET = 12           # 4 hip offsets O_i, deg.
-_P_SIGN = 16             # 4 knee flexion signs.
-_P_SIZE = 20
+    _P_KREF, _P_NPH = range(11)
+_P_OFFSET = 11           # 4 hip offsets O_i, deg.
+_P_SIGN = 15             # 4 knee flexion signs.
+_P_SIZE = 19
 
 # Layout of the scalar state vector.
 _S_T, _S_STRIDE, _S_REFLEX, _S_MU, _S_PHASE, _S_TIME, _S_PERIOD = range(7)
@@ -241,7 +241,6 @@ class CPG:
       return
     self.gait = gait
     self._p[_P_WSW], self._p[_P_WST] = gait.omega_swing, gait.omega_stance
-    self._p[_P_PERIOD] = gait.period
     self._s[_S_PERIOD] = gait.period   # until the next stride is measured
     lags = gait.lags
     theta = 2.0 * np.pi * (lags[:, None] - lags[None, :])

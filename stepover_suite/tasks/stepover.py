@@ -98,6 +98,11 @@ class StepOver(base.StepOverTask):
     return self._schedule
 
   @property
+  def d_trig(self):
+    """Trigger distance of the step-over cue, m."""
+    return self._d_trig
+
+  @property
   def num_trials(self):
     return len(self._schedule)
 
