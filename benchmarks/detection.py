@@ -20,6 +20,7 @@ import numpy as np
 from absl import app
 from absl import flags
 
+from stepover_suite import constants as names
 from stepover_suite import controllers
 from stepover_suite import suite
 from stepover_suite.controllers import params as params_lib
@@ -33,7 +34,6 @@ _FLAT = flags.DEFINE_integer("flat_trials", 4, "Flat 2 m walks counted.")
 _APPROACHES = flags.DEFINE_integer("approaches", 20, "Approaches to the bar.")
 _LAST_STRIDES = 5
 _STOP_GAP = 0.015     # m: the approach ends with the toe this close to the bar
-_TOE = 0.01           # m: paw box half-length (toe = front face)
 _NOMINAL_STRIDE = 0.0737
 
 
@@ -48,10 +48,7 @@ class Bench:
     self.rng = np.random.default_rng(seed)
 
   def toe_x(self):
-    physics = self.env.physics
-    geom = self.env.task.walker.indices(physics).paw_geoms[1]
-    xmat = physics.data.geom_xmat[geom].reshape(3, 3)
-    return float(physics.data.geom_xpos[geom][0] + _TOE * xmat[0, 0])
+    return self.env.task.walker.toe_x(self.env.physics, names.RIGHT_FORE_INDEX)
 
   def walk(self, distance=2.0, bar_x=None, max_strides=None):
     """One trial; returns the controller's stride records."""

@@ -156,6 +156,25 @@ class Quadruped(composer.Entity):
     """The world's z axis in the trunk frame."""
     return physics.data.xmat[self.indices(physics).trunk_body][6:9].copy()
 
+  def toe_x(self, physics, leg):
+    """x of the front face (toe) of paw `leg` (index in LF, RF, LH, RH), m."""
+    geom = self.indices(physics).paw_geoms[leg]
+    half_length = physics.model.geom_size[geom, 0]
+    return float(physics.data.geom_xpos[geom, 0]
+                 + half_length * physics.data.geom_xmat[geom, 0])
+
+  def paw_length(self, physics, leg):
+    """Length of paw `leg` along its x axis, m."""
+    return 2.0 * float(physics.model.geom_size[self.indices(physics).paw_geoms[leg], 0])
+
+  def paw_height(self, physics, leg):
+    """Height of the lowest corner of paw `leg`'s box above z = 0, m."""
+    geom = self.indices(physics).paw_geoms[leg]
+    xmat = physics.data.geom_xmat[geom]
+    half = physics.model.geom_size[geom]
+    return float(physics.data.geom_xpos[geom, 2]
+                 - abs(xmat[6]) * half[0] - abs(xmat[7]) * half[1] - abs(xmat[8]) * half[2])
+
   def trunk_position(self, physics):
     """World position of the trunk, m."""
     return physics.data.xpos[self.indices(physics).trunk_body].copy()

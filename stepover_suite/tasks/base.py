@@ -35,6 +35,8 @@ FALL_MIN_UPRIGHT = 0.5
 # rather than a symmetric stand avoids a jolt at the first step, whose odd first
 # stride the forward model would otherwise flag in every trial.
 STAND_HEIGHT = 0.1555
+# Strides at the start of a walk left out of its mean stride (the CPG starts from rest).
+TRANSIENT_STRIDES = 2
 
 
 @dataclasses.dataclass(frozen=True)

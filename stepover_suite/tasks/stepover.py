@@ -33,7 +33,6 @@ DEFAULT_D_TRIG = 0.085       # m (calibrated: benchmarks/reflex_calibration.py)
 DEFAULT_SETTLE = 0.4         # s after the reflex swing
 APPROACH_DISTANCE = 0.40     # m: strides that begin this close are the approach
 WALK_DISTANCE = 2.0          # m: trials without obstacle
-_TOE = 0.01                  # m: paw box half-length (toe = its front face)
 LIFT_HEIGHT = 0.003          # m: a paw whose lowest corner is this high has lifted
 TOUCH_THRESHOLD = 0.05       # N: a sole reading above this is a standing paw
 _SIDE_X = 0.0085             # m: |x| beyond this (paw frame) is a fore or back contact
@@ -57,7 +56,7 @@ def nominal_stride(gait="default", physics_timestep=base.DEFAULT_PHYSICS_TIMESTE
   ctrl.begin_trial()
   while len(env.task.stride_records()) < 12:
     ts = env.step(ctrl.step(ts))
-  return float(np.mean(env.task.completed_stride_lengths()[2:]))
+  return float(np.mean(env.task.completed_stride_lengths()[base.TRANSIENT_STRIDES:]))
 
 
 class StepOver(base.StepOverTask):
@@ -157,8 +156,7 @@ class StepOver(base.StepOverTask):
     self._approach_lengths = []
 
   def _toe_x(self, physics):
-    xmat = physics.data.geom_xmat[self._paw_geom]
-    return float(physics.data.geom_xpos[self._paw_geom, 0] + _TOE * xmat[0])
+    return self._walker.toe_x(physics, names.RIGHT_FORE_INDEX)
 
   def gap(self, physics):
     """Distance from the right fore toe to the obstacle's near face, m."""
@@ -194,11 +192,7 @@ class StepOver(base.StepOverTask):
     return float(self._walker.touch(physics, "sole")[names.RIGHT_FORE_INDEX])
 
   def _paw_height(self, physics):
-    """Height of the RF paw box's lowest corner above the floor, m."""
-    xmat = physics.data.geom_xmat[self._paw_geom]
-    half = physics.model.geom_size[self._paw_geom]
-    return float(physics.data.geom_xpos[self._paw_geom, 2]
-                 - abs(xmat[6]) * half[0] - abs(xmat[7]) * half[1] - abs(xmat[8]) * half[2])
+    return self._walker.paw_height(physics, names.RIGHT_FORE_INDEX)
 
   def _close_stride(self, physics):
     super()._close_stride(physics)
@@ -274,7 +268,8 @@ class StepOver(base.StepOverTask):
     self._reflex_step = self._toe_x(physics) - self._reflex_toe
     if self._contact != "none":
       return "collision"
-    heel = self._toe_x(physics) - 2 * _TOE
+    heel = self._toe_x(physics) - self._walker.paw_length(physics,
+                                                          names.RIGHT_FORE_INDEX)
     far_face = self._obstacle["x"] + self._obstacle["depth"]
     return "clean" if heel > far_face else "short"
 
@@ -296,7 +291,7 @@ class StepOver(base.StepOverTask):
     trial = self.current_trial
     outcome = self._outcome or "timeout"
     lengths = (self._approach_lengths if trial.has_obstacle else
-               list(self.completed_stride_lengths()[2:]))
+               list(self.completed_stride_lengths()[base.TRANSIENT_STRIDES:]))
     return {
         "psl": float(trial.psl),
         "obstacle_height_m": float(trial.obstacle_height),

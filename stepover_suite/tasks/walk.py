@@ -12,9 +12,6 @@ import numpy as np
 
 from stepover_suite.tasks import base
 
-# Strides at the start of a walk excluded from its mean stride (the CPG starts from
-# the standing pose).
-TRANSIENT_STRIDES = 2
 
 
 class Walk(base.StepOverTask):
@@ -60,7 +57,7 @@ class Walk(base.StepOverTask):
 
   def trial_record(self):
     """The simulator's record of the episode (SPEC "Interfaces")."""
-    lengths = self.completed_stride_lengths()[TRANSIENT_STRIDES:]
+    lengths = self.completed_stride_lengths()[base.TRANSIENT_STRIDES:]
     return {
         "psl": 0.0,
         "obstacle_height_m": 0.0,
