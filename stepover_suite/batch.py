@@ -22,10 +22,11 @@ from absl import app
 from stepover_suite import controllers
 from stepover_suite import experiment
 from stepover_suite import suite
+from stepover_suite import video
 from stepover_suite.controllers import learning
 
 RUN_FLAGS = ("task", "controller", "repeats", "trials", "seed", "trace_cell",
-             "base_distance")
+             "base_distance", "video_trials")
 
 @dataclasses.dataclass(frozen=True)
 class RepeatJob:
@@ -36,6 +37,8 @@ class RepeatJob:
   num_trials: int = None
   base_distance: float = None
   trace_cell: str = None
+  video_trials: str = None
+  video_dir: str = None
 
 
 def repeat_seeds(seed, repeats):
@@ -67,9 +70,12 @@ def run_repeat(job):
                          "psl": row["psl"], "i": int(i) + 1, "j": int(j) + 1,
                          "count": int(counts[i, j])})
 
+  recorder = None
+  if job.video_trials:
+    recorder = video.TrialRecorder(job.video_trials, job.video_dir, repeat=job.repeat)
   trial_rows, stride_rows = experiment.run_trials(
       env, ctrl, task_name=job.task, repeat=job.repeat, seed=job.seed,
-      on_trial=collect)
+      on_trial=collect, recorder=recorder)
   trials = pd.DataFrame(trial_rows, columns=list(experiment.TRIAL_COLUMNS))
   strides = pd.DataFrame(stride_rows, columns=list(experiment.STRIDE_COLUMNS))
   if not trace:
@@ -236,7 +242,8 @@ def run_batch(run_flags, output_dir, resume=False, workers=1, executor="process"
   finished = done_repeats(output_dir)
   jobs = [RepeatJob(run_flags["task"], run_flags["controller"], r, seeds[r],
                     run_flags["trials"], run_flags["base_distance"],
-                    run_flags["trace_cell"])
+                    run_flags["trace_cell"], run_flags.get("video_trials"),
+                    os.path.join(output_dir, "videos"))
           for r in range(run_flags["repeats"]) if r not in finished]
   progress = _Progress(run_flags["repeats"], len(finished))
   if jobs:

@@ -27,7 +27,7 @@ STRIDE_COLUMNS = ("task", "repeat", "trial", "stride", "stride_length_m", "in_ap
 
 
 def run_trials(env, ctrl, num_trials=None, task_name="", repeat=0, seed=None,
-               on_trial=None):
+               on_trial=None, recorder=None):
   """Runs `num_trials` episodes (default: the schedule); returns (trials, strides).
 
   Args:
@@ -36,6 +36,7 @@ def run_trials(env, ctrl, num_trials=None, task_name="", repeat=0, seed=None,
     num_trials: episodes to run (default `env.task.num_trials`).
     task_name, repeat, seed: written into every row.
     on_trial: optional callback(trial_row) after each trial (progress).
+    recorder: optional `video.TrialRecorder`; the trials it wants are filmed.
 
   Returns:
     Two lists of dicts: trial rows (TRIAL_COLUMNS) and stride rows (STRIDE_COLUMNS).
@@ -50,8 +51,15 @@ def run_trials(env, ctrl, num_trials=None, task_name="", repeat=0, seed=None,
       ctrl.reset_learning()
     ts = env.reset()
     ctrl.begin_trial()
-    while not ts.last():
-      ts = env.step(ctrl.step(ts))
+    if recorder is not None and recorder.wants(k):
+      writer = recorder.open(k, env)
+      while not ts.last():
+        ts = env.step(ctrl.step(ts))
+        writer.frame(env.physics)
+      writer.close()
+    else:
+      while not ts.last():
+        ts = env.step(ctrl.step(ts))
     row = {"task": task_name, "repeat": repeat, "seed": seed, "trial": k,
            **task.trial_record(), **ctrl.trial_record(),
            "wall_time_s": time.perf_counter() - start}

@@ -65,7 +65,7 @@ class IRArray(composer.Entity):
       max_range: reading of a beam that hits nothing, m.
       hit_distances: optional 10 distances ahead of the bracket at which the beams
         should hit the floor in the standing pose, m; default: the MJCF's beams
-        (10 to 50 cm, evenly spaced).
+        (8 to 30 cm ahead, evenly spaced).
       mount_height: bracket height the `hit_distances` refer to, m.
     """
     if not (math.isfinite(max_range) and max_range > 0):

@@ -11,18 +11,25 @@ an uninterrupted run, and the same flags give the same tables (wall times aside)
 Outputs in `--output_dir`: `trials.parquet`, `strides.parquet`, with `--trace_cell`
 also `traces.parquet` (one cell through the layers, per stride) and `patterns.parquet`
 (each trial's activation pattern: the cells that fired, and how often), and `run.json`
-(flags, versions, git revision, per-repeat seeds).
+(flags, versions, git revision, per-repeat seeds); with `--video_trials=3,10` an mp4
+of trials 3 and 10 of every repeat in `videos/` (offscreen, `MUJOCO_GL=egl` unless set;
+needs `pip install "stepover_suite[video]"`).
 An existing output directory is never overwritten: use `--resume` or a new directory.
 """
 
 import os
 
+# Offscreen rendering for --video_trials; dm_control reads this when first imported.
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+# pylint: disable=g-import-not-at-top,wrong-import-position
 from absl import app
 from absl import flags
 
 from stepover_suite import batch
 from stepover_suite import controllers
 from stepover_suite import suite
+from stepover_suite import video
 
 _TASKS = list(suite.TASKS_BY_DOMAIN[suite.DOMAIN])
 
@@ -43,6 +50,18 @@ flags.DEFINE_string("trace_cell", None, "Write traces.parquet for this cell, 'i,
                     "1-based as in the paper; 'auto': the most active cell.")
 flags.DEFINE_float("base_distance", None, "The task's base_distance option, m.",
                    lower_bound=0.05)
+flags.DEFINE_string("video_trials", None, "Trials of every repeat to film, e.g. '1,5' "
+                    "(0 = the opening walk): mp4s in <output_dir>/videos.")
+
+
+@flags.validator("video_trials", message="--video_trials must be comma-separated trial "
+                 "numbers >= 0, e.g. '1,5'")
+def _check_video_trials(value):
+  try:
+    video.parse_trials(value)
+  except ValueError:
+    return False
+  return True
 
 
 @flags.validator("trace_cell", message="--trace_cell must be 'auto' or 'i,j' with "
