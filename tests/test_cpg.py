@@ -140,7 +140,8 @@ def test_knee_flexes_by_theta_swing_during_swing():
 
 
 def test_reflex_uses_mu_400_and_extra_knee_flexion_for_one_rf_swing():
-  c = cpg_lib.CPG(cpg_lib.CPGParams(reflex_knee_factor=2.0))   # the paper's 2 θ_sw
+  c = cpg_lib.CPG(cpg_lib.CPGParams(reflex_knee_factor=2.0,   # the paper's 2 θ_sw
+                                    reflex_hold_max=0.0))
   _run(c, 2.0)
   while c.z[cpg_lib.RF] > 0:   # into RF's stance
     c.step(1)
@@ -156,13 +157,66 @@ def test_reflex_uses_mu_400_and_extra_knee_flexion_for_one_rf_swing():
     peak = max(peak, c.amplitude[cpg_lib.RF])
     events = c.step(1)
   assert events & cpg_lib.EVENT_REFLEX_END
+  assert events & cpg_lib.EVENT_REFLEX_PLACED   # no hold: placed at the swing's end
   assert peak > 17.0   # heading for sqrt(400) = 20 deg
-  assert c.amplitude[0] < 11.0   # the other legs keep the adapted amplitude
+  assert c.amplitude[0] < 11.0   # the other legs keep the nominal amplitude
   # One swing only: the next RF swing is a normal one.
   c.arm_reflex()
   assert c.reflex_state == cpg_lib.REFLEX_DONE
   _run(c, 1.5)
   assert np.rad2deg(c.action[3 * cpg_lib.RF + 2]) in (0.0, pytest.approx(10.0))
+
+
+def _to_reflex_end(c):
+  _run(c, 2.0)
+  while c.z[cpg_lib.RF] > 0:
+    c.step(1)
+  c.arm_reflex()
+  events = 0
+  while not events & cpg_lib.EVENT_REFLEX_END:
+    events = c.step(1)
+  return events
+
+
+def test_reflex_paw_is_held_until_placed():
+  c = cpg_lib.CPG()
+  events = _to_reflex_end(c)
+  assert not events & cpg_lib.EVENT_REFLEX_PLACED
+  assert c.reflex_state == cpg_lib.REFLEX_LANDING
+  rf = 3 * cpg_lib.RF
+  held = c.action[rf:rf + 3].copy()
+  assert held[2] == 0.0   # knee extended: the paw comes down
+  lf = c.action[1]
+  c.step(50)   # 50 ms: RF's hip stays where the swing ended, the others walk on
+  np.testing.assert_array_equal(c.action[rf:rf + 3], held)
+  assert c.action[1] != lf
+  assert c.place_reflex()
+  assert c.reflex_state == cpg_lib.REFLEX_DONE
+  c.step(20)
+  assert c.action[rf + 1] < held[1]   # the stance retraction resumes
+  assert not c.place_reflex()
+
+
+def test_reflex_hold_ends_after_its_maximum():
+  c = cpg_lib.CPG(cpg_lib.CPGParams(reflex_hold_max=0.1))
+  _to_reflex_end(c)
+  events = 0
+  for _ in range(99):
+    events |= c.step(1)
+  assert c.reflex_state == cpg_lib.REFLEX_LANDING and not events & 8
+  events = c.step(2)
+  assert events & cpg_lib.EVENT_REFLEX_PLACED and c.reflex_state == cpg_lib.REFLEX_DONE
+
+
+def test_adapted_mu_shapes_the_approach_only():
+  c = cpg_lib.CPG()
+  c.set_mu(144.0)
+  _run(c, 3.0)
+  assert c.amplitude[0] == pytest.approx(12.0, abs=0.2)
+  c.arm_reflex()   # the cue: from here the other hips run at the nominal μ
+  _run(c, 3.0)
+  assert c.amplitude[0] < 10.5   # ≈ 10 deg (the coupling adds ≈ 0.2)
+  assert c.mu == 144.0   # the adapted value is kept for the next trial's reset
 
 
 def test_state_dict_round_trip_gives_identical_actions():

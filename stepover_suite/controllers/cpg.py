@@ -14,8 +14,10 @@ reference θ_st while their hip swings (z > 0), in the leg's flexion direction.
 
 The step-over reflex: once armed, the next swing of the right foreleg runs with
 μ = `mu_reflex` (2 a_k squared, 400) on that oscillator and knee flexion
-`reflex_knee_factor` · θ_sw (2 θ_sw), for that one swing; afterwards RF returns to the
-adapted μ.
+`reflex_knee_factor` · θ_sw (2 θ_sw in the paper), for that one swing; at the swing's
+end RF's hip is held until its paw is placed (`reflex_hold_max`). From the moment the
+reflex is armed (the cue) the other hips run at the nominal μ: the adapted μ shapes
+the approach, and the step-over itself is the same motor act from every gap.
 
 The stride phase: a stride starts at LF's swing onset (LF's z crossing 0 upwards); the
 phase is the time since then over the stride period, cut into `n_phases` bins of
@@ -43,23 +45,26 @@ NUM_LEGS = len(constants.LEGS)
 RF = constants.RIGHT_FORE_INDEX
 
 # Reflex states.
-REFLEX_IDLE, REFLEX_ARMED, REFLEX_ACTIVE, REFLEX_DONE = 0, 1, 2, 3
+# LANDING: the reflex swing has ended and RF's oscillator is held until the paw is
+# placed (`CPG.place_reflex`) or `reflex_hold_max` has passed; then DONE.
+REFLEX_IDLE, REFLEX_ARMED, REFLEX_ACTIVE, REFLEX_DONE, REFLEX_LANDING = 0, 1, 2, 3, 4
 
 # Event bits returned by `CPG.step`.
 EVENT_STRIDE = 1         # LF swing onset: a new stride began.
 EVENT_REFLEX_START = 2   # The reflex swing of RF began.
-EVENT_REFLEX_END = 4     # The reflex swing of RF ended (RF entered stance).
+EVENT_REFLEX_END = 4     # The reflex swing of RF ended (its hip at the swing's end).
+EVENT_REFLEX_PLACED = 8  # RF's oscillator runs on after the reflex (paw placed).
 
 # Layout of the float parameter vector passed to the kernel.
 _P_ALPHA, _P_GAIN, _P_B, _P_DT, _P_WSW, _P_WST, _P_THSW, _P_THST, _P_MUREF, \
-    _P_KREF, _P_NPH = range(11)
-_P_OFFSET = 11           # 4 hip offsets O_i, deg.
-_P_SIGN = 15             # 4 knee flexion signs.
-_P_SIZE = 19
+    _P_KREF, _P_NPH, _P_HOLD, _P_MUNOM = range(13)
+_P_OFFSET = 13           # 4 hip offsets O_i, deg.
+_P_SIGN = 17             # 4 knee flexion signs.
+_P_SIZE = 21
 
 # Layout of the scalar state vector.
-_S_T, _S_STRIDE, _S_REFLEX, _S_MU, _S_PHASE, _S_TIME, _S_PERIOD = range(7)
-_S_SIZE = 7
+_S_T, _S_STRIDE, _S_REFLEX, _S_MU, _S_PHASE, _S_TIME, _S_PERIOD, _S_HELD = range(8)
+_S_SIZE = 8
 
 
 @dataclasses.dataclass(frozen=True)
@@ -78,11 +83,16 @@ class CPGParams:
     mu_nominal: μ = a_k² of an unadapted stride, deg² (100: 10° amplitude, ≈ 7 cm).
     mu_reflex: μ of RF during the reflex swing, deg² ((2 a_k)² = 400).
     reflex_knee_factor: knee flexion of the reflex swing in units of θ_sw. The paper
-      doubles it (2); on this robot 2 θ_sw lifts the paw ≈ 3 cm and clears the bar from
-      every gap between 1.2 and 4.7 cm (half a stride, where the paper's Fig. 10 implies
-      under a fifth), so the suite uses 1.6: a clean window of 3.8-5.0 cm, 0.22 of a
-      stride (1.5: 0.11, too narrow for the noise; 1.7: 0.27; from
-      benchmarks/reflex_calibration.py).
+      doubles it (2); on this robot 2 θ_sw clears the bar from half a stride of gaps
+      (where the paper's Fig. 10 implies under a fifth), so the suite uses 1.25: a
+      clean window about a fifth of a stride wide (benchmarks/reflex_calibration.py).
+    reflex_hold_max: after the reflex swing RF's oscillator is held (its hip at the
+      swing's end, knee extended) until the policy reports the paw placed
+      (`place_reflex`, on a sole load) or this long has passed, s; 0: no hold. Without
+      the hold the hip retracts while the lifted paw is still coming down, and the paw
+      lands ≈ 2.5 cm behind where the swing carried it: the reflex then reaches no
+      further than an ordinary step, and a trigger distance beyond that leaves gaps
+      from which the paw lands short of the bar untouched.
     n_phases: number of equal-time stride phases n_p.
   """
   alpha: float = 0.05
@@ -95,7 +105,8 @@ class CPGParams:
   theta_stance_deg: float = 0.0
   mu_nominal: float = 100.0
   mu_reflex: float = 400.0
-  reflex_knee_factor: float = 1.6
+  reflex_knee_factor: float = 1.25
+  reflex_hold_max: float = 0.2
   n_phases: int = 16
 
   def __post_init__(self):
@@ -126,7 +137,8 @@ def _integrate(u, z, s, p, cos_t, sin_t, substeps, action, lower, upper):
   dz = np.empty(4)
   for _ in range(substeps):
     reflex = s[_S_REFLEX]
-    mu_adapted = s[_S_MU]
+    # The adapted μ shapes the approach; from the cue on, the step-over is the reflex's.
+    mu_adapted = s[_S_MU] if reflex == REFLEX_IDLE else p[_P_MUNOM]
     for i in range(4):
       r = math.sqrt(u[i] * u[i] + z[i] * z[i])
       if r < 1e-9:
@@ -134,6 +146,10 @@ def _integrate(u, z, s, p, cos_t, sin_t, substeps, action, lower, upper):
       ur[i] = u[i] / r
       zr[i] = z[i] / r
     for i in range(4):
+      if i == RF and reflex == REFLEX_LANDING:
+        du[i] = 0.0   # held at the end of the reflex swing
+        dz[i] = 0.0
+        continue
       mu = mu_adapted
       if i == RF and reflex == REFLEX_ACTIVE:
         mu = p[_P_MUREF]
@@ -169,8 +185,18 @@ def _integrate(u, z, s, p, cos_t, sin_t, substeps, action, lower, upper):
       s[_S_REFLEX] = REFLEX_ACTIVE
       events |= 2
     elif z_rf_old > 0.0 >= z[RF] and reflex == REFLEX_ACTIVE:
-      s[_S_REFLEX] = REFLEX_DONE
       events |= 4
+      if p[_P_HOLD] > 0.0:
+        s[_S_REFLEX] = REFLEX_LANDING
+        s[_S_HELD] = 0.0
+      else:
+        s[_S_REFLEX] = REFLEX_DONE
+        events |= 8
+    elif reflex == REFLEX_LANDING:
+      s[_S_HELD] += dt
+      if s[_S_HELD] >= p[_P_HOLD]:
+        s[_S_REFLEX] = REFLEX_DONE
+        events |= 8
   phase = int(s[_S_T] / s[_S_PERIOD] * p[_P_NPH])
   if phase > p[_P_NPH] - 1:
     phase = int(p[_P_NPH]) - 1
@@ -231,6 +257,8 @@ class CPG:
     p[_P_THSW], p[_P_THST] = prm.theta_swing_deg, prm.theta_stance_deg
     p[_P_MUREF], p[_P_KREF] = prm.mu_reflex, prm.reflex_knee_factor
     p[_P_NPH] = prm.n_phases
+    p[_P_HOLD] = prm.reflex_hold_max
+    p[_P_MUNOM] = prm.mu_nominal
     p[_P_OFFSET:_P_OFFSET + 4] = prm.hip_offsets_deg
     p[_P_SIGN:_P_SIGN + 4] = prm.knee_flex_sign
 
@@ -307,6 +335,14 @@ class CPG:
 
   def clear_reflex(self):
     self._s[_S_REFLEX] = REFLEX_IDLE
+
+  def place_reflex(self):
+    """The reflex paw is placed: RF's held oscillator runs on (a no-op unless
+    LANDING). Returns whether it was LANDING."""
+    if self._s[_S_REFLEX] == REFLEX_LANDING:
+      self._s[_S_REFLEX] = REFLEX_DONE
+      return True
+    return False
 
   # -- Integration -----------------------------------------------------------------
 

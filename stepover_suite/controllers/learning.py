@@ -27,9 +27,9 @@ from stepover_suite.controllers import params as params_lib
 from stepover_suite.controllers import policy
 
 REQUIRED_OBSERVATIONS = policy.REQUIRED_OBSERVATIONS + (
-    names.OBS_IR_RANGES, names.OBS_HIP_ANGLES, names.OBS_SOLE_TOUCH,
+    names.OBS_IR_RANGES, names.OBS_HIP_ANGLES,
     names.OBS_PAW_FORE_TOUCH, names.OBS_PAW_BACK_TOUCH)
-_FORMAT_VERSION = 1
+_FORMAT_VERSION = 2   # 2: the CPG state gained the reflex hold timer
 _RF = names.RIGHT_FORE_INDEX
 
 
@@ -99,8 +99,7 @@ class LearningPolicy(policy.CPGPolicy):
     """The 12 joint targets (rad) for the next control step."""
     obs = timestep.observation
     self._follow_gait(obs)
-    if obs[names.OBS_STEPOVER_CUE][0] > 0.5:
-      self.cpg.arm_reflex()
+    self._reflex_inputs(obs)
     self.attention.add_sample(obs[names.OBS_IR_RANGES], obs[names.OBS_HIP_ANGLES],
                               obs[names.OBS_SOLE_TOUCH])
     self._observe_touch(obs)
@@ -120,7 +119,8 @@ class LearningPolicy(policy.CPGPolicy):
 
   def _observe_touch(self, obs):
     state = self.cpg.reflex_state
-    placed = state == cpg_lib.REFLEX_DONE
+    # After the split (the end of the reflex swing): held for landing, or placed.
+    placed = state in (cpg_lib.REFLEX_LANDING, cpg_lib.REFLEX_DONE)
     if placed:
       self._since_placed += self._dt
     sole = obs[names.OBS_SOLE_TOUCH][_RF]

@@ -12,7 +12,9 @@ from stepover_suite.controllers import cpg as cpg_lib
 from stepover_suite.controllers import gaits as gaits_lib
 
 # Observations every stepover policy needs.
-REQUIRED_OBSERVATIONS = (names.OBS_GAIT, names.OBS_STEPOVER_CUE)
+REQUIRED_OBSERVATIONS = (names.OBS_GAIT, names.OBS_STEPOVER_CUE, names.OBS_SOLE_TOUCH)
+# A right fore sole reading above this (N) places the reflex paw (CPG `place_reflex`).
+PLACE_THRESHOLD = 0.05
 
 
 def check_specs(observation_spec, action_spec, required=REQUIRED_OBSERVATIONS):
@@ -31,7 +33,8 @@ class CPGPolicy:
 
   Each `step` integrates `control_timestep / cpg.dt` Euler steps of the CPG, follows
   the commanded gait (`gait` observation) and arms the reflex when `stepover_cue`
-  rises.
+  rises. After the reflex swing the CPG holds RF's hip (`CPGParams.reflex_hold_max`)
+  until the right fore sole reads a load: the paw is placed where the swing carried it.
   """
 
   def __init__(self, observation_spec, action_spec, control_timestep,
@@ -74,13 +77,20 @@ class CPGPolicy:
     """The 12 joint targets (rad) for the next control step."""
     observation = timestep.observation
     self._follow_gait(observation)
-    if observation[names.OBS_STEPOVER_CUE][0] > 0.5:
-      self.cpg.arm_reflex()
+    self._reflex_inputs(observation)
     self.last_events = self.cpg.step(self._substeps)
     if self.last_events & cpg_lib.EVENT_STRIDE:
       self._strides.append({"stride": self.cpg.stride - 1, "mu": float(self.cpg.mu),
                             "bl": 0.0, "n_detections": 0, "delta": 0})
     return self._action.copy()
+
+  def _reflex_inputs(self, observation):
+    """Arms the reflex on the cue; places the held reflex paw once its sole is loaded."""
+    if observation[names.OBS_STEPOVER_CUE][0] > 0.5:
+      self.cpg.arm_reflex()
+    if (self.cpg.reflex_state == cpg_lib.REFLEX_LANDING
+        and observation[names.OBS_SOLE_TOUCH][cpg_lib.RF] > PLACE_THRESHOLD):
+      self.cpg.place_reflex()
 
   def stride_records(self):
     """One row per completed stride (the CPG has constant μ, no learning)."""

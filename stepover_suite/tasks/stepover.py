@@ -29,7 +29,10 @@ from stepover_suite import constants as names
 from stepover_suite.tasks import base
 from stepover_suite.tasks import schedules as schedules_lib
 
-DEFAULT_D_TRIG = 0.085       # m (calibrated: benchmarks/reflex_calibration.py)
+# m: at least the longest adapted stride (9.27 cm at μ = 144), so that no ordinary
+# swing reaches the bar, and within the held reflex swing's reach, so that no gap
+# ends short (benchmarks/reflex_calibration.py).
+DEFAULT_D_TRIG = 0.093
 DEFAULT_SETTLE = 0.4         # s after the reflex swing
 APPROACH_DISTANCE = 0.40     # m: strides that begin this close are the approach
 WALK_DISTANCE = 2.0          # m: trials without obstacle
