@@ -7,7 +7,9 @@ import pytest
 from stepover_suite import controllers
 from stepover_suite import experiment
 from stepover_suite import suite
+from stepover_suite.controllers import cpg as cpg_lib
 from stepover_suite.tasks import schedules
+from stepover_suite.tasks import stepover
 
 TASKS = [t for t in suite.TASKS_BY_DOMAIN["stepover"] if t != "walk"]
 SHORT = {"num_trials": 2, "base_distance": 0.3}
@@ -115,3 +117,26 @@ def test_a_fall_ends_the_trial_with_outcome_fall():
     ts = env.step(folded)
     steps += 1
   assert ts.last() and env.task.trial_record()["outcome"] == "fall"
+
+
+def _reflex_trial(psl, cpg_params=None):
+  env = suite.stepover_environment(schedules.repeat_psl(psl, 1), random=0,
+                                   base_distance=0.3, noise=False)
+  ctrl = controllers.make("cpg", env, cpg_params=cpg_params)
+  ts = env.reset()
+  ctrl.begin_trial()
+  while not ts.last():
+    ts = env.step(ctrl.step(ts))
+  return env.task.trial_record(), env.task.reflex_step
+
+
+def test_reflex_paw_is_placed_where_the_swing_carried_it():
+  """From a gap in the middle of the clean window (≈ 6 cm) the held reflex swing
+  steps over, a fifth longer than an ordinary stride; without the hold the paw comes
+  down further back, on the bar."""
+  sl = stepover.nominal_stride()
+  record, held_step = _reflex_trial(0.8)
+  assert 0.055 < record["gap_at_reflex_m"] < 0.067
+  assert record["outcome"] == "clean" and held_step > 1.2 * sl
+  record, step = _reflex_trial(0.8, cpg_lib.CPGParams(reflex_hold_max=0.0))
+  assert record["outcome"] == "collision" and step < held_step - 0.005
