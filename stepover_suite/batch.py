@@ -39,12 +39,25 @@ class RepeatJob:
   trace_cell: str = None
   video_trials: str = None
   video_dir: str = None
+  progress_path: str = None
 
 
 def repeat_seeds(seed, repeats):
   """Per-repeat seeds from `SeedSequence(seed)` (stable for any `repeats`)."""
   children = np.random.SeedSequence(seed).spawn(repeats)
   return [int(c.generate_state(1, dtype=np.uint32)[0]) for c in children]
+
+
+def _note_progress(path, line, mode="a"):
+  """Appends a line to a repeat's progress file (best effort: a cluster worker may not
+  see the run's directory; progress is then reported per repeat only)."""
+  if not path:
+    return
+  try:
+    with open(path, mode) as f:
+      f.write(line + "\n")
+  except OSError:
+    pass
 
 
 def run_repeat(job):
@@ -59,8 +72,10 @@ def run_repeat(job):
   trace = job.trace_cell is not None and job.controller == "learning"
   ctrl = controllers.make(job.controller, env, **({"trace": True} if trace else {}))
   traces, patterns = [], []
+  _note_progress(job.progress_path, f"total {env.task.num_trials}", "w")
 
   def collect(row):
+    _note_progress(job.progress_path, f"{row['trial']} {row['outcome']}")
     if trace:
       for t in ctrl.trace_records():
         traces.append({"trial": row["trial"], **t})
@@ -107,6 +122,11 @@ def _trace_table(job, traces, obstacle_trials):
 
 def _part(output_dir, repeat, kind):
   return os.path.join(output_dir, "parts", f"repeat_{repeat:05d}.{kind}.parquet")
+
+
+def _progress_path(output_dir, repeat):
+  """Per-trial progress of a running repeat: 'total N', then 'trial outcome' lines."""
+  return os.path.join(output_dir, "parts", f"repeat_{repeat:05d}.progress")
 
 
 def write_repeat(output_dir, repeat, tables):
@@ -195,27 +215,74 @@ def prepare_output(output_dir, run_flags, resume):
 
 
 class _Progress:
-  """Trials done, clean rate so far and time left, on stderr."""
+  """Trials done, clean rate so far and time left, on stderr.
 
-  def __init__(self, total_repeats, already):
-    self._total, self._done, self._start = total_repeats, already, time.time()
-    self._trials = self._clean = self._obstacle = 0
-    self._new = 0
+  Finished repeats count from their tables; running ones from the progress files their
+  workers append to after every trial (`poll`), so a 500-trial repeat reports as it goes.
+  """
 
-  def update(self, trials):
-    self._done += 1
-    self._new += 1
-    self._trials += len(trials)
+  def __init__(self, output_dir, repeats, interval=10.0):
+    self._dir, self._repeats, self._interval = output_dir, list(repeats), interval
+    self._start = time.time()
+    self._finished = {}   # repeat -> (trials, obstacle trials, clean)
+    self._last_print = 0.0
+    self._last_done = -1
+
+  def finish(self, repeat, trials):
     obstacle = trials[trials["obstacle_height_m"] > 0]
-    self._obstacle += len(obstacle)
-    self._clean += int((obstacle["outcome"] == "clean").sum())
-    elapsed = time.time() - self._start
-    left = elapsed / self._new * (self._total - self._done)
-    clean = (f"clean {100.0 * self._clean / self._obstacle:.1f}% of obstacle trials"
-             if self._obstacle else "no obstacle trials")
-    print(f"[stepover run] repeats {self._done}/{self._total}, {self._trials} trials "
-          f"this session, {clean}, ~{left / 60:.1f} min left", file=sys.stderr,
-          flush=True)
+    self._finished[repeat] = (len(trials), len(obstacle),
+                              int((obstacle["outcome"] == "clean").sum()))
+    self.poll(force=True)
+
+  def _running(self, repeat):
+    """(done, total, obstacle trials, clean) of a running repeat's progress file."""
+    try:
+      with open(_progress_path(self._dir, repeat)) as f:
+        lines = f.read().split("\n")
+    except OSError:
+      return 0, None, 0, 0
+    total = None
+    done = obstacle = clean = 0
+    for line in lines:
+      parts = line.split()
+      if len(parts) != 2:
+        continue
+      if parts[0] == "total":
+        total = int(parts[1])
+        continue
+      done += 1
+      obstacle += parts[1] != "none"
+      clean += parts[1] == "clean"
+    return done, total, obstacle, clean
+
+  def poll(self, force=False):
+    now = time.time()
+    if not force and now - self._last_print < self._interval:
+      return
+    done = obstacle = clean = 0
+    totals = []
+    for r in self._repeats:
+      if r in self._finished:
+        n, o, c = self._finished[r]
+        done, obstacle, clean = done + n, obstacle + o, clean + c
+        totals.append(n)
+      else:
+        n, total, o, c = self._running(r)
+        done, obstacle, clean = done + n, obstacle + o, clean + c
+        totals.append(total)
+    if done == self._last_done and not force:
+      return
+    self._last_print, self._last_done = now, done
+    known = [t for t in totals if t is not None]
+    total = (sum(known) / len(known) * len(totals)) if known else None
+    elapsed = now - self._start
+    left = (f"~{elapsed / done * (total - done) / 60:.1f} min left"
+            if done and total else "time left: after the first trials")
+    rate = (f"clean {100.0 * clean / obstacle:.1f}% of {obstacle} obstacle trials"
+            if obstacle else "no obstacle trials yet")
+    print(f"[stepover run] {done}/{int(total) if total else '?'} trials this session "
+          f"({len(self._finished)}/{len(totals)} repeats written), {rate}, {left}",
+          file=sys.stderr, flush=True)
 
 
 def _executor(kind, workers, scheduler):
@@ -240,20 +307,28 @@ def run_batch(run_flags, output_dir, resume=False, workers=1, executor="process"
   prepare_output(output_dir, run_flags, resume)
   seeds = repeat_seeds(run_flags["seed"], run_flags["repeats"])
   finished = done_repeats(output_dir)
+  os.makedirs(os.path.join(output_dir, "parts"), exist_ok=True)
   jobs = [RepeatJob(run_flags["task"], run_flags["controller"], r, seeds[r],
                     run_flags["trials"], run_flags["base_distance"],
                     run_flags["trace_cell"], run_flags.get("video_trials"),
-                    os.path.join(output_dir, "videos"))
+                    os.path.join(output_dir, "videos"), _progress_path(output_dir, r))
           for r in range(run_flags["repeats"]) if r not in finished]
-  progress = _Progress(run_flags["repeats"], len(finished))
+  progress = _Progress(output_dir, [job.repeat for job in jobs])
   if jobs:
     pool, client = _executor(executor, workers, scheduler)
     try:
-      futures = {pool.submit(run_repeat, job): job for job in jobs}
-      for future in concurrent.futures.as_completed(futures):
-        tables = future.result()
-        write_repeat(output_dir, futures[future].repeat, tables)
-        progress.update(tables[0])
+      pending = {pool.submit(run_repeat, job): job for job in jobs}
+      while pending:
+        done, _ = concurrent.futures.wait(
+            pending, timeout=2.0, return_when=concurrent.futures.FIRST_COMPLETED)
+        for future in done:
+          job = pending.pop(future)
+          tables = future.result()
+          write_repeat(output_dir, job.repeat, tables)
+          progress.finish(job.repeat, tables[0])
+          if os.path.exists(job.progress_path):
+            os.remove(job.progress_path)
+        progress.poll()
     finally:
       pool.shutdown(wait=True)
       if client is not None:

@@ -127,3 +127,17 @@ def test_dask_executor_gives_the_rows_of_the_process_executor(reference, tmp_pat
   run.run_batch(dict(FLAGS), out, workers=2, executor="dask")
   for a, b in zip(_rows(reference[0]), _rows(out)):
     pd.testing.assert_frame_equal(a, b)
+
+
+def test_progress_counts_trials_of_running_and_finished_repeats(tmp_path, capsys):
+  os.makedirs(tmp_path / "parts")
+  with open(run._progress_path(str(tmp_path), 1), "w") as f:
+    f.write("total 4\n0 none\n1 clean\n2 collision\n")
+  progress = run._Progress(str(tmp_path), [0, 1])
+  finished = pd.DataFrame({"obstacle_height_m": [0.0, 0.0085, 0.0085, 0.0085],
+                           "outcome": ["none", "clean", "clean", "short"]})
+  progress.finish(0, finished)
+  line = capsys.readouterr().err.strip().splitlines()[-1]
+  # 4 finished + 3 running of 8; 3 clean of 5 obstacle trials.
+  assert "7/8 trials" in line and "1/2 repeats written" in line
+  assert "clean 60.0% of 5 obstacle trials" in line and "min left" in line
