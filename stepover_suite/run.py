@@ -14,6 +14,7 @@ also `traces.parquet` (one cell through the layers, per stride) and `patterns.pa
 (flags, versions, git revision, per-repeat seeds); with `--video_trials=3,10` an mp4
 of trials 3 and 10 of every repeat in `videos/` (offscreen, `MUJOCO_GL=egl` unless set;
 needs `pip install "stepover_suite[video]"`).
+Progress (trials done, clean rate so far, time left) goes to stderr every few seconds.
 An existing output directory is never overwritten: use `--resume` or a new directory.
 """
 
