@@ -6,7 +6,9 @@ Prints, in one run, the real-time factor (simulated s per wall s, one core) of
       work as (b) without any Python: the limit); for reference also (a0) with the
       controls held at the standing pose, and
   (b) a full `walk` episode through `suite.load` with the `cpg` controller,
-and their ratio (b)/(a). Target: ≥ 0.5. Each is the best of `--repeats` runs.
+and their ratio (b)/(a). Target: ≥ 0.5. Each is the best of `--repeats` runs. For
+reference also (b0): (b) with composer's own one-substep-at-a-time stepping
+(`environment_kwargs={"fuse_substeps": False}`).
 
   python benchmarks/throughput.py [--physics_timestep=0.002] [--repeats=3]
 """
@@ -73,20 +75,28 @@ def composer_walk(env, ctrl, sim_seconds):
   return sim_seconds / wall
 
 
-def main(argv):
-  del argv
+def _walk_env(fuse=True):
   env = suite.load("stepover", "walk", task_kwargs=dict(
-      random=0, physics_timestep=_TIMESTEP.value, distance=100.0))
+      random=0, physics_timestep=_TIMESTEP.value, distance=100.0),
+                   environment_kwargs={"fuse_substeps": fuse})
   ctrl = controllers.make("cpg", env)
   env.reset()
   composer_walk(env, ctrl, 1.0)   # warm-up (numba compilation, caches)
+  return env, ctrl
+
+
+def main(argv):
+  del argv
+  env, ctrl = _walk_env()
+  env0, ctrl0 = _walk_env(fuse=False)
   start, controls = record_walk(env, ctrl, _SIM_SECONDS.value)
   stand = max(bare_mujoco(env, start, sim_seconds=_SIM_SECONDS.value)
               for _ in range(_REPEATS.value))
-  bare, full = 0.0, 0.0
-  for _ in range(_REPEATS.value):   # interleaved, so that both see the same machine
+  bare, full, unfused = 0.0, 0.0, 0.0
+  for _ in range(_REPEATS.value):   # interleaved, so that all see the same machine
     bare = max(bare, bare_mujoco(env, start, controls))
     full = max(full, composer_walk(env, ctrl, _SIM_SECONDS.value))
+    unfused = max(unfused, composer_walk(env0, ctrl0, _SIM_SECONDS.value))
   ctrl_step = env.control_timestep()
   print(f"physics timestep {_TIMESTEP.value * 1000:g} ms, control step "
         f"{ctrl_step * 1000:g} ms, {_SIM_SECONDS.value:g} s simulated per run, best of "
@@ -97,6 +107,9 @@ def main(argv):
         f"({1e6 * ctrl_step / bare:6.1f} us per control step)")
   print(f"(b) suite walk + cpg policy   RTF {full:7.1f}  "
         f"({1e6 * ctrl_step / full:6.1f} us per control step)")
+  print(f"(b0) (b), composer stepping  RTF {unfused:7.1f}  "
+        f"({1e6 * ctrl_step / unfused:6.1f} us per control step); fused/composer "
+        f"{full / unfused:.2f}x")
   ratio = full / bare
   print(f"ratio (b)/(a) = {ratio:.2f}  (target >= 0.5: {'PASS' if ratio >= 0.5 else 'FAIL'})")
 

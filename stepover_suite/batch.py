@@ -221,10 +221,11 @@ class _Progress:
   workers append to after every trial (`poll`), so a 500-trial repeat reports as it goes.
   """
 
-  def __init__(self, output_dir, repeats, interval=10.0):
-    self._dir, self._repeats, self._interval = output_dir, list(repeats), interval
+  def __init__(self, repeats, interval=10.0):
+    """`repeats`: the (output_dir, repeat) pairs this session runs."""
+    self._repeats, self._interval = list(repeats), interval
     self._start = time.time()
-    self._finished = {}   # repeat -> (trials, obstacle trials, clean)
+    self._finished = {}   # (output_dir, repeat) -> (trials, obstacle trials, clean)
     self._last_print = 0.0
     self._last_done = -1
 
@@ -237,7 +238,7 @@ class _Progress:
   def _running(self, repeat):
     """(done, total, obstacle trials, clean) of a running repeat's progress file."""
     try:
-      with open(_progress_path(self._dir, repeat)) as f:
+      with open(_progress_path(*repeat)) as f:
         lines = f.read().split("\n")
     except OSError:
       return 0, None, 0, 0
@@ -301,31 +302,46 @@ def _executor(kind, workers, scheduler):
   return client.get_executor(), client
 
 
-def run_batch(run_flags, output_dir, resume=False, workers=1, executor="process",
-              scheduler=None):
-  """Runs (or resumes) a batch; returns the merged trials table."""
-  prepare_output(output_dir, run_flags, resume)
+def _jobs(run_flags, output_dir):
   seeds = repeat_seeds(run_flags["seed"], run_flags["repeats"])
   finished = done_repeats(output_dir)
   os.makedirs(os.path.join(output_dir, "parts"), exist_ok=True)
-  jobs = [RepeatJob(run_flags["task"], run_flags["controller"], r, seeds[r],
+  return [RepeatJob(run_flags["task"], run_flags["controller"], r, seeds[r],
                     run_flags["trials"], run_flags["base_distance"],
                     run_flags["trace_cell"], run_flags.get("video_trials"),
                     os.path.join(output_dir, "videos"), _progress_path(output_dir, r))
           for r in range(run_flags["repeats"]) if r not in finished]
-  progress = _Progress(output_dir, [job.repeat for job in jobs])
+
+
+def run_batches(batches, resume=False, workers=1, executor="process", scheduler=None):
+  """Runs (or resumes) several batches on one pool of workers.
+
+  Args:
+    batches: a sequence of (run_flags, output_dir); their repeats are submitted in this
+      order (put the longest first, so that the short ones fill the last free workers).
+    resume, workers, executor, scheduler: as `run_batch`.
+
+  Returns:
+    The merged trials table of each batch, in order.
+  """
+  for run_flags, output_dir in batches:
+    prepare_output(output_dir, run_flags, resume)
+  jobs = [(output_dir, job) for run_flags, output_dir in batches
+          for job in _jobs(run_flags, output_dir)]
+  progress = _Progress([(output_dir, job.repeat) for output_dir, job in jobs])
   if jobs:
     pool, client = _executor(executor, workers, scheduler)
     try:
-      pending = {pool.submit(run_repeat, job): job for job in jobs}
+      pending = {pool.submit(run_repeat, job): (output_dir, job)
+                 for output_dir, job in jobs}
       while pending:
         done, _ = concurrent.futures.wait(
             pending, timeout=2.0, return_when=concurrent.futures.FIRST_COMPLETED)
         for future in done:
-          job = pending.pop(future)
+          output_dir, job = pending.pop(future)
           tables = future.result()
           write_repeat(output_dir, job.repeat, tables)
-          progress.finish(job.repeat, tables[0])
+          progress.finish((output_dir, job.repeat), tables[0])
           if os.path.exists(job.progress_path):
             os.remove(job.progress_path)
         progress.poll()
@@ -333,5 +349,14 @@ def run_batch(run_flags, output_dir, resume=False, workers=1, executor="process"
       pool.shutdown(wait=True)
       if client is not None:
         client.close()
-  merge(output_dir, run_flags["repeats"])
-  return pd.read_parquet(os.path.join(output_dir, "trials.parquet"))
+  tables = []
+  for run_flags, output_dir in batches:
+    merge(output_dir, run_flags["repeats"])
+    tables.append(pd.read_parquet(os.path.join(output_dir, "trials.parquet")))
+  return tables
+
+
+def run_batch(run_flags, output_dir, resume=False, workers=1, executor="process",
+              scheduler=None):
+  """Runs (or resumes) a batch; returns the merged trials table."""
+  return run_batches([(run_flags, output_dir)], resume, workers, executor, scheduler)[0]

@@ -48,19 +48,21 @@ TRACED = ("single_ap", "paired_equivalent", "paired_disjoint", "paired_interferi
 
 
 def run_all(output_dir, repeats, scale, workers, seed, base_distance=None):
-  tables = {}
-  for task, n in EXPERIMENTS.items():
+  """Every experiment's repeats on one pool of `workers`, the long ones first (so that
+  the short ones fill the workers the last long repeats leave free)."""
+  batches = []
+  for task, n in sorted(EXPERIMENTS.items(), key=lambda item: -item[1]):
     trials = max(1, int(round(n * scale))) if n >= 100 else n
     run_flags = {"task": task, "controller": "learning", "repeats": repeats,
                  "trials": trials, "seed": seed,
                  "trace_cell": "auto" if task in TRACED else None,
                  "base_distance": base_distance}
-    directory = os.path.join(output_dir, task)
-    start = time.time()
-    tables[task] = run_lib.run_batch(run_flags, directory, resume=True, workers=workers)
-    print(f"[reproduce] {task}: {len(tables[task])} trials, {time.time() - start:.0f} s",
-          file=sys.stderr, flush=True)
-  return tables
+    batches.append((run_flags, os.path.join(output_dir, task)))
+  start = time.time()
+  tables = run_lib.run_batches(batches, resume=True, workers=workers)
+  print(f"[reproduce] {sum(len(t) for t in tables)} trials of {len(tables)} experiments "
+        f"in {(time.time() - start) / 60:.1f} min", file=sys.stderr, flush=True)
+  return {flags["task"]: table for (flags, _), table in zip(batches, tables)}
 
 
 def _read(output_dir, task, kind):

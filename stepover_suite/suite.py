@@ -14,10 +14,10 @@ import collections
 import inspect
 
 import numpy as np
-from dm_control import composer
 from dm_control.utils import containers
 
 from stepover_suite import arena as arena_lib
+from stepover_suite import environment
 from stepover_suite import ir_array as ir_array_lib
 from stepover_suite import quadruped
 from stepover_suite.tasks import schedules
@@ -41,7 +41,7 @@ def _environment(task, random, time_limit, environment_kwargs):
   # refresh position-dependent fields): observations then describe the state at the
   # start of the last physics step, 2 ms before the control step ends.
   kwargs.setdefault("legacy_step", False)
-  return composer.Environment(task, random_state=random, **kwargs)
+  return environment.Environment(task, random_state=random, **kwargs)
 
 
 @TASKS.add("paper", "section_5_1", "short")

@@ -1,0 +1,37 @@
+"""The suite's environment: fused substeps give exactly composer's trials."""
+
+import pandas as pd
+
+from stepover_suite import controllers
+from stepover_suite import experiment
+from stepover_suite import suite
+
+
+def _run(fuse):
+  env = suite.load("stepover", "single_ap", task_kwargs={
+      "random": 5, "num_trials": 2, "base_distance": 0.3},
+                   environment_kwargs={"fuse_substeps": fuse})
+  ctrl = controllers.make("learning", env)
+  trials, strides = experiment.run_trials(env, ctrl)
+  return env, pd.DataFrame(trials).drop(columns="wall_time_s"), pd.DataFrame(strides)
+
+
+def test_fused_substeps_give_composers_trials():
+  fused_env, fused, fused_strides = _run(True)
+  plain_env, plain, plain_strides = _run(False)
+  assert fused_env.fuses_substeps and not plain_env.fuses_substeps
+  pd.testing.assert_frame_equal(fused, plain)   # noise on: the random draws agree too
+  pd.testing.assert_frame_equal(fused_strides, plain_strides)
+
+
+def test_a_substep_hook_gets_every_substep():
+  env = suite.load("stepover", "walk", task_kwargs={"random": 0, "distance": 0.2})
+  calls = []
+  env.add_extra_hook("after_substep", lambda physics, random_state: calls.append(1))
+  ts = env.reset()
+  assert not env.fuses_substeps
+  ctrl = controllers.make("cpg", env)
+  ctrl.begin_trial()
+  for _ in range(10):
+    ts = env.step(ctrl.step(ts))
+  assert len(calls) == 10 * round(env.control_timestep() / env.physics.timestep())
