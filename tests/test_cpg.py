@@ -236,3 +236,5 @@ def test_bad_params_are_refused():
     cpg_lib.CPGParams(alpha=-1.0)
   with pytest.raises(ValueError, match="one value per leg"):
     cpg_lib.CPGParams(hip_offsets_deg=(0.0, 0.0))
+  with pytest.raises(ValueError, match="reflex_hold_max"):
+    cpg_lib.CPGParams(reflex_hold_max=-0.1)

@@ -114,6 +114,9 @@ class CPGParams:
       value = getattr(self, field)
       if not (math.isfinite(value) and value > 0):
         raise ValueError(f"CPGParams.{field} must be a positive number, got {value!r}.")
+    if not (math.isfinite(self.reflex_hold_max) and self.reflex_hold_max >= 0):
+      raise ValueError(f"CPGParams.reflex_hold_max must be a number of seconds >= 0, got "
+                       f"{self.reflex_hold_max!r}.")
     if len(self.hip_offsets_deg) != NUM_LEGS or len(self.knee_flex_sign) != NUM_LEGS:
       raise ValueError("hip_offsets_deg and knee_flex_sign need one value per leg "
                        f"{constants.LEGS}.")
