@@ -60,15 +60,19 @@ def _note_progress(path, line, mode="a"):
     pass
 
 
-def run_repeat(job):
-  """One repeat: returns (trials, strides, traces, patterns) DataFrames (the last two
-  None without --trace_cell)."""
+def _environment(job):
   kwargs = {"random": job.seed}
   if job.num_trials is not None:
     kwargs["num_trials"] = job.num_trials
   if job.base_distance is not None:
     kwargs["base_distance"] = job.base_distance
-  env = suite.load(suite.DOMAIN, job.task, task_kwargs=kwargs)
+  return suite.load(suite.DOMAIN, job.task, task_kwargs=kwargs)
+
+
+def run_repeat(job):
+  """One repeat: returns (trials, strides, traces, patterns) DataFrames (the last two
+  None without --trace_cell)."""
+  env = _environment(job)
   trace = job.trace_cell is not None and job.controller == "learning"
   ctrl = controllers.make(job.controller, env, **({"trace": True} if trace else {}))
   traces, patterns = [], []
@@ -222,8 +226,8 @@ class _Progress:
   """
 
   def __init__(self, repeats, interval=10.0):
-    """`repeats`: the (output_dir, repeat) pairs this session runs."""
-    self._repeats, self._interval = list(repeats), interval
+    """`repeats`: {(output_dir, repeat): its number of trials} of this session."""
+    self._repeats, self._interval = dict(repeats), interval
     self._start = time.time()
     self._finished = {}   # (output_dir, repeat) -> (trials, obstacle trials, clean)
     self._last_print = 0.0
@@ -236,53 +240,41 @@ class _Progress:
     self.poll(force=True)
 
   def _running(self, repeat):
-    """(done, total, obstacle trials, clean) of a running repeat's progress file."""
+    """(done, obstacle trials, clean) of a running repeat's progress file."""
     try:
       with open(_progress_path(*repeat)) as f:
         lines = f.read().split("\n")
     except OSError:
-      return 0, None, 0, 0
-    total = None
+      return 0, 0, 0
     done = obstacle = clean = 0
     for line in lines:
       parts = line.split()
-      if len(parts) != 2:
-        continue
-      if parts[0] == "total":
-        total = int(parts[1])
+      if len(parts) != 2 or parts[0] == "total":
         continue
       done += 1
       obstacle += parts[1] != "none"
       clean += parts[1] == "clean"
-    return done, total, obstacle, clean
+    return done, obstacle, clean
 
   def poll(self, force=False):
     now = time.time()
     if not force and now - self._last_print < self._interval:
       return
     done = obstacle = clean = 0
-    totals = []
     for r in self._repeats:
-      if r in self._finished:
-        n, o, c = self._finished[r]
-        done, obstacle, clean = done + n, obstacle + o, clean + c
-        totals.append(n)
-      else:
-        n, total, o, c = self._running(r)
-        done, obstacle, clean = done + n, obstacle + o, clean + c
-        totals.append(total)
+      n, o, c = self._finished[r] if r in self._finished else self._running(r)
+      done, obstacle, clean = done + n, obstacle + o, clean + c
     if done == self._last_done and not force:
       return
     self._last_print, self._last_done = now, done
-    known = [t for t in totals if t is not None]
-    total = (sum(known) / len(known) * len(totals)) if known else None
+    total = sum(self._repeats.values())
     elapsed = now - self._start
-    left = (f"~{elapsed / done * (total - done) / 60:.1f} min left"
-            if done and total else "time left: after the first trials")
+    left = (f"~{elapsed / done * max(total - done, 0) / 60:.1f} min left" if done
+            else "time left: after the first trials")
     rate = (f"clean {100.0 * clean / obstacle:.1f}% of {obstacle} obstacle trials"
             if obstacle else "no obstacle trials yet")
-    print(f"[stepover run] {done}/{int(total) if total else '?'} trials this session "
-          f"({len(self._finished)}/{len(totals)} repeats written), {rate}, {left}",
+    print(f"[stepover run] {done}/{total} trials this session "
+          f"({len(self._finished)}/{len(self._repeats)} repeats written), {rate}, {left}",
           file=sys.stderr, flush=True)
 
 
@@ -328,7 +320,14 @@ def run_batches(batches, resume=False, workers=1, executor="process", scheduler=
     prepare_output(output_dir, run_flags, resume)
   jobs = [(output_dir, job) for run_flags, output_dir in batches
           for job in _jobs(run_flags, output_dir)]
-  progress = _Progress([(output_dir, job.repeat) for output_dir, job in jobs])
+  # Schedule lengths (for the time left): building an environment is cheap, and every
+  # repeat of a batch has the same number of trials.
+  lengths = {}
+  for output_dir, job in jobs:
+    if output_dir not in lengths:
+      lengths[output_dir] = _environment(job).task.num_trials
+  progress = _Progress({(output_dir, job.repeat): lengths[output_dir]
+                        for output_dir, job in jobs})
   if jobs:
     pool, client = _executor(executor, workers, scheduler)
     try:
