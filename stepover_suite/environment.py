@@ -36,6 +36,11 @@ class Environment(composer.Environment):
     self._fuse_substeps = self._allow_fusing and self._substeps_unobserved()
     return timestep
 
+  def add_extra_hook(self, hook_name, hook_callable):
+    super().add_extra_hook(hook_name, hook_callable)
+    if hook_name in _SUBSTEP_HOOKS:
+      self._fuse_substeps = False   # from now on, every substep runs on its own
+
   @property
   def fuses_substeps(self):
     """Whether the last reset found that the substeps can run as one MuJoCo call."""

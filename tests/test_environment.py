@@ -27,9 +27,10 @@ def test_fused_substeps_give_composers_trials():
 def test_a_substep_hook_gets_every_substep():
   env = suite.load("stepover", "walk", task_kwargs={"random": 0, "distance": 0.2})
   calls = []
-  env.add_extra_hook("after_substep", lambda physics, random_state: calls.append(1))
   ts = env.reset()
-  assert not env.fuses_substeps
+  assert env.fuses_substeps
+  env.add_extra_hook("after_substep", lambda physics, random_state: calls.append(1))
+  assert not env.fuses_substeps   # at once, not only from the next reset
   ctrl = controllers.make("cpg", env)
   ctrl.begin_trial()
   for _ in range(10):
