@@ -106,12 +106,12 @@ def make_figures(output_dir):
   return made
 
 
-def _ms(values):
+def _ms(values, fmt=".2f"):
   values = np.asarray(list(values), dtype=float)
   values = values[np.isfinite(values)]
   if not values.size:
     return "n/a"
-  return f"{values.mean():.2f} ± {values.std():.2f}"
+  return f"{values.mean():{fmt}} ± {values.std():{fmt}}"
 
 
 def _failed_before_clean(trials):
@@ -166,7 +166,7 @@ def write_report(output_dir, scale, repeats, base_distance=None):
     last = traces.groupby("repeat").tail(1)
     lines.append("| Fig. 6 | w9,11 ≈ −0.1 after three signals; bl of order −1e-3 | "
                  f"traced cell's final w: {_ms(last['w'])}; min bl: "
-                 f"{_ms(traces.groupby('repeat')['bl'].min())} |")
+                 f"{_ms(traces.groupby('repeat')['bl'].min(), '.1e')} |")
   for task, claim in (("paired_equivalent", "learning only in the first trials of a"),
                       ("paired_disjoint", "3 signals each, none in the replay"),
                       ("paired_interfering", "re-learning of a after b")):
