@@ -1,8 +1,8 @@
 """The suite's `composer.Environment`: a control step's physics substeps in one call.
 
 composer steps the physics one substep at a time from Python, with the substep hooks
-and an observation update after each: about a fifth of a control step of this suite
-goes to that bookkeeping (`benchmarks/throughput.py`). Nothing of this suite happens
+and an observation update after each: on the `walk` task that bookkeeping is about an
+eighth of a control step (`benchmarks/throughput.py`: 1.15x faster fused). Nothing of this suite happens
 between substeps: its task and entities define no substep hooks, and every observable
 is sampled once per control step, at its end (update interval 1, no delay, a buffer of
 one, no aggregator). `Environment` then runs the substeps as one `mj_step(nstep)` call
