@@ -2,8 +2,9 @@
 
 composer steps the physics one substep at a time from Python, with the substep hooks
 and an observation update after each: on the `walk` task that bookkeeping is about an
-eighth of a control step (`benchmarks/throughput.py`: 1.15x faster fused). Nothing of this suite happens
-between substeps: its task and entities define no substep hooks, and every observable
+eighth of a control step (`benchmarks/throughput.py`: 1.15x faster fused). Nothing of
+this suite happens between substeps: its task and entities define no substep hooks,
+and every observable
 is sampled once per control step, at its end (update interval 1, no delay, a buffer of
 one, no aggregator). `Environment` then runs the substeps as one `mj_step(nstep)` call
 and tells the observation updater that they passed; the trajectory, the observations
