@@ -48,14 +48,16 @@ def repeat_seeds(seed, repeats):
   return [int(c.generate_state(1, dtype=np.uint32)[0]) for c in children]
 
 
-def _note_progress(path, line, mode="a"):
-  """Appends a line to a repeat's progress file (best effort: a cluster worker may not
-  see the run's directory; progress is then reported per repeat only)."""
+def _note_progress(path, line=None):
+  """Appends a line to a repeat's progress file, or empties it (`line` None) when the
+  repeat starts. Best effort: a cluster worker may not see the run's directory;
+  progress is then reported per repeat only."""
   if not path:
     return
   try:
-    with open(path, mode) as f:
-      f.write(line + "\n")
+    with open(path, "w" if line is None else "a") as f:
+      if line is not None:
+        f.write(line + "\n")
   except OSError:
     pass
 
@@ -76,7 +78,7 @@ def run_repeat(job):
   trace = job.trace_cell is not None and job.controller == "learning"
   ctrl = controllers.make(job.controller, env, **({"trace": True} if trace else {}))
   traces, patterns = [], []
-  _note_progress(job.progress_path, f"total {env.task.num_trials}", "w")
+  _note_progress(job.progress_path)   # a fresh start, also on --resume
 
   def collect(row):
     _note_progress(job.progress_path, f"{row['trial']} {row['outcome']}")
@@ -129,7 +131,7 @@ def _part(output_dir, repeat, kind):
 
 
 def _progress_path(output_dir, repeat):
-  """Per-trial progress of a running repeat: 'total N', then 'trial outcome' lines."""
+  """Per-trial progress of a running repeat: one 'trial outcome' line per trial."""
   return os.path.join(output_dir, "parts", f"repeat_{repeat:05d}.progress")
 
 
@@ -249,7 +251,7 @@ class _Progress:
     done = obstacle = clean = 0
     for line in lines:
       parts = line.split()
-      if len(parts) != 2 or parts[0] == "total":
+      if len(parts) != 2:
         continue
       done += 1
       obstacle += parts[1] != "none"

@@ -203,7 +203,8 @@ def test_reflex_hold_ends_after_its_maximum():
   events = 0
   for _ in range(99):
     events |= c.step(1)
-  assert c.reflex_state == cpg_lib.REFLEX_LANDING and not events & 8
+  assert (c.reflex_state == cpg_lib.REFLEX_LANDING
+          and not events & cpg_lib.EVENT_REFLEX_PLACED)
   events = c.step(2)
   assert events & cpg_lib.EVENT_REFLEX_PLACED and c.reflex_state == cpg_lib.REFLEX_DONE
 

@@ -132,7 +132,7 @@ def test_dask_executor_gives_the_rows_of_the_process_executor(reference, tmp_pat
 def test_progress_counts_trials_of_running_and_finished_repeats(tmp_path, capsys):
   os.makedirs(tmp_path / "parts")
   with open(run._progress_path(str(tmp_path), 1), "w") as f:
-    f.write("total 4\n0 none\n1 clean\n2 collision\n")
+    f.write("0 none\n1 clean\n2 collision\n")
   progress = run._Progress({(str(tmp_path), 0): 4, (str(tmp_path), 1): 4})
   finished = pd.DataFrame({"obstacle_height_m": [0.0, 0.0085, 0.0085, 0.0085],
                            "outcome": ["none", "clean", "clean", "short"]})
