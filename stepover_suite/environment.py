@@ -1,16 +1,19 @@
 """The suite's `composer.Environment`: a control step's physics substeps in one call.
 
 composer steps the physics one substep at a time from Python, with the substep hooks
-and an observation update after each: on the `walk` task that bookkeeping is about an
-eighth of a control step (`benchmarks/throughput.py`: 1.15x faster fused). Nothing of
-this suite happens between substeps: its task and entities define no substep hooks,
-and every observable
-is sampled once per control step, at its end (update interval 1, no delay, a buffer of
-one, no aggregator). `Environment` then runs the substeps as one `mj_step(nstep)` call
-and tells the observation updater that they passed; the trajectory, the observations
-and the random draws are the same as composer's (tests/test_environment.py runs both).
-If a task, an entity or an extra hook does need the substeps, or an observable samples
-within the control step, it steps exactly as composer does.
+and an observation update after each. Nothing of this suite happens between substeps:
+its task and entities define no substep hooks, and every observable is sampled once
+per control step, at its end (update interval 1, no delay, a buffer of one, no
+aggregator). `Environment` then
+- runs the substeps as two `mj_step` calls, the first `n - 1` with MuJoCo's sensors
+  off (nothing reads them before the last substep; they cost about a fifth of a
+  substep here, the ten rangefinders most of it);
+- reads each observable's callable directly instead of going through composer's
+  observation buffers (same order, so the same noise draws).
+The trajectory, the observations and the random draws are the same as composer's
+(tests/test_environment.py runs both, step by step). If a task, an entity or an extra
+hook does need the substeps, or an observable samples within the control step, it
+steps exactly as composer does. `benchmarks/throughput.py` measures the gain.
 """
 
 from absl import logging
@@ -19,8 +22,11 @@ from dm_control.composer import environment as composer_env
 from dm_control.composer.observation import updater as updater_lib
 from dm_control.rl import control
 import dm_env
+import mujoco
+import numpy as np
 
 _SUBSTEP_HOOKS = ("before_substep", "after_substep")
+_SENSOR_OFF = int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
 
 
 class Environment(composer.Environment):
@@ -30,11 +36,14 @@ class Environment(composer.Environment):
     """As `composer.Environment`; `fuse_substeps=False` always steps as composer."""
     self._allow_fusing = bool(fuse_substeps)
     self._fuse_substeps = False
+    self._fast_observations = None
     super().__init__(task, *args, **kwargs)
 
   def reset(self):
     timestep = super().reset()
     self._fuse_substeps = self._allow_fusing and self._substeps_unobserved()
+    self._fast_observations = (self._fast_observation_list() if self._fuse_substeps
+                               else None)
     return timestep
 
   def add_extra_hook(self, hook_name, hook_callable):
@@ -63,15 +72,55 @@ class Environment(composer.Environment):
         return False
     return True
 
+  def _fast_observation_list(self):
+    """(name, callable) of every observable if the updater can be bypassed, else None.
+
+    With every observable sampled once per control step into a buffer of one (checked
+    by `_substeps_unobserved`), a flat structure and the singleton buffer dimension
+    stripped, composer's observation is just each callable's value, read in the
+    updater's order (so the noise draws come in the same order too).
+    """
+    updater = self._observation_updater
+    if updater._is_nested or not updater._strip_singleton_buffer_dim:  # pylint: disable=protected-access
+      return None
+    structure = updater._enabled_structure  # pylint: disable=protected-access
+    self._observation_type = type(structure)
+    return [(name, enabled.observation_callable) for name, enabled in structure.items()]
+
+  def _step_physics(self):
+    """The control step's substeps in MuJoCo calls, sensors only in the last one.
+
+    MuJoCo computes the sensors in each substep's forward pass, and nothing reads them
+    before the last: the first `n - 1` substeps run with `mjDSBL_SENSOR`. Each
+    substep's dynamics do not depend on the sensors, so the trajectory is unchanged
+    and `sensordata` after the step is exactly what `physics.step(n)` leaves.
+    """
+    physics = self._physics
+    n = self._n_sub_steps
+    if physics.legacy_step:   # its mj_step2 / mj_step1 split: leave it to dm_control
+      physics.step(n)
+      return
+    model, data = physics.model.ptr, physics.data.ptr
+    with physics.check_invalid_state():
+      flags = model.opt.disableflags
+      model.opt.disableflags = flags | _SENSOR_OFF
+      try:
+        mujoco.mj_step(model, data, n - 1)
+      finally:
+        model.opt.disableflags = flags
+      mujoco.mj_step(model, data, 1)
+
   def step(self, action):
     """As `composer.Environment.step`, with the substeps in one call when possible."""
     if self._reset_next_step or not self.fuses_substeps or self._n_sub_steps == 1:
       return super().step(action)
     self._hooks.before_step(self._physics_proxy, action, self._random_state)
     updater = self._observation_updater
-    updater.prepare_for_next_control_step()
+    fast = self._fast_observations
+    if fast is None:
+      updater.prepare_for_next_control_step()
     try:
-      self._physics.step(self._n_sub_steps)
+      self._step_physics()
       physics_is_divergent = False
     except control.PhysicsError as e:
       if not self._raise_exception_on_physics_error:
@@ -79,10 +128,15 @@ class Environment(composer.Environment):
         physics_is_divergent = True
       else:
         raise
-    # The skipped intermediate updates would have sampled nothing (see above).
-    updater._step_counter += self._n_sub_steps - 1  # pylint: disable=protected-access
     self._hooks.after_step(self._physics_proxy, self._random_state)
-    updater.update()
+    if fast is None:
+      # The skipped intermediate updates would have sampled nothing (see above).
+      updater._step_counter += self._n_sub_steps - 1  # pylint: disable=protected-access
+      updater.update()
+    else:
+      # The updater's clock still advances, so that composer's stepping can take over
+      # (after `add_extra_hook`) with a consistent schedule.
+      updater._step_counter += self._n_sub_steps  # pylint: disable=protected-access
     if not physics_is_divergent:
       reward = self._task.get_reward(self._physics_proxy)
       discount = self._task.get_discount(self._physics_proxy)
@@ -90,7 +144,10 @@ class Environment(composer.Environment):
                      or self._physics.time() >= self._time_limit)
     else:
       reward, discount, terminating = 0.0, 0.0, True
-    obs = updater.get_observation()
+    if fast is None:
+      obs = updater.get_observation()
+    else:
+      obs = self._observation_type((name, np.array(read())) for name, read in fast)
     if not terminating:
       return dm_env.TimeStep(dm_env.StepType.MID, reward, discount, obs)
     self._reset_next_step = True

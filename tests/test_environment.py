@@ -1,5 +1,6 @@
 """The suite's environment: fused substeps give exactly composer's trials."""
 
+import numpy as np
 import pandas as pd
 
 from stepover_suite import controllers
@@ -36,3 +37,24 @@ def test_a_substep_hook_gets_every_substep():
   for _ in range(10):
     ts = env.step(ctrl.step(ts))
   assert len(calls) == 10 * round(env.control_timestep() / env.physics.timestep())
+
+
+def test_fused_observations_equal_composers_step_by_step():
+  """Every observation (values, dtypes, order, noise draws) and sensordata agree."""
+  envs = [suite.load("stepover", "single_ap", task_kwargs={
+      "random": 3, "num_trials": 1, "base_distance": 0.3},
+                     environment_kwargs={"fuse_substeps": fuse}) for fuse in (True, False)]
+  steps = [env.reset() for env in envs]
+  ctrl = controllers.make("cpg", envs[0])
+  ctrl.begin_trial()
+  for _ in range(300):
+    action = ctrl.step(steps[0])
+    steps = [env.step(action) for env in envs]
+    fused, plain = (ts.observation for ts in steps)
+    assert list(fused) == list(plain)
+    for name in plain:
+      assert fused[name].dtype == plain[name].dtype, name
+      np.testing.assert_array_equal(fused[name], plain[name], err_msg=name)
+    np.testing.assert_array_equal(envs[0].physics.data.sensordata,
+                                  envs[1].physics.data.sensordata)
+    assert steps[0].step_type == steps[1].step_type
