@@ -20,6 +20,7 @@ from stepover_suite import arena as arena_lib
 from stepover_suite import environment
 from stepover_suite import ir_array as ir_array_lib
 from stepover_suite import quadruped
+from stepover_suite.tasks import base
 from stepover_suite.tasks import schedules
 from stepover_suite.tasks import stepover as stepover_lib
 from stepover_suite.tasks import walk as walk_lib
@@ -46,7 +47,8 @@ def _environment(task, random, time_limit, environment_kwargs):
 
 @TASKS.add("paper", "section_5_1", "short")
 def walk(random=None, distance=2.0, gait="default", noise=True,
-         physics_timestep=0.002, control_timestep=0.008, time_limit=_WALK_TIME_LIMIT,
+         physics_timestep=base.DEFAULT_PHYSICS_TIMESTEP,
+         control_timestep=base.DEFAULT_CONTROL_TIMESTEP, time_limit=_WALK_TIME_LIMIT,
          environment_kwargs=None):
   """Walk 2 m on flat ground without obstacle (gait, stride length, FIM training).
 
@@ -80,8 +82,10 @@ def _schedule_rng(random):
 
 
 def stepover_environment(schedule, random=None, base_distance=2.0, noise=True,
-                         d_trig=stepover_lib.DEFAULT_D_TRIG, physics_timestep=0.002,
-                         control_timestep=0.008, time_limit=_TRIAL_TIME_LIMIT,
+                         d_trig=stepover_lib.DEFAULT_D_TRIG,
+                         physics_timestep=base.DEFAULT_PHYSICS_TIMESTEP,
+                         control_timestep=base.DEFAULT_CONTROL_TIMESTEP,
+                         time_limit=_TRIAL_TIME_LIMIT,
                          environment_kwargs=None, ir_hit_distances=None):
   """An environment running a custom schedule (a sequence of `schedules.Trial`).
 
@@ -129,8 +133,9 @@ def _register(name, tags, build, num_trials_doc, fixed_height=True):
   """Registers a step-over task whose schedule is `build(n, height, rng)`."""
   def factory(random=None, num_trials=None, base_distance=2.0,
               obstacle_height=schedules.PAPER_HEIGHT, noise=True,
-              d_trig=stepover_lib.DEFAULT_D_TRIG, physics_timestep=0.002,
-              control_timestep=0.008, time_limit=_TRIAL_TIME_LIMIT,
+              d_trig=stepover_lib.DEFAULT_D_TRIG,
+              physics_timestep=base.DEFAULT_PHYSICS_TIMESTEP,
+              control_timestep=base.DEFAULT_CONTROL_TIMESTEP, time_limit=_TRIAL_TIME_LIMIT,
               environment_kwargs=None):
     height = _check_height(obstacle_height)
     schedule = build(num_trials, height, _schedule_rng(random))
