@@ -24,7 +24,7 @@ from stepover_suite import constants as names
 from stepover_suite.controllers import cpg as cpg_lib
 from stepover_suite.controllers import gaits as gaits_lib
 
-DEFAULT_PHYSICS_TIMESTEP = 0.002   # s; 1 ms gives the same gait table (benchmarks/gait.py)
+DEFAULT_PHYSICS_TIMESTEP = 0.004   # s; 1 and 2 ms give the same gait table (benchmarks/gait.py)
 DEFAULT_CONTROL_TIMESTEP = 0.008   # s; the paper's sensing period
 # A fall: trunk centre below this height (m) or its z axis tilted past 60°.
 FALL_HEIGHT = 0.07
