@@ -10,10 +10,14 @@ controller on the same seeds:
 Every (task, controller, seed) runs in its own process (`--workers`). Tables are
 written to `--output_dir` as CSV.
 
-  python benchmarks/learning.py [--seeds=5] [--workers=2] [--output_dir=results/learning]
+  python benchmarks/learning.py [--seeds=5] [--first_seed=0] [--workers=2]
+      [--output_dir=results/learning] [--param=alpha_stm=50,gate_reflex=false]
+
+`--param` overrides `LearningParams` fields of the `learning` controller (probes).
 """
 
 import concurrent.futures
+import dataclasses
 import os
 
 import numpy as np
@@ -22,8 +26,11 @@ from absl import app
 from absl import flags
 
 from stepover_suite import experiment
+from stepover_suite.controllers import params as params_lib
 
-_SEEDS = flags.DEFINE_integer("seeds", 5, "Seeds 0..n-1.")
+_SEEDS = flags.DEFINE_integer("seeds", 5, "Number of seeds.")
+_FIRST = flags.DEFINE_integer("first_seed", 0, "Seeds first_seed .. first_seed+seeds-1.")
+_PARAM = flags.DEFINE_list("param", [], "LearningParams overrides, name=value.")
 _WORKERS = flags.DEFINE_integer("workers", os.cpu_count() or 1, "Processes.")
 _OUT = flags.DEFINE_string("output_dir", "results/learning", "Where the CSVs go.")
 _TASKS = flags.DEFINE_list("tasks", ["single_ap", "psl_sweep", "paired_disjoint"],
@@ -32,10 +39,30 @@ _TASKS = flags.DEFINE_list("tasks", ["single_ap", "psl_sweep", "paired_disjoint"
 _NUM_TRIALS = {"single_ap": 20}
 
 
+def parse_params(items):
+  """LearningParams from `name=value` strings (the field's type decides the parsing)."""
+  types = {f.name: f.type for f in dataclasses.fields(params_lib.LearningParams)}
+  values = {}
+  for item in items:
+    name, sep, text = item.partition("=")
+    if not sep or name not in types:
+      raise ValueError(f"--param wants name=value with a LearningParams field, got "
+                       f"{item!r}; fields: {', '.join(sorted(types))}.")
+    kind = types[name] if isinstance(types[name], str) else types[name].__name__
+    if kind == "bool":
+      if text.lower() not in ("true", "false"):
+        raise ValueError(f"--param {name} wants true or false, got {text!r}.")
+      values[name] = text.lower() == "true"
+    else:
+      values[name] = {"int": int, "float": float, "str": str}[kind](text)
+  return params_lib.LearningParams(**values)
+
+
 def _run(job):
-  task, controller, seed = job
+  task, controller, seed, params = job
+  kwargs = {"params": params} if controller == "learning" else {}
   return experiment.run(task, controller=controller, seed=seed,
-                        num_trials=_NUM_TRIALS.get(task))
+                        num_trials=_NUM_TRIALS.get(task), controller_kwargs=kwargs)
 
 
 def _first_clean(outcomes):
@@ -99,11 +126,15 @@ def summarize_paired(table):
 
 def main(argv):
   del argv
+  params = parse_params(_PARAM.value)
   os.makedirs(_OUT.value, exist_ok=True)
+  seeds = range(_FIRST.value, _FIRST.value + _SEEDS.value)
+  print(f"seeds {seeds.start}..{seeds.stop - 1}; LearningParams overrides: "
+        f"{_PARAM.value or 'none'}")
   jobs = []
   for task in _TASKS.value:
     controllers = ("learning", "cpg") if task == "single_ap" else ("learning",)
-    jobs += [(task, c, s) for c in controllers for s in range(_SEEDS.value)]
+    jobs += [(task, c, s, params) for c in controllers for s in seeds]
   tables = {}
   with concurrent.futures.ProcessPoolExecutor(_WORKERS.value) as pool:
     for job, table in zip(jobs, pool.map(_run, jobs)):

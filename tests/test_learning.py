@@ -173,3 +173,30 @@ def test_bad_saved_files_give_clear_errors(env, tmp_path):
                            params=controllers.LearningParams(gain_a=200.0))
   with pytest.raises(ValueError, match="gain_a"):
     other.load(good)
+
+
+@pytest.mark.parametrize("gate", [True, False])
+def test_readings_of_the_reflex_teach_nothing_when_gated(env, gate):
+  """From the reflex swing on, the FIM, g, traces and activation pattern stay put."""
+  from stepover_suite.controllers import params as params_lib  # pylint: disable=g-import-not-at-top
+  ctrl = controllers.make("learning", env,
+                          params=params_lib.LearningParams(gate_reflex=gate))
+  for _ in range(int(30.0 / 0.008)):   # flat "ground"
+    ctrl.step(_ts(_obs()))
+  ctrl.begin_trial()
+  while ctrl.cpg.reflex_state != cpg_lib.REFLEX_ACTIVE:
+    ctrl.step(_ts(_obs(cue=1.0)))
+  fim, g = ctrl.attention.fim.weights.copy(), ctrl.attention.novelty.g.copy()
+  x_before = ctrl.stm.x.copy()
+  dip = np.full(10, 0.3) - 0.03   # the trunk pitches: every beam reads 3 cm short
+  while ctrl.cpg.reflex_state == cpg_lib.REFLEX_ACTIVE:
+    ctrl.step(_ts(_obs(ranges=dip, cue=1.0, sole=0.0)))
+  n = ctrl.trial_record()["n_detections"]
+  if gate:
+    np.testing.assert_array_equal(ctrl.attention.fim.weights, fim)
+    np.testing.assert_array_equal(ctrl.attention.novelty.g, g)
+    assert n == 0 and not np.any(ctrl.activation_pattern())
+    assert np.all(ctrl.stm.x <= x_before)   # traces only decay
+  else:
+    assert not np.array_equal(ctrl.attention.fim.weights, fim)
+    assert n > 0 and np.any(ctrl.stm.x > x_before)

@@ -71,14 +71,15 @@ class ForwardModel:
   def reset(self):
     self.weights[:] = 0.0
 
-  def predict_and_learn(self, j, r, p):
+  def predict_and_learn(self, j, r, p, learn=True):
     """Predicts column j from inputs p, learns from the readings r; returns (h, d)."""
     x = self._x
     x[:-1] = p
     w = self.weights[:, j, :]
     h = w @ x
     d = r - h
-    w += (self._step / (self._eps + x @ x)) * np.outer(d, x)
+    if learn:
+      w += (self._step / (self._eps + x @ x)) * np.outer(d, x)
     return h, d
 
 
@@ -97,12 +98,14 @@ class Novelty:
     """F(d) = −1/2 + exp(−d² / (2σ_F²)): > 0 for reliable (small) differences."""
     return -0.5 + np.exp(-np.square(d) * self._inv_two_sigma2)
 
-  def update(self, j, d):
-    """Updates g of column j from d, then returns the detections o of that column."""
+  def update(self, j, d, learn=True):
+    """Updates g of column j from d (unless not `learn`), then returns the detections o
+    of that column."""
     prm = self._params
     g = self.g[:, j]
-    g += self.F(d) * g * prm.alpha_g
-    np.clip(g, prm.g_min, prm.g_max, out=g)
+    if learn:
+      g += self.F(d) * g * prm.alpha_g
+      np.clip(g, prm.g_min, prm.g_max, out=g)
     o = g * d
     o[np.abs(o) <= prm.th] = 0.0
     return o
@@ -139,14 +142,17 @@ class Attention:
     inputs[4:] *= self._touch_scale
     self.averager.add(ranges, inputs)
 
-  def end_phase(self, j):
-    """Closes phase j: returns (r, h, d, o) of column j, or None if it had no sample."""
+  def end_phase(self, j, learn=True):
+    """Closes phase j: returns (r, h, d, o) of column j, or None if it had no sample.
+
+    With `learn=False` the FIM and g stay as they are (prediction and detection only).
+    """
     means = self.averager.take()
     if means is None:
       return None
     r, p = means
-    h, d = self.fim.predict_and_learn(j, r, p)
-    o = self.novelty.update(j, d)
+    h, d = self.fim.predict_and_learn(j, r, p, learn)
+    o = self.novelty.update(j, d, learn)
     return r, h, d, o
 
   def state_dict(self):

@@ -29,8 +29,9 @@ from stepover_suite.controllers import policy
 REQUIRED_OBSERVATIONS = policy.REQUIRED_OBSERVATIONS + (
     names.OBS_IR_RANGES, names.OBS_HIP_ANGLES,
     names.OBS_PAW_FORE_TOUCH, names.OBS_PAW_BACK_TOUCH)
-_FORMAT_VERSION = 2   # 2: the CPG state gained the reflex hold timer
+_FORMAT_VERSION = 3   # 2: the CPG state gained the reflex hold timer; 3: reflex gating
 _RF = names.RIGHT_FORE_INDEX
+_STEPPING_OVER = (cpg_lib.REFLEX_ACTIVE, cpg_lib.REFLEX_LANDING, cpg_lib.REFLEX_DONE)
 
 
 class LearningPolicy(policy.CPGPolicy):
@@ -84,6 +85,7 @@ class LearningPolicy(policy.CPGPolicy):
     self._stride = self.cpg.stride
     self._since_placed = 0.0
     self._lifted = False
+    self._phase_stepping_over = False
     self._n_detections = 0
     self._activation = np.zeros((self.params.n_sensors, self.params.n_phases), int)
     self._approach = False
@@ -100,6 +102,8 @@ class LearningPolicy(policy.CPGPolicy):
     obs = timestep.observation
     self._follow_gait(obs)
     self._reflex_inputs(obs)
+    if self.cpg.reflex_state in _STEPPING_OVER:   # this sample's phase state
+      self._phase_stepping_over = True
     self.attention.add_sample(obs[names.OBS_IR_RANGES], obs[names.OBS_HIP_ANGLES],
                               obs[names.OBS_SOLE_TOUCH])
     self._observe_touch(obs)
@@ -138,10 +142,15 @@ class LearningPolicy(policy.CPGPolicy):
 
   def _end_phase(self, j):
     dt = self.attention.averager.count * self._dt
-    result = self.attention.end_phase(j)
+    # Part of the phase just ended was stepping over, not walking (`gate_reflex`).
+    gated = self._phase_stepping_over and self.params.gate_reflex
+    self._phase_stepping_over = False
+    result = self.attention.end_phase(j, learn=not gated)
     if result is None:
       return
     r, h, d, o = result
+    if gated:
+      o = np.zeros_like(o)
     fired = o != 0.0
     n_fired = int(np.count_nonzero(fired))
     if n_fired:
@@ -218,6 +227,7 @@ class LearningPolicy(policy.CPGPolicy):
              "bl": np.array(self.burst.bl), "s": np.array(self.burst.s),
              "delta": np.array(self.signal.delta),
              "since_placed": np.array(self._since_placed),
+             "phase_stepping_over": np.array(self._phase_stepping_over),
              "phase_stride": np.array([self._phase, self._stride])}
     state.update(self.attention.state_dict())
     state.update(self.stm.state_dict())
@@ -268,6 +278,7 @@ class LearningPolicy(policy.CPGPolicy):
     self.burst.bl, self.burst.s = float(state["bl"]), float(state["s"])
     self.signal.delta = int(state["delta"])
     self._since_placed = float(state["since_placed"])
+    self._phase_stepping_over = bool(state["phase_stepping_over"])
     self._phase, self._stride = (int(v) for v in state["phase_stride"])
     self.attention.load_state_dict(state)
     self.stm.load_state_dict(state)

@@ -47,6 +47,14 @@ class LearningParams:
     touch_threshold: a touch reading above this is a contact, N.
     settle_window: after the reflex swing's paw is placed, how long a fore or back
       touch still gives δ = +1, s.
+    gate_reflex: from the reflex swing's start to the trial's end the robot is not
+      walking but stepping over: the FIM and g do not learn from those phases, and
+      their detections do not enter the traces, bl or the activation pattern (an
+      efference copy; the paper does not say). Without it the reflex's own readings
+      (the trunk pitches and all far beams read short) are the freshest traces when δ
+      comes and take most of their columns' weight, and the FIM, taught the reflex,
+      mispredicts the same phases at the next trial's start. False: the paper's
+      literal always-learning layers.
   """
   n_sensors: int = 10
   n_phases: int = 16
@@ -71,6 +79,7 @@ class LearningParams:
   gain_a: float = 600.0
   touch_threshold: float = 0.05
   settle_window: float = 0.3
+  gate_reflex: bool = True
 
   def __post_init__(self):
     positive = ("th", "sigma_f_ratio", "alpha_g", "lms_step", "lms_eps", "alpha_stm",
@@ -88,6 +97,10 @@ class LearningParams:
     if not self.a_minus <= 0 <= self.a_plus or self.a_k + self.a_minus <= 0:
       raise ValueError(f"Need a_minus <= 0 <= a_plus and a_k + a_minus > 0, got "
                        f"a_k={self.a_k}, a_minus={self.a_minus}, a_plus={self.a_plus}.")
+    for name in ("hold_detections", "gate_reflex"):
+      if not isinstance(getattr(self, name), bool):
+        raise ValueError(f"LearningParams.{name} must be True or False, got "
+                         f"{getattr(self, name)!r}.")
     if self.column_rule not in ("normalize", "cap"):
       raise ValueError(f"column_rule must be 'normalize' or 'cap', got "
                        f"{self.column_rule!r}.")
