@@ -209,14 +209,25 @@ def test_reflex_hold_ends_after_its_maximum():
   assert events & cpg_lib.EVENT_REFLEX_PLACED and c.reflex_state == cpg_lib.REFLEX_DONE
 
 
-def test_adapted_mu_shapes_the_approach_only():
-  c = cpg_lib.CPG()
+@pytest.mark.parametrize("nominal_from", ["reflex", "cue"])
+def test_adapted_mu_shapes_the_approach_only(nominal_from):
+  c = cpg_lib.CPG(cpg_lib.CPGParams(nominal_mu_from=nominal_from))
   c.set_mu(144.0)
   _run(c, 3.0)
   assert c.amplitude[0] == pytest.approx(12.0, abs=0.2)
-  c.arm_reflex()   # the cue: from here the other hips run at the nominal μ
-  _run(c, 3.0)
-  assert c.amplitude[0] < 10.5   # ≈ 10 deg (the coupling adds ≈ 0.2)
+  while c.z[cpg_lib.RF] > 0.0:   # arm just after RF's swing onset: a stride to wait
+    c.step(1)
+  while c.z[cpg_lib.RF] <= 0.0:
+    c.step(1)
+  c.arm_reflex()
+  _run(c, 0.4)
+  assert c.reflex_state == cpg_lib.REFLEX_ARMED
+  if nominal_from == "reflex":   # armed, not yet swinging: still the approach
+    assert c.amplitude[0] == pytest.approx(12.0, abs=0.2)
+  else:   # from the cue the other hips run at the nominal μ
+    assert c.amplitude[0] < 10.5
+  _run(c, 3.0)   # the reflex swing came: nominal μ (≈ 10 deg; coupling adds ≈ 0.2)
+  assert c.reflex_state != cpg_lib.REFLEX_ARMED and c.amplitude[0] < 10.5
   assert c.mu == 144.0   # the adapted value is kept for the next trial's reset
 
 
@@ -237,5 +248,7 @@ def test_bad_params_are_refused():
     cpg_lib.CPGParams(alpha=-1.0)
   with pytest.raises(ValueError, match="one value per leg"):
     cpg_lib.CPGParams(hip_offsets_deg=(0.0, 0.0))
+  with pytest.raises(ValueError, match="nominal_mu_from"):
+    cpg_lib.CPGParams(nominal_mu_from="never")
   with pytest.raises(ValueError, match="reflex_hold_max"):
     cpg_lib.CPGParams(reflex_hold_max=-0.1)

@@ -16,8 +16,9 @@ The step-over reflex: once armed, the next swing of the right foreleg runs with
 μ = `mu_reflex` (2 a_k squared, 400) on that oscillator and knee flexion
 `reflex_knee_factor` · θ_sw (2 θ_sw in the paper), for that one swing; at the swing's
 end RF's hip is held until its paw is placed (`reflex_hold_max`). From the moment the
-reflex is armed (the cue) the other hips run at the nominal μ: the adapted μ shapes
-the approach, and the step-over itself is the same motor act from every gap.
+reflex swing begins (or from the cue, `nominal_mu_from`) the other hips run at the
+nominal μ: the adapted μ shapes the approach, and the step-over itself is the same
+motor act from every gap.
 
 The stride phase: a stride starts at LF's swing onset (LF's z crossing 0 upwards); the
 phase is the time since then over the stride period, cut into `n_phases` bins of
@@ -57,14 +58,16 @@ EVENT_REFLEX_PLACED = 8  # RF's oscillator runs on after the reflex (paw placed)
 
 # Layout of the float parameter vector passed to the kernel.
 _P_ALPHA, _P_GAIN, _P_B, _P_DT, _P_WSW, _P_WST, _P_THSW, _P_THST, _P_MUREF, \
-    _P_KREF, _P_NPH, _P_HOLD, _P_MUNOM = range(13)
-_P_OFFSET = 13           # 4 hip offsets O_i, deg.
-_P_SIGN = 17             # 4 knee flexion signs.
-_P_SIZE = 21
+    _P_KREF, _P_NPH, _P_HOLD, _P_MUNOM, _P_ADAPTED_BELOW = range(14)
+_P_OFFSET = 14           # 4 hip offsets O_i, deg.
+_P_SIGN = 18             # 4 knee flexion signs.
+_P_SIZE = 22
 
 # Layout of the scalar state vector.
 _S_T, _S_STRIDE, _S_REFLEX, _S_MU, _S_PHASE, _S_TIME, _S_PERIOD, _S_HELD = range(8)
 _S_SIZE = 8
+# CPGParams.nominal_mu_from: the adapted μ applies while the reflex state is below this.
+_NOMINAL_FROM = {"cue": REFLEX_ARMED, "reflex": REFLEX_ACTIVE}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -93,6 +96,12 @@ class CPGParams:
       lands ≈ 2.5 cm behind where the swing carried it: the reflex then reaches no
       further than an ordinary step, and a trigger distance beyond that leaves gaps
       from which the paw lands short of the bar untouched.
+    nominal_mu_from: when the other hips leave the adapted μ for the nominal one:
+      "reflex", at the reflex swing's onset (SPEC: the adapted μ applies outside the
+      reflex swing), or "cue", when the reflex is armed. From the cue the adapted μ
+      still moves the paw by up to a stride before the swing; the detections that
+      come last before the cue (the freshest traces when δ comes, so the cells Eq. 7
+      changes most) act only there.
     n_phases: number of equal-time stride phases n_p.
   """
   alpha: float = 0.05
@@ -107,6 +116,7 @@ class CPGParams:
   mu_reflex: float = 400.0
   reflex_knee_factor: float = 1.25
   reflex_hold_max: float = 0.2
+  nominal_mu_from: str = "reflex"
   n_phases: int = 16
 
   def __post_init__(self):
@@ -120,6 +130,9 @@ class CPGParams:
     if len(self.hip_offsets_deg) != NUM_LEGS or len(self.knee_flex_sign) != NUM_LEGS:
       raise ValueError("hip_offsets_deg and knee_flex_sign need one value per leg "
                        f"{constants.LEGS}.")
+    if self.nominal_mu_from not in _NOMINAL_FROM:
+      raise ValueError(f"CPGParams.nominal_mu_from must be one of "
+                       f"{sorted(_NOMINAL_FROM)}, got {self.nominal_mu_from!r}.")
     if int(self.n_phases) != self.n_phases or self.n_phases < 1:
       raise ValueError(f"n_phases must be a positive integer, got {self.n_phases!r}.")
 
@@ -140,8 +153,9 @@ def _integrate(u, z, s, p, cos_t, sin_t, substeps, action, lower, upper):
   dz = np.empty(4)
   for _ in range(substeps):
     reflex = s[_S_REFLEX]
-    # The adapted μ shapes the approach; from the cue on, the step-over is the reflex's.
-    mu_adapted = s[_S_MU] if reflex == REFLEX_IDLE else p[_P_MUNOM]
+    # The adapted μ shapes the approach; then the step-over is the reflex's
+    # (`CPGParams.nominal_mu_from`: the reflex swing's onset, or the cue).
+    mu_adapted = s[_S_MU] if reflex < p[_P_ADAPTED_BELOW] else p[_P_MUNOM]
     for i in range(4):
       r = math.sqrt(u[i] * u[i] + z[i] * z[i])
       if r < 1e-9:
@@ -262,6 +276,7 @@ class CPG:
     p[_P_NPH] = prm.n_phases
     p[_P_HOLD] = prm.reflex_hold_max
     p[_P_MUNOM] = prm.mu_nominal
+    p[_P_ADAPTED_BELOW] = _NOMINAL_FROM[prm.nominal_mu_from]
     p[_P_OFFSET:_P_OFFSET + 4] = prm.hip_offsets_deg
     p[_P_SIGN:_P_SIGN + 4] = prm.knee_flex_sign
 
