@@ -7,9 +7,9 @@ lateral drift and final yaw over the 2 m, falls, swing and stance durations and 
 factor, and each leg's swing-onset lag behind LF. Then it checks the issue's targets
 (PASS/FAIL each; drift and falls over every seed).
 
-  python benchmarks/gait.py                         # 2 ms physics (the suite's default)
-  python benchmarks/gait.py --physics_timestep=0.001
-  python benchmarks/gait.py --compare_timesteps     # 1 ms and 2 ms, and the differences
+  python benchmarks/gait.py                         # 4 ms physics (the suite's default)
+  python benchmarks/gait.py --physics_timestep=0.002
+  python benchmarks/gait.py --compare_timesteps     # 1 ms and 4 ms, and the differences
 """
 
 import sys
@@ -19,8 +19,10 @@ from absl import app
 from absl import flags
 
 from stepover_suite import gait_report
+from stepover_suite.tasks import base
 
-_TIMESTEP = flags.DEFINE_float("physics_timestep", 0.002, "MuJoCo step, s.")
+_TIMESTEP = flags.DEFINE_float("physics_timestep", base.DEFAULT_PHYSICS_TIMESTEP,
+                                "MuJoCo step, s.")
 _COMPARE = flags.DEFINE_bool("compare_timesteps", False,
                              "Run at 1 ms and at --physics_timestep and compare.")
 _SEEDS = flags.DEFINE_integer("seeds", 3, "Walks (seeds 0..n-1) per configuration.")

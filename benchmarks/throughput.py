@@ -10,7 +10,7 @@ and their ratio (b)/(a). Target: ≥ 0.5. Each is the best of `--repeats` runs. 
 reference also (b0): (b) with composer's own one-substep-at-a-time stepping
 (`environment_kwargs={"fuse_substeps": False}`).
 
-  python benchmarks/throughput.py [--physics_timestep=0.002] [--repeats=3]
+  python benchmarks/throughput.py [--physics_timestep=0.004] [--repeats=3]
 """
 
 import time
@@ -22,8 +22,10 @@ from absl import flags
 
 from stepover_suite import controllers
 from stepover_suite import suite
+from stepover_suite.tasks import base
 
-_TIMESTEP = flags.DEFINE_float("physics_timestep", 0.002, "MuJoCo step, s.")
+_TIMESTEP = flags.DEFINE_float("physics_timestep", base.DEFAULT_PHYSICS_TIMESTEP,
+                                "MuJoCo step, s.")
 _REPEATS = flags.DEFINE_integer("repeats", 3, "Runs of each measurement; best kept.")
 _SIM_SECONDS = flags.DEFINE_float("sim_seconds", 20.0, "Simulated seconds per run.")
 

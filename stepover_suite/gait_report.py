@@ -20,6 +20,7 @@ import numpy as np
 
 from stepover_suite import controllers
 from stepover_suite import suite
+from stepover_suite.tasks import base
 
 SWING_SPEED = 0.03       # m/s: a paw moving forward faster than this may be swinging.
 MIN_SWING_SHARE = 0.4    # a swing carries the paw at least this share of a stride.
@@ -67,8 +68,8 @@ def _lags(onset_times, period):
   return np.array(lags)
 
 
-def measure(gait="default", mu=100.0, physics_timestep=0.002, seed=0, noise=True,
-            distance=2.0):
+def measure(gait="default", mu=100.0, physics_timestep=base.DEFAULT_PHYSICS_TIMESTEP,
+            seed=0, noise=True, distance=2.0):
   """Walks `distance` m and measures the gait (see the module docstring).
 
   Args:
@@ -183,7 +184,8 @@ if __name__ == "__main__":
   from absl import flags  # pylint: disable=g-import-not-at-top
   flags.DEFINE_enum("gait", "default", ["default", "fast", "slow"], "Gait.")
   flags.DEFINE_float("mu", 100.0, "CPG mu (deg^2): 100 is the nominal 7 cm stride.")
-  flags.DEFINE_float("physics_timestep", 0.002, "MuJoCo step, s.")
+  flags.DEFINE_float("physics_timestep", base.DEFAULT_PHYSICS_TIMESTEP,
+                                "MuJoCo step, s.")
   flags.DEFINE_integer("seed", 0, "Environment seed.")
   flags.DEFINE_bool("noise", True, "Sensor and actuator noise (task default).")
   flags.DEFINE_float("distance", 2.0, "Walked distance, m.")
