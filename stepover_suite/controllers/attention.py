@@ -6,8 +6,10 @@ one phase column at a time:
 1. Raw data: r_ij(n), the mean of range sensor i's samples during phase j of stride n;
    p_j(n), the same for the n_f = 8 locomotion inputs (4 hip angles, 4 sole touches).
 2. Prevision (forward internal model, FIM): h_ij = v_ij · [p_j, 1], one normalised-LMS
-   predictor per cell, updated every time its cell is observed (always learning);
-   d_ij = r_ij − h_ij (Eq. 1). The prediction is made before the update.
+   predictor per cell, updated every time its cell is observed (always learning, except
+   in phases the caller marks `learn=False`: the learning controller's reflex phases,
+   `LearningParams.gate_reflex`); d_ij = r_ij − h_ij (Eq. 1). The prediction is made
+   before the update.
 3. Novelty: g_ij ← clip(g_ij + F(d_ij) g_ij α_g, g_min, g_max), with
    F(d) = −1/2 + exp(−d² / (2σ_F²)); then o_ij = g_ij d_ij where |g_ij d_ij| > th, else 0
    (Eqs. 2-4, the paper's order: g first).
