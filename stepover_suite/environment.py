@@ -44,6 +44,8 @@ class Environment(composer.Environment):
     self._fuse_substeps = self._allow_fusing and self._substeps_unobserved()
     self._fast_observations = (self._fast_observation_list() if self._fuse_substeps
                                else None)
+    model = self._physics.model.ptr
+    self._raw = (model, self._physics.data.ptr, model.opt)
     return timestep
 
   def add_extra_hook(self, hook_name, hook_callable):
@@ -96,18 +98,17 @@ class Environment(composer.Environment):
     and `sensordata` after the step is exactly what `physics.step(n)` leaves.
     """
     physics = self._physics
-    n = self._n_sub_steps
     if physics.legacy_step:   # its mj_step2 / mj_step1 split: leave it to dm_control
-      physics.step(n)
+      physics.step(self._n_sub_steps)
       return
-    model, data = physics.model.ptr, physics.data.ptr
+    model, data, opt = self._raw   # resolved at reset: compiling happens only there
     with physics.check_invalid_state():
-      flags = model.opt.disableflags
-      model.opt.disableflags = flags | _SENSOR_OFF
+      flags = opt.disableflags
+      opt.disableflags = flags | _SENSOR_OFF
       try:
-        mujoco.mj_step(model, data, n - 1)
+        mujoco.mj_step(model, data, self._n_sub_steps - 1)
       finally:
-        model.opt.disableflags = flags
+        opt.disableflags = flags
       mujoco.mj_step(model, data, 1)
 
   def step(self, action):

@@ -79,6 +79,32 @@ def make_noise(noise):
   raise ValueError(f"noise must be True, False, a dict or a Noise, got {noise!r}.")
 
 
+class _GaussianStream:
+  """Zero-mean Gaussian noise of one size, drawn from a random state in blocks.
+
+  One `random_state.normal` call per `block` readings instead of one per reading (the
+  per-step path runs millions of times per experiment). Deterministic: the same random
+  state, called in the same order, gives the same noise.
+  """
+
+  def __init__(self, sd, size, block=256):
+    self._sd, self._size, self._block = float(sd), int(size), int(block)
+    self._random_state = None
+    self._rows = None
+    self._next = self._block
+
+  def draw(self, random_state):
+    """The next `size` draws (a read-only row of the current block)."""
+    if self._next == self._block or random_state is not self._random_state:
+      self._random_state = random_state
+      self._rows = random_state.normal(0.0, self._sd, (self._block, self._size))
+      self._rows.flags.writeable = False
+      self._next = 0
+    row = self._rows[self._next]
+    self._next += 1
+    return row
+
+
 class _NoisyGeneric(observable.Generic):
   """A Generic observable whose raw callable adds its own noise.
 
@@ -129,6 +155,7 @@ class StepOverTask(composer.Task):
     self._arena.add_free_entity(walker)
     self.set_gait(gait)
     self._noise = make_noise(noise)
+    self._actuator_noise = _GaussianStream(self._noise.actuator_rad, len(walker.actuators))
     self._start_x = float(start_x)
     self._cue = np.zeros(1)
     self._num_actuators = len(walker.actuators)
@@ -181,17 +208,19 @@ class StepOverTask(composer.Task):
 
   def _build_task_observables(self):
     walker, ir, noise = self._walker, self._ir_array, self._noise
+    ir_noise = _GaussianStream(noise.ir_m, len(ir.sensors))
+    hip_noise = _GaussianStream(noise.hip_rad, len(walker.hip_pitch_joints))
 
     def ir_ranges(physics, random_state):
       ranges = ir.ranges(physics)
       if noise.ir_m > 0:
-        ranges += random_state.normal(0.0, noise.ir_m, ranges.shape)
+        ranges += ir_noise.draw(random_state)
       return ranges
 
     def hip_angles(physics, random_state):
       angles = walker.hip_angles(physics)
       if noise.hip_rad > 0:
-        angles += random_state.normal(0.0, noise.hip_rad, angles.shape)
+        angles += hip_noise.draw(random_state)
       return angles
 
     obs = {
@@ -259,8 +288,7 @@ class StepOverTask(composer.Task):
     action = self.validate_action(action)
     self._track_stride(physics, action[1])
     if self._noise.actuator_rad > 0:
-      action = action + random_state.normal(0.0, self._noise.actuator_rad,
-                                            self._num_actuators)
+      action = action + self._actuator_noise.draw(random_state)
     physics.data.ctrl[self._ctrl_index] = action
 
   def _track_stride(self, physics, lf_pitch_target):
