@@ -52,3 +52,15 @@ def test_strides_are_counted_at_lf_swing_onset_like_the_cpg():
   durations = [r["t_end_s"] - r["t_start_s"] for r in rows[1:]]
   np.testing.assert_allclose(durations, ctrl.cpg.gait.period, rtol=0.03)
   assert math.isfinite(rows[-1]["stride_length_m"])
+
+
+def test_block_drawn_noise_is_seeded_independent_and_at_its_level():
+  streams = [base._GaussianStream(0.002, 4, block=64) for _ in range(2)]  # pylint: disable=protected-access
+  rngs = [np.random.RandomState(7), np.random.RandomState(7)]
+  a = np.array([streams[0].draw(rngs[0]) for _ in range(1000)])   # across 16 blocks
+  b = np.array([streams[1].draw(rngs[1]) for _ in range(1000)])
+  np.testing.assert_array_equal(a, b)   # same seed, same noise
+  assert np.std(a) == pytest.approx(0.002, rel=0.05) and abs(np.mean(a)) < 2e-4
+  assert abs(np.corrcoef(a[:-1, 0], a[1:, 0])[0, 1]) < 0.1   # no repeats between steps
+  with pytest.raises(ValueError):
+    streams[0].draw(rngs[0])[0] = 1.0   # a read-only view: readers add, never write
