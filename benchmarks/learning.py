@@ -12,8 +12,10 @@ written to `--output_dir` as CSV.
 
   python benchmarks/learning.py [--seeds=5] [--first_seed=0] [--workers=2]
       [--output_dir=results/learning] [--param=alpha_stm=50,gate_reflex=false]
+      [--noise=actuator_rad=0.001745,hip_rad=0.001745]
 
-`--param` overrides `LearningParams` fields of the `learning` controller (probes).
+`--param` overrides `LearningParams` fields of the `learning` controller, `--noise`
+fields of the tasks' `Noise` (rad, m); both for probes.
 """
 
 import concurrent.futures
@@ -27,10 +29,13 @@ from absl import flags
 
 from stepover_suite import experiment
 from stepover_suite.controllers import params as params_lib
+from stepover_suite.tasks import base
 
 _SEEDS = flags.DEFINE_integer("seeds", 5, "Number of seeds.")
 _FIRST = flags.DEFINE_integer("first_seed", 0, "Seeds first_seed .. first_seed+seeds-1.")
 _PARAM = flags.DEFINE_list("param", [], "LearningParams overrides, name=value.")
+_NOISE = flags.DEFINE_list("noise", [], "Noise overrides of the tasks, name=value "
+                           "(ir_m, hip_rad, actuator_rad).")
 _WORKERS = flags.DEFINE_integer("workers", os.cpu_count() or 1, "Processes.")
 _OUT = flags.DEFINE_string("output_dir", "results/learning", "Where the CSVs go.")
 _TASKS = flags.DEFINE_list("tasks", ["single_ap", "psl_sweep", "paired_disjoint"],
@@ -58,11 +63,23 @@ def parse_params(items):
   return params_lib.LearningParams(**values)
 
 
+def parse_noise(items):
+  """A `Noise` from `name=value` strings (default levels for the fields not given)."""
+  values = {}
+  for item in items:
+    name, sep, text = item.partition("=")
+    if not sep:
+      raise ValueError(f"--noise wants name=value, got {item!r}.")
+    values[name] = float(text)
+  return base.make_noise(values) if values else base.Noise()
+
+
 def _run(job):
-  task, controller, seed, params = job
+  task, controller, seed, params, noise = job
   kwargs = {"params": params} if controller == "learning" else {}
   return experiment.run(task, controller=controller, seed=seed,
-                        num_trials=_NUM_TRIALS.get(task), controller_kwargs=kwargs)
+                        num_trials=_NUM_TRIALS.get(task), controller_kwargs=kwargs,
+                        task_kwargs={"noise": noise})
 
 
 def _first_clean(outcomes):
@@ -82,9 +99,9 @@ def summarize_single_ap(table):
       after = runs["outcome"].iloc[k + 1:] if k is not None else runs["outcome"].iloc[:0]
       rate = (after == "clean").mean() if len(after) else float("nan")
       signals = "".join({-1: "-", 1: "+", 0: "."}[d] for d in runs["delta"])
-      cells.append(f"seed {seed}: {'never' if k is None else k:>5} failed, "
-                   f"{100 * rate:5.1f}% clean after  [{signals}]  gaps "
-                   f"{runs['gap_at_reflex_m'].iloc[0] * 100:.1f}->"
+      head = "no clean trial   " if k is None else f"{k:>5} failed, "
+      cells.append(f"seed {seed}: {head}{100 * rate:5.1f}% clean after  [{signals}]  "
+                   f"gaps {runs['gap_at_reflex_m'].iloc[0] * 100:.1f}->"
                    f"{runs['gap_at_reflex_m'].iloc[-1] * 100:.1f} cm")
     print(f"  {controller}:")
     for c in cells:
@@ -127,14 +144,15 @@ def summarize_paired(table):
 def main(argv):
   del argv
   params = parse_params(_PARAM.value)
+  noise = parse_noise(_NOISE.value)
   os.makedirs(_OUT.value, exist_ok=True)
   seeds = range(_FIRST.value, _FIRST.value + _SEEDS.value)
   print(f"seeds {seeds.start}..{seeds.stop - 1}; LearningParams overrides: "
-        f"{_PARAM.value or 'none'}")
+        f"{_PARAM.value or 'none'}; {noise}")
   jobs = []
   for task in _TASKS.value:
     controllers = ("learning", "cpg") if task == "single_ap" else ("learning",)
-    jobs += [(task, c, s, params) for c in controllers for s in seeds]
+    jobs += [(task, c, s, params, noise) for c in controllers for s in seeds]
   tables = {}
   with concurrent.futures.ProcessPoolExecutor(_WORKERS.value) as pool:
     for job, table in zip(jobs, pool.map(_run, jobs)):
