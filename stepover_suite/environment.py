@@ -1,4 +1,4 @@
-"""The suite's `composer.Environment`: a control step's physics substeps in one call.
+"""The suite's `composer.Environment`: a control step's physics substeps fused.
 
 composer steps the physics one substep at a time from Python, with the substep hooks
 and an observation update after each. Nothing of this suite happens between substeps:
@@ -43,7 +43,7 @@ class Environment(composer.Environment):
     timestep = super().reset()
     self._fuse_substeps = self._allow_fusing and self._substeps_unobserved()
     self._fast_observations = (self._fast_observation_list() if self._fuse_substeps
-                               else None)
+                               else None)   # (dict type, [(name, callable)]) or None
     model = self._physics.model.ptr
     self._raw = (model, self._physics.data.ptr, model.opt)
     return timestep
@@ -75,7 +75,8 @@ class Environment(composer.Environment):
     return True
 
   def _fast_observation_list(self):
-    """(name, callable) of every observable if the updater can be bypassed, else None.
+    """(dict type, [(name, callable)]) of the observables if the updater can be
+    bypassed, else None.
 
     With every observable sampled once per control step into a buffer of one (checked
     by `_substeps_unobserved`), a flat structure and the singleton buffer dimension
@@ -86,8 +87,8 @@ class Environment(composer.Environment):
     if updater._is_nested or not updater._strip_singleton_buffer_dim:  # pylint: disable=protected-access
       return None
     structure = updater._enabled_structure  # pylint: disable=protected-access
-    self._observation_type = type(structure)
-    return [(name, enabled.observation_callable) for name, enabled in structure.items()]
+    return type(structure), [(name, enabled.observation_callable)
+                             for name, enabled in structure.items()]
 
   def _step_physics(self):
     """The control step's substeps in MuJoCo calls, sensors only in the last one.
@@ -148,7 +149,8 @@ class Environment(composer.Environment):
     if fast is None:
       obs = updater.get_observation()
     else:
-      obs = self._observation_type((name, np.array(read())) for name, read in fast)
+      obs_type, readers = fast
+      obs = obs_type((name, np.array(read())) for name, read in readers)
     if not terminating:
       return dm_env.TimeStep(dm_env.StepType.MID, reward, discount, obs)
     self._reset_next_step = True

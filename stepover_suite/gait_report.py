@@ -184,8 +184,7 @@ if __name__ == "__main__":
   from absl import flags  # pylint: disable=g-import-not-at-top
   flags.DEFINE_enum("gait", "default", ["default", "fast", "slow"], "Gait.")
   flags.DEFINE_float("mu", 100.0, "CPG mu (deg^2): 100 is the nominal 7 cm stride.")
-  flags.DEFINE_float("physics_timestep", base.DEFAULT_PHYSICS_TIMESTEP,
-                                "MuJoCo step, s.")
+  flags.DEFINE_float("physics_timestep", base.DEFAULT_PHYSICS_TIMESTEP, "MuJoCo step, s.")
   flags.DEFINE_integer("seed", 0, "Environment seed.")
   flags.DEFINE_bool("noise", True, "Sensor and actuator noise (task default).")
   flags.DEFINE_float("distance", 2.0, "Walked distance, m.")

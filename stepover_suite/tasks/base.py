@@ -155,10 +155,10 @@ class StepOverTask(composer.Task):
     self._arena.add_free_entity(walker)
     self.set_gait(gait)
     self._noise = make_noise(noise)
-    self._actuator_noise = _GaussianStream(self._noise.actuator_rad, len(walker.actuators))
     self._start_x = float(start_x)
     self._cue = np.zeros(1)
     self._num_actuators = len(walker.actuators)
+    self._actuator_noise = _GaussianStream(self._noise.actuator_rad, self._num_actuators)
     self._action_shape = (self._num_actuators,)
     self.set_timesteps(control_timestep=control_timestep,
                        physics_timestep=physics_timestep)
