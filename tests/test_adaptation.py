@@ -10,6 +10,7 @@ from stepover_suite.controllers import adaptation
 from stepover_suite.controllers import params as params_lib
 
 P = params_lib.LearningParams()
+P10 = dataclasses.replace(P, alpha_stm=10.0)   # the paper's rate: small steps, no clip
 
 
 def test_stm_rises_on_a_detection_and_decays_with_eq6_tau():
@@ -48,15 +49,15 @@ def test_hold_option_keeps_o_until_the_cell_updates_again():
 def test_eq7_sign_magnitude_clip_and_normalisation():
   w = np.zeros((3, 2))
   x = np.array([[0.002, 0.0], [0.001, 0.0], [0.0, 0.0]])
-  adaptation.update_weights(w, x, -1, P)
+  adaptation.update_weights(w, x, -1, P10)
   # Δw = δ x (|w| + c) α_STM = −x · 0.1 · 10 = −x, then the column sums to 1.
-  raw = -x[:, 0] * (0 + P.c) * P.alpha_stm
+  raw = -x[:, 0] * (0 + P.c) * P10.alpha_stm
   np.testing.assert_allclose(w[:, 0], raw / np.abs(raw).sum())
   assert np.abs(w[:, 0]).sum() == pytest.approx(1.0)
   np.testing.assert_array_equal(w[:, 1], 0.0)   # no active trace: untouched
   # Positive δ on the same cells moves them back towards positive.
   w2 = w.copy()
-  adaptation.update_weights(w2, x * 1e4, +1, P)
+  adaptation.update_weights(w2, x * 1e4, +1, P10)
   assert np.all(w2[:2, 0] > w[:2, 0])
   # Clipping: a huge step saturates at ±1 before normalisation.
   w3 = np.zeros((1, 1))
@@ -65,12 +66,29 @@ def test_eq7_sign_magnitude_clip_and_normalisation():
   assert w3[0, 0] == 1.0
 
 
+def test_default_rate_lets_a_typical_trace_join_an_occupied_column():
+  # Another approach normalised the column to one cell; a new cell with a trace of a
+  # typical size at δ (1e-4 m) must gain weight in one signal, and keep gaining.
+  w = np.array([[1.0], [0.0]])
+  x = np.array([[0.0], [1e-4]])
+  adaptation.update_weights(w, x, -1, P)
+  first = -w[1, 0]
+  assert first > 0.05
+  adaptation.update_weights(w, x, -1, P)
+  assert -w[1, 0] > 2 * first
+  assert np.abs(w).sum() == pytest.approx(1.0)
+  # At the paper's 10 (its traces in other units) the new cell stays negligible.
+  w10 = np.array([[1.0], [0.0]])
+  adaptation.update_weights(w10, x, -1, P10)
+  assert -w10[1, 0] < 1e-3
+
+
 def test_cap_option_only_shrinks_columns_over_one():
-  cap = dataclasses.replace(P, column_rule="cap")
+  cap = dataclasses.replace(P10, column_rule="cap")
   w = np.zeros((2, 1))
   x = np.array([[0.001], [0.001]])
   adaptation.update_weights(w, x, -1, cap)
-  np.testing.assert_allclose(w[:, 0], -0.001 * P.c * P.alpha_stm)   # no normalisation
+  np.testing.assert_allclose(w[:, 0], -0.001 * P.c * P10.alpha_stm)   # no normalisation
   w[:] = 0.9
   adaptation.update_weights(w, np.zeros((2, 1)), -1, cap)
   assert np.abs(w).sum() == pytest.approx(1.0)

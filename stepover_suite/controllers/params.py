@@ -32,7 +32,14 @@ class LearningParams:
       soles of this rigid-trunk robot load and unload erratically (it rocks onto two or
       three paws); at 0.1/N they dominated the NLMS inputs and tripled the residual,
       at 0.01/N (a loaded paw ≈ 0.08) they stay in the model without adding noise.
-    alpha_stm: α_STM, learning rate of W (Eq. 7).
+    alpha_stm: α_STM, learning rate of W (Eq. 7), 1/m. Δw = δ x (|w| + c) α_STM is
+      dimensionless only with α_STM in 1/m, so the paper's 10 (its traces in its own
+      units) does not carry over, as A does not. Our traces at δ are 5e-5 to 3e-4 m:
+      at 10, a cell joining a column another approach already normalised gets
+      |w| ≈ 1e-4 and cannot grow (paired_disjoint's b needed 2-10 signals and kept
+      failing in the replay, 1 of 5 seeds quiet); only fresh columns learned, through
+      normalisation alone. At 1e4 (the SPEC's own probe value), α_STM x ≈ 0.5-3, so
+      a signal moves an occupied column (4 of 5 quiet; benchmarks/learning.py).
     c: c, the offset that starts learning from W = 0 (Eq. 7).
     trace_eps: ε, a trace x > ε is active and learns on δ, m.
     column_rule: "normalize" (the paper: Σ_i |w_ij| = 1 for each non-zero column) or
@@ -67,7 +74,7 @@ class LearningParams:
   lms_eps: float = 1e-6
   hip_scale: float = 1.0
   touch_scale: float = 0.01
-  alpha_stm: float = 10.0
+  alpha_stm: float = 1e4
   c: float = 0.1
   trace_eps: float = 1e-5
   column_rule: str = "normalize"

@@ -9,8 +9,13 @@ prefixed observables (e.g. `quadruped/joints_pos`) stay available to enable.
 
 Noise (SPEC "Observables"): Gaussian, drawn from the environment's `random_state`, so a
 seed fixes it. `Noise()` is the documented default: 1 mm on each IR reading (the
-feasibility probe's level), and 0.3° on each hip angle reading and on each joint target
-per control step (about one position step of a Dynamixel AX-12, 300°/1024 = 0.29°).
+feasibility probe's level), and 0.1° on each hip angle reading and on each joint target
+per control step: the error of rounding an angle to a Dynamixel AX-12's position step
+(300°/1024 = 0.29°) has a standard deviation of 0.29°/√12 = 0.085°, here rounded up.
+(Sessions 1–3 used 0.3°, a whole step: that moves the gap at the reflex swing by
+≈ 4 mm (sd) against a clean window of 12–14 mm, which alone caps a perfectly learned
+approach near 85% clean, below what the paper reports; at 0.1° the sd is ≈ 0.8 mm.
+`Noise(hip_rad=math.radians(0.3), actuator_rad=math.radians(0.3))` restores it.)
 """
 
 import dataclasses
@@ -49,8 +54,8 @@ class Noise:
     actuator_rad: on each joint position target, per control step, rad.
   """
   ir_m: float = 0.001
-  hip_rad: float = math.radians(0.3)
-  actuator_rad: float = math.radians(0.3)
+  hip_rad: float = math.radians(0.1)
+  actuator_rad: float = math.radians(0.1)
 
   def __post_init__(self):
     for field in dataclasses.fields(self):
