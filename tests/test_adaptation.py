@@ -10,7 +10,8 @@ from stepover_suite.controllers import adaptation
 from stepover_suite.controllers import params as params_lib
 
 P = params_lib.LearningParams()
-P10 = dataclasses.replace(P, alpha_stm=10.0)   # the paper's rate: small steps, no clip
+# The paper's Eq. 7: α_STM = 10 (small steps, no clip) and exact column normalisation.
+P10 = dataclasses.replace(P, alpha_stm=10.0, column_rule="normalize")
 
 
 def test_stm_rises_on_a_detection_and_decays_with_eq6_tau():

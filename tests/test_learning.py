@@ -83,7 +83,7 @@ def test_detections_then_a_stumble_in_the_air_shorten_the_stride(env):
   assert ctrl.signal.delta == -1
   assert np.all(ctrl.w[active] < 0) and np.all(ctrl.w[~active] == 0)
   cols = np.abs(ctrl.w).sum(axis=0)
-  np.testing.assert_allclose(cols[cols > 0], 1.0)
+  assert np.all(cols <= 1.0 + 1e-12)   # the default column cap
   # Only one signal per trial.
   ctrl.step(_ts(_obs(back=1.0)))
   assert ctrl.trial_record()["delta"] == -1

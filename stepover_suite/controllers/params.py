@@ -42,15 +42,28 @@ class LearningParams:
       a signal moves an occupied column (4 of 5 quiet; benchmarks/learning.py).
     c: c, the offset that starts learning from W = 0 (Eq. 7).
     trace_eps: ε, a trace x > ε is active and learns on δ, m.
-    column_rule: "normalize" (the paper: Σ_i |w_ij| = 1 for each non-zero column) or
-      "cap" (Σ_i |w_ij| ≤ 1).
+    column_rule: "cap" (Σ_i |w_ij| ≤ 1: a column over 1 is scaled back to 1) or
+      "normalize" (the paper's Σ_i |w_ij| = 1 for every non-zero column). The default
+      departs from the paper. Exact normalisation makes a column's one cell |w| = 1
+      however small its first step, and k cells share 1/k: a start position's
+      correction is strong while it is alone in its phases and weakens as other
+      positions' cells join them. After 120 trials of random_psl_n6 (seed 0) the
+      columns held 4-6 cells each although the six positions' activation patterns
+      were disjoint (Jaccard ≤ 0.04), and the clean rate stayed at 40-56% per 50
+      trials over 250 trials. With "cap", α_STM = 1e4 and A = 1500 it rose to 92-100%
+      (seeds 0-1), single_ap learned after 3 signals in every seed (the paper: 2-3)
+      and paired_disjoint's replay was quiet in 5 of 5 (benchmarks/learning.py).
     hold_detections: hold o_ij in the STM until the cell's next update (an option; the
       default lets o enter only in the phase it is computed).
     tau_bl: τ_bl, burst length neuron time constant, s.
     a_k: a_k, nominal hip amplitude, deg (μ = a_k² = 100).
     a_plus, a_minus: clip of A · bl, deg (μ ∈ [(a_k + a₋)², (a_k + a₊)²]).
-    gain_a: A, deg per unit bl. Paper 200; bl scales with the detections, ≈ 5× smaller
-      with our geometry (SPEC item 8).
+    gain_a: A, deg per unit bl. Paper 200; bl scales with the detections (≈ 5×
+      smaller with our geometry, SPEC item 8) and with |w|, which the column cap
+      shares between the start positions whose cells meet in a phase: at 600 (the
+      probe's value, tuned with one start position at a time) random_psl_n6 did not
+      learn with either column rule; at 1500 a shared cell's |w| ≈ 0.2-0.4 still
+      reaches the clip of A · bl.
     touch_threshold: a touch reading above this is a contact, N.
     settle_window: after the reflex swing's paw is placed, how long a fore or back
       touch still gives δ = +1, s.
@@ -77,13 +90,13 @@ class LearningParams:
   alpha_stm: float = 1e4
   c: float = 0.1
   trace_eps: float = 1e-5
-  column_rule: str = "normalize"
+  column_rule: str = "cap"
   hold_detections: bool = False
   tau_bl: float = 0.5
   a_k: float = 10.0
   a_plus: float = 2.0
   a_minus: float = -2.0
-  gain_a: float = 600.0
+  gain_a: float = 1500.0
   touch_threshold: float = 0.05
   settle_window: float = 0.3
   gate_reflex: bool = True
