@@ -346,9 +346,19 @@ def run_batches(batches, resume=False, workers=1, executor="process", scheduler=
           if os.path.exists(job.progress_path):
             os.remove(job.progress_path)
         progress.poll()
+    except KeyboardInterrupt:
+      # Ctrl-C: the repeats not yet started are dropped (shutdown would otherwise run
+      # them all); the finished ones are on disk for --resume.
+      for future in pending:
+        future.cancel()
+      sys.stderr.write(f"\n[stepover run] interrupted: finished repeats are kept, "
+                       f"{len(pending)} not written; rerun with --resume.\n")
+      raise
     finally:
-      pool.shutdown(wait=True)
-      if client is not None:
+      if client is None:
+        pool.shutdown(wait=True, cancel_futures=True)
+      else:
+        pool.shutdown(wait=True)
         client.close()
   tables = []
   for run_flags, output_dir in batches:

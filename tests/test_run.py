@@ -90,6 +90,31 @@ def test_killed_process_resumes_to_the_uninterrupted_rows(reference, tmp_path):
     pd.testing.assert_frame_equal(a, b)
 
 
+def test_ctrl_c_stops_the_run_and_keeps_finished_repeats(reference, tmp_path):
+  out = str(tmp_path / "interrupted")
+  args = [sys.executable, "-m", "stepover_suite.run", "--task=single_ap",
+          "--controller=learning", "--repeats=4", "--trials=1", "--seed=7",
+          "--base_distance=0.3", "--workers=1", f"--output_dir={out}"]
+  proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                          start_new_session=True)
+  deadline = time.time() + 120
+  while not run.done_repeats(out) and time.time() < deadline:
+    time.sleep(0.05)
+  os.killpg(proc.pid, signal.SIGINT)   # what a terminal's Ctrl-C sends
+  _, err = proc.communicate(timeout=60)
+  assert proc.returncode != 0
+  assert b"--resume" in err
+  # The repeats still queued were not run (shutdown used to run them all).
+  assert 1 <= len(run.done_repeats(out)) <= 2
+  subprocess.run(args + ["--resume"], check=True, stdout=subprocess.DEVNULL,
+                 stderr=subprocess.DEVNULL)
+  assert run.done_repeats(out) == {0, 1, 2, 3}
+  ref_trials, ref_strides = _rows(reference[0])
+  trials, strides = _rows(out)
+  pd.testing.assert_frame_equal(ref_trials, trials[trials.repeat < 3]
+                                .reset_index(drop=True))
+
+
 def test_existing_directory_and_changed_flags_are_refused(reference):
   out, _ = reference
   with pytest.raises(app.UsageError, match="exists and is not empty.*--resume"):

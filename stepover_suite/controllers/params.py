@@ -38,8 +38,9 @@ class LearningParams:
       at 10, a cell joining a column another approach already normalised gets
       |w| ≈ 1e-4 and cannot grow (paired_disjoint's b needed 2-10 signals and kept
       failing in the replay, 1 of 5 seeds quiet); only fresh columns learned, through
-      normalisation alone. At 1e4 (the SPEC's own probe value), α_STM x ≈ 0.5-3, so
-      a signal moves an occupied column (4 of 5 quiet; benchmarks/learning.py).
+      normalisation alone (with the column cap, nothing would). At 1e4 (the SPEC's
+      own probe value), α_STM x ≈ 0.5-3, so a signal moves an occupied column (4 of 5
+      quiet with the paper's normalisation; benchmarks/learning.py).
     c: c, the offset that starts learning from W = 0 (Eq. 7).
     trace_eps: ε, a trace x > ε is active and learns on δ, m.
     column_rule: "cap" (Σ_i |w_ij| ≤ 1: a column over 1 is scaled back to 1) or
