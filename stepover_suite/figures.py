@@ -176,6 +176,13 @@ def fig11_random_psl(trials_by_n, path):
   return _save(fig, path)
 
 
+def _changes(trials, key):
+  """Trials (of the first repeat) where `key` changes between obstacle trials."""
+  first = trials[(trials["repeat"] == trials["repeat"].min())
+                 & (trials["outcome"] != "none")].sort_values("trial")
+  return first["trial"][first[key] != first[key].shift()].iloc[1:]
+
+
 def fig12_changes(gait_trials, size_trials, path):
   """Fig. 12: the moving count through the gait (a) and obstacle size (b) changes, and
   the detections per trial around each gait change."""
@@ -185,16 +192,20 @@ def fig12_changes(gait_trials, size_trials, path):
                                  (axes[1], size_trials, "obstacle_height_m",
                                   "b: obstacle size change")):
     _band(ax, trials, "all repeats")
-    first = trials[trials["repeat"] == trials["repeat"].min()].sort_values("trial")
-    changes = first["trial"][first[key] != first[key].shift()].iloc[1:]
+    changes = _changes(trials, key)
     for trial in changes:
       ax.axvline(trial, color="grey", lw=0.8)
     ax.set_title(title, fontsize=9)
     ax.set_ylabel(f"signals / {WINDOW} trials")
-  per_trial = gait_trials.groupby("trial")["n_detections"].mean()
+  # The opening walk without obstacle is where the FIM learns the ground from scratch
+  # (hundreds of detections); it would flatten the rest of the panel.
+  walking = gait_trials[gait_trials["outcome"] != "none"]
+  per_trial = walking.groupby("trial")["n_detections"].mean()
   axes[2].plot(per_trial.index, per_trial.to_numpy(), lw=0.8)
+  for trial in _changes(gait_trials, "gait"):
+    axes[2].axvline(trial, color="grey", lw=0.8)
   axes[2].set_ylabel("detections per trial")
-  axes[2].set_title("detections per trial (mean over repeats) through the gait changes",
-                    fontsize=9)
+  axes[2].set_title("detections per trial (mean over repeats; the bar's and false ones) "
+                    "through the gait changes; opening walk left out", fontsize=9)
   axes[2].set_xlabel("trial")
   return _save(fig, path)
