@@ -44,34 +44,24 @@ _TASKS = flags.DEFINE_list("tasks", ["single_ap", "psl_sweep", "paired_disjoint"
 _NUM_TRIALS = {"single_ap": 20}
 
 
-def parse_params(items):
-  """LearningParams from `name=value` strings (the field's type decides the parsing)."""
-  types = {f.name: f.type for f in dataclasses.fields(params_lib.LearningParams)}
+def parse_fields(items, cls, flag):
+  """A `cls` dataclass from `name=value` strings (the field's type decides the parsing;
+  defaults for the fields not given)."""
+  types = {f.name: f.type for f in dataclasses.fields(cls)}
   values = {}
   for item in items:
     name, sep, text = item.partition("=")
     if not sep or name not in types:
-      raise ValueError(f"--param wants name=value with a LearningParams field, got "
+      raise ValueError(f"{flag} wants name=value with a {cls.__name__} field, got "
                        f"{item!r}; fields: {', '.join(sorted(types))}.")
     kind = types[name] if isinstance(types[name], str) else types[name].__name__
     if kind == "bool":
       if text.lower() not in ("true", "false"):
-        raise ValueError(f"--param {name} wants true or false, got {text!r}.")
+        raise ValueError(f"{flag} {name} wants true or false, got {text!r}.")
       values[name] = text.lower() == "true"
     else:
       values[name] = {"int": int, "float": float, "str": str}[kind](text)
-  return params_lib.LearningParams(**values)
-
-
-def parse_noise(items):
-  """A `Noise` from `name=value` strings (default levels for the fields not given)."""
-  values = {}
-  for item in items:
-    name, sep, text = item.partition("=")
-    if not sep:
-      raise ValueError(f"--noise wants name=value, got {item!r}.")
-    values[name] = float(text)
-  return base.make_noise(values) if values else base.Noise()
+  return cls(**values)
 
 
 def _run(job):
@@ -143,8 +133,8 @@ def summarize_paired(table):
 
 def main(argv):
   del argv
-  params = parse_params(_PARAM.value)
-  noise = parse_noise(_NOISE.value)
+  params = parse_fields(_PARAM.value, params_lib.LearningParams, "--param")
+  noise = parse_fields(_NOISE.value, base.Noise, "--noise")
   os.makedirs(_OUT.value, exist_ok=True)
   seeds = range(_FIRST.value, _FIRST.value + _SEEDS.value)
   print(f"seeds {seeds.start}..{seeds.stop - 1}; LearningParams overrides: "

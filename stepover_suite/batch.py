@@ -332,6 +332,7 @@ def run_batches(batches, resume=False, workers=1, executor="process", scheduler=
                         for output_dir, job in jobs})
   if jobs:
     pool, client = _executor(executor, workers, scheduler)
+    pending = {}
     try:
       pending = {pool.submit(run_repeat, job): (output_dir, job)
                  for output_dir, job in jobs}
@@ -347,18 +348,16 @@ def run_batches(batches, resume=False, workers=1, executor="process", scheduler=
             os.remove(job.progress_path)
         progress.poll()
     except KeyboardInterrupt:
-      # Ctrl-C: the repeats not yet started are dropped (shutdown would otherwise run
-      # them all); the finished ones are on disk for --resume.
-      for future in pending:
-        future.cancel()
       sys.stderr.write(f"\n[stepover run] interrupted: finished repeats are kept, "
                        f"{len(pending)} not written; rerun with --resume.\n")
       raise
     finally:
-      if client is None:
-        pool.shutdown(wait=True, cancel_futures=True)
-      else:
-        pool.shutdown(wait=True)
+      # On any early exit, the repeats not yet started are dropped: shutdown(wait=True)
+      # would otherwise run them all, for results nobody writes.
+      for future in pending:
+        future.cancel()
+      pool.shutdown(wait=True)
+      if client is not None:
         client.close()
   tables = []
   for run_flags, output_dir in batches:

@@ -71,16 +71,22 @@ def test_lost_repeat_is_rerun_on_resume_with_the_same_rows(reference, tmp_path):
     pd.testing.assert_frame_equal(a, b)
 
 
-def test_killed_process_resumes_to_the_uninterrupted_rows(reference, tmp_path):
-  out = str(tmp_path / "killed")
+def _start_run(out, repeats, stderr=subprocess.DEVNULL):
+  """The CLI as its own process group, returned once its first repeat is written."""
   args = [sys.executable, "-m", "stepover_suite.run", "--task=single_ap",
-          "--controller=learning", "--repeats=3", "--trials=1", "--seed=7",
+          "--controller=learning", f"--repeats={repeats}", "--trials=1", "--seed=7",
           "--base_distance=0.3", "--workers=1", f"--output_dir={out}"]
-  proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+  proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=stderr,
                           start_new_session=True)
   deadline = time.time() + 120
   while not run.done_repeats(out) and time.time() < deadline:
     time.sleep(0.05)
+  return args, proc
+
+
+def test_killed_process_resumes_to_the_uninterrupted_rows(reference, tmp_path):
+  out = str(tmp_path / "killed")
+  args, proc = _start_run(out, repeats=3)
   os.killpg(proc.pid, signal.SIGKILL)
   proc.wait()
   assert 1 <= len(run.done_repeats(out)) < 3
@@ -92,25 +98,21 @@ def test_killed_process_resumes_to_the_uninterrupted_rows(reference, tmp_path):
 
 def test_ctrl_c_stops_the_run_and_keeps_finished_repeats(reference, tmp_path):
   out = str(tmp_path / "interrupted")
-  args = [sys.executable, "-m", "stepover_suite.run", "--task=single_ap",
-          "--controller=learning", "--repeats=4", "--trials=1", "--seed=7",
-          "--base_distance=0.3", "--workers=1", f"--output_dir={out}"]
-  proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                          start_new_session=True)
-  deadline = time.time() + 120
-  while not run.done_repeats(out) and time.time() < deadline:
-    time.sleep(0.05)
+  args, proc = _start_run(out, repeats=8, stderr=subprocess.PIPE)
   os.killpg(proc.pid, signal.SIGINT)   # what a terminal's Ctrl-C sends
   _, err = proc.communicate(timeout=60)
   assert proc.returncode != 0
   assert b"--resume" in err
-  # The repeats still queued were not run (shutdown used to run them all).
   assert 1 <= len(run.done_repeats(out)) <= 2
+  # The last repeats were still queued: they never started (a repeat writes its
+  # progress file first), where shutdown used to run every queued repeat for nothing.
+  # (The pool's feeder may already have handed the next one or two to the worker.)
+  assert not os.path.exists(run._progress_path(out, 7))  # pylint: disable=protected-access
   subprocess.run(args + ["--resume"], check=True, stdout=subprocess.DEVNULL,
                  stderr=subprocess.DEVNULL)
-  assert run.done_repeats(out) == {0, 1, 2, 3}
-  ref_trials, ref_strides = _rows(reference[0])
-  trials, strides = _rows(out)
+  assert run.done_repeats(out) == set(range(8))
+  ref_trials, _ = _rows(reference[0])
+  trials, _ = _rows(out)
   pd.testing.assert_frame_equal(ref_trials, trials[trials.repeat < 3]
                                 .reset_index(drop=True))
 
