@@ -9,6 +9,8 @@ leg's joints roll, pitch, knee: this is the order of the actuators, of the actio
 vector and of every 4-vector observable.
 """
 
+import enum
+
 LEGS = ("LF", "RF", "LH", "RH")
 JOINTS_PER_LEG = ("hip_roll", "hip_pitch", "knee")
 FORE_LEGS = ("LF", "RF")
@@ -45,7 +47,15 @@ def paw_geom(leg):
   return f"{leg}_paw"
 
 
-PAW_TOUCH_SIDES = ("sole", "fore", "back")
+class PawSide(str, enum.Enum):
+  """A side of a paw that senses touch: its underside, front or back face."""
+  SOLE = "sole"
+  FORE = "fore"
+  BACK = "back"
+
+
+PAW_TOUCH_SIDES = tuple(side.value for side in PawSide)
+LEFT_FORE_INDEX = LEGS.index("LF")
 # MJCF touch sites per paw; the back-side sensor reads "back" + "under".
 PAW_TOUCH_SITES = ("sole", "fore", "back", "under")
 

@@ -16,14 +16,11 @@ import time
 import pandas as pd
 
 from stepover_suite import controllers
+from stepover_suite import records
 from stepover_suite import suite
 
-TRIAL_COLUMNS = ("task", "repeat", "seed", "trial", "psl", "obstacle_height_m", "gait",
-                 "outcome", "contact", "gap_at_reflex_m", "approach_stride_m",
-                 "sim_time_s", "delta", "n_detections", "approach_mu", "approach_bl",
-                 "wall_time_s")
-STRIDE_COLUMNS = ("task", "repeat", "trial", "stride", "stride_length_m", "in_approach",
-                  "mu", "bl")
+TRIAL_COLUMNS = records.TRIAL_COLUMNS
+STRIDE_COLUMNS = records.STRIDE_COLUMNS
 
 
 def run_trials(env, ctrl, num_trials=None, task_name="", repeat=0, seed=None,
@@ -62,7 +59,7 @@ def run_trials(env, ctrl, num_trials=None, task_name="", repeat=0, seed=None,
         ts = env.step(ctrl.step(ts))
     row = {"task": task_name, "repeat": repeat, "seed": seed, "trial": k,
            **task.trial_record(), **ctrl.trial_record(),
-           "wall_time_s": time.perf_counter() - start}
+           "wall_time_s": round(time.perf_counter() - start, 6)}
     trial_rows.append(row)
     ctrl_strides = {r["stride"]: r for r in ctrl.stride_records()}
     for r in task.stride_records():
@@ -70,7 +67,8 @@ def run_trials(env, ctrl, num_trials=None, task_name="", repeat=0, seed=None,
       stride_rows.append({"task": task_name, "repeat": repeat, "trial": k,
                           "stride": r["stride"], "stride_length_m": r["stride_length_m"],
                           "in_approach": bool(r.get("in_approach", False)),
-                          "mu": c.get("mu", float("nan")), "bl": c.get("bl", float("nan"))})
+                          "mu": float(c.get("mu", float("nan"))),
+                          "bl": float(c.get("bl", float("nan")))})
     if on_trial is not None:
       on_trial(row)
   return trial_rows, stride_rows

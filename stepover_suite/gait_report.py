@@ -152,6 +152,27 @@ def measure(gait="default", mu=100.0, physics_timestep=base.DEFAULT_PHYSICS_TIME
   }
 
 
+NOMINAL_STRIDES = 12   # strides walked to measure the nominal stride
+
+
+def nominal_stride(gait="default", physics_timestep=base.DEFAULT_PHYSICS_TIMESTEP):
+  """Measures psl's unit: the `cpg` controller's stride at nominal μ, m.
+
+  Walks `NOMINAL_STRIDES` strides of the `walk` task without noise and averages the
+  trunk's advance over the strides after the first `base.TRANSIENT_STRIDES`. This is
+  what `calibration.json` ships (`benchmarks/nominal_stride.py` writes it).
+  """
+  env = suite.load("stepover", "walk", task_kwargs=dict(
+      random=0, gait=gait, noise=False, distance=100.0,
+      physics_timestep=physics_timestep))
+  ctrl = controllers.make("cpg", env)
+  ts = env.reset()
+  ctrl.begin_trial()
+  while len(env.task.stride_records()) < NOMINAL_STRIDES:
+    ts = env.step(ctrl.step(ts))
+  return float(np.mean(env.task.completed_stride_lengths()[base.TRANSIENT_STRIDES:]))
+
+
 def print_table(rows, physics_timestep):
   """Prints rows of `measure` as a table."""
   print(f"\nGait table, physics step {physics_timestep * 1000:g} ms "

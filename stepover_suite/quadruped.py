@@ -16,6 +16,10 @@ Observables (all at least 1-D, legs in LF, RF, LH, RH order):
 Observables read `physics.data` through index arrays resolved once per compiled
 model (`after_compile`), not through `physics.bind` on every step: they are evaluated
 at every control step of experiments that run for millions of steps.
+
+The action path is the walker's (`apply_action`): 12 joint position targets in radians,
+checked for shape and finiteness, with the actuator noise of `set_actuator_noise`
+added, written to the position servos.
 """
 
 import functools
@@ -27,6 +31,7 @@ from dm_control.composer.observation import observable
 
 from stepover_suite import assets
 from stepover_suite import constants as names
+from stepover_suite import noise as noise_lib
 
 _NUM_LEGS = len(names.LEGS)
 
@@ -58,6 +63,7 @@ class Quadruped(composer.Entity):
     self._accelerometer = find("sensor", names.ACCELEROMETER_SENSOR)
     self._velocimeter = find("sensor", names.VELOCIMETER_SENSOR)
     self._indices = None
+    self._actuator_noise = None
 
   def _build_observables(self):
     return QuadrupedObservables(self)
@@ -112,6 +118,35 @@ class Quadruped(composer.Entity):
     """The four touch sensors of one paw side (`sole`, `fore` or `back`)."""
     return self._touch_sensors[side]
 
+  # -- Action path ------------------------------------------------------------------
+
+  def set_actuator_noise(self, sd_rad):
+    """Gaussian noise (sd, rad) added to each joint target at every `apply_action`;
+    0 for none. Drawn from the `random_state` passed to `apply_action`."""
+    sd_rad = float(sd_rad)
+    if not (sd_rad >= 0 and np.isfinite(sd_rad)):
+      raise ValueError(f"actuator noise must be a finite sd >= 0 rad, got {sd_rad!r}.")
+    self._actuator_noise = (noise_lib.GaussianStream(sd_rad, len(self._actuators))
+                            if sd_rad > 0 else None)
+
+  def validate_action(self, action):
+    """The action as a float array; `ValueError` if wrongly shaped or non-finite."""
+    action = np.asarray(action, dtype=float)
+    if action.shape != (len(self._actuators),):
+      raise ValueError(
+          f"The action must be {len(self._actuators)} joint position targets in radians "
+          f"(LF, RF, LH, RH x roll, pitch, knee), got shape {action.shape}.")
+    if not np.isfinite(action).all():
+      raise ValueError(f"The action must be finite, got {action!r}.")
+    return action
+
+  def apply_action(self, physics, action, random_state):
+    """Writes the 12 joint targets (rad), plus actuator noise, to the servos."""
+    action = self.validate_action(action)
+    if self._actuator_noise is not None:
+      action = action + self._actuator_noise.draw(random_state)
+    physics.data.ctrl[self.indices(physics).ctrl_slice] = action
+
   # -- Fast indices -----------------------------------------------------------------
 
   def after_compile(self, physics, random_state):
@@ -138,9 +173,14 @@ class Quadruped(composer.Entity):
     """
     idx = self.indices(physics).touch
     data = physics.data.sensordata
+    side = names.PawSide(side).value
     if side == "back":
       return data[idx["back"]] + data[idx["under"]]
     return data[idx[side]].copy()
+
+  def sole_load(self, physics, leg):
+    """Normal force on paw `leg`'s sole touch site, N (leg: index in LF, RF, LH, RH)."""
+    return float(physics.data.sensordata[self.indices(physics).sole_adr[leg]])
 
   def joints_pos(self, physics):
     return physics.data.qpos[self.indices(physics).qpos]
@@ -193,11 +233,17 @@ class _Indices:
     self.qvel = np.asarray(bind(walker.joints).dofadr, dtype=int)
     self.hip_qpos = np.asarray(bind(walker.hip_pitch_joints).qposadr, dtype=int)
     self.ctrl = np.asarray(bind(walker.actuators).element_id, dtype=int)
+    # The walker's actuators are usually the model's only ones, in order: a slice.
+    contiguous = np.array_equal(self.ctrl, self.ctrl[0] + np.arange(self.ctrl.size))
+    self.ctrl_slice = (slice(int(self.ctrl[0]), int(self.ctrl[0]) + self.ctrl.size)
+                       if contiguous else self.ctrl)
     self.trunk_body = int(bind(walker.root_body).element_id)
     self.paw_bodies = np.asarray(bind(walker.paw_bodies).element_id, dtype=int)
     self.paw_geoms = np.asarray(bind(walker.paw_geoms).element_id, dtype=int)
     self.touch = {side: _contiguous(bind(walker.touch_sensors(side)).adr)
                   for side in names.PAW_TOUCH_SITES}
+    # sensordata address of each paw's sole touch (LF, RF, LH, RH).
+    self.sole_adr = np.arange(self.touch["sole"].start, self.touch["sole"].stop)
     self.gyro = _contiguous(bind([walker._gyro]).adr, width=3)  # pylint: disable=protected-access
     self.accelerometer = _contiguous(bind([walker._accelerometer]).adr, width=3)  # pylint: disable=protected-access
     self.velocimeter = _contiguous(bind([walker._velocimeter]).adr, width=3)  # pylint: disable=protected-access

@@ -1,66 +1,101 @@
-"""The shared task machinery: noise settings and the stride bookkeeping."""
+"""The shared task machinery: strides from the paws' physics, whoever commands them."""
 
 import math
 
 import numpy as np
 import pytest
 
+from stepover_suite import constants as names
 from stepover_suite import controllers
+from stepover_suite import gaits
 from stepover_suite import suite
 from stepover_suite.tasks import base
 
-
-def test_noise_settings():
-  assert base.make_noise(True) == base.Noise()
-  assert base.make_noise(False) == base.NO_NOISE
-  assert base.make_noise({"ir_m": 0.002}).ir_m == 0.002
-  with pytest.raises(ValueError, match="Unknown noise fields"):
-    base.make_noise({"imu": 1.0})
-  with pytest.raises(ValueError, match="noise must be"):
-    base.make_noise("loud")
+LF = names.LEFT_FORE_INDEX
 
 
-def test_ir_noise_has_the_documented_level():
-  env = suite.load("stepover", "walk", task_kwargs={"random": 0, "noise": {"ir_m": 0.001}})
-  ts = env.reset()
-  stand = env.physics.data.ctrl.copy()
-  readings = []
-  for _ in range(200):
-    ts = env.step(stand)
-    readings.append(ts.observation["ir_ranges"] - env.task.ir_array.ranges(env.physics))
-  assert np.std(readings) == pytest.approx(0.001, rel=0.1)
+def _walk_env():
+  return suite.load("stepover", "walk", task_kwargs={"random": 0, "noise": False,
+                                                     "distance": 100.0})
 
 
-def test_no_noise_gives_clean_readings():
-  env = suite.load("stepover", "walk", task_kwargs={"random": 0, "noise": False})
-  ts = env.reset()
-  np.testing.assert_array_equal(ts.observation["ir_ranges"],
-                                env.task.ir_array.ranges(env.physics))
-
-
-def test_strides_are_counted_at_lf_swing_onset_like_the_cpg():
-  env = suite.load("stepover", "walk", task_kwargs={"random": 0, "noise": False})
+@pytest.fixture(scope="module")
+def cpg_actions():
+  """The actions of 8 s of a `cpg` walk (noise off)."""
+  env = _walk_env()
   ctrl = controllers.make("cpg", env)
   ts = env.reset()
   ctrl.begin_trial()
-  for _ in range(int(6.0 / env.control_timestep())):
+  actions = []
+  for _ in range(int(8.0 / env.control_timestep())):
+    actions.append(ctrl.step(ts))
+    ts = env.step(actions[-1])
+  return np.array(actions)
+
+
+def _floor_liftoffs(env, actions):
+  """Replays `actions`; returns the task's stride starts and the times at which the
+  LF paw's contact list shows it leaving the floor (no LF-floor contact, paw up)."""
+  ts = env.reset()
+  physics, walker = env.physics, env.task.walker
+  paw = int(walker.indices(physics).paw_geoms[LF])
+  floor = int(physics.bind(env.task.arena.floor).element_id)
+  on_floor, liftoffs = True, []
+  for action in actions:
+    ts = env.step(action)
+    g = physics.data.contact.geom
+    touching = bool(np.any(((g[:, 0] == paw) & (g[:, 1] == floor))
+                           | ((g[:, 1] == paw) & (g[:, 0] == floor))))
+    if touching:
+      on_floor = True
+    elif on_floor and walker.paw_height(physics, LF) > base.LIFT_HEIGHT:
+      on_floor = False
+      liftoffs.append(float(physics.data.time))
+  return [r["t_start_s"] for r in env.task.stride_records()], liftoffs
+
+
+def test_a_cpg_walk_has_one_stride_per_cpg_cycle():
+  env = _walk_env()
+  ctrl = controllers.make("cpg", env)
+  ts = env.reset()
+  ctrl.begin_trial()
+  for _ in range(int(12.0 / env.control_timestep())):
     ts = env.step(ctrl.step(ts))
   rows = env.task.stride_records()
-  # The task's completed strides match the CPG's count of LF swing onsets (± the
-  # one in progress), and last one commanded period each.
   assert abs(len(rows) - ctrl.cpg.stride) <= 1
-  durations = [r["t_end_s"] - r["t_start_s"] for r in rows[1:]]
-  np.testing.assert_allclose(durations, ctrl.cpg.gait.period, rtol=0.03)
-  assert math.isfinite(rows[-1]["stride_length_m"])
+  # On average a stride lasts one period of the gait; after the start-up (the first
+  # six strides vary by ±5%), each one does.
+  durations = np.array([r["t_end_s"] - r["t_start_s"] for r in rows])
+  assert np.mean(durations[2:]) == pytest.approx(ctrl.cpg.gait.period, rel=0.01)
+  np.testing.assert_allclose(durations[6:], ctrl.cpg.gait.period, rtol=0.03)
+  assert all(math.isfinite(r["stride_length_m"]) for r in rows)
 
 
-def test_block_drawn_noise_is_seeded_independent_and_at_its_level():
-  streams = [base._GaussianStream(0.002, 4, block=64) for _ in range(2)]  # pylint: disable=protected-access
-  rngs = [np.random.RandomState(7), np.random.RandomState(7)]
-  a = np.array([streams[0].draw(rngs[0]) for _ in range(1000)])   # across 16 blocks
-  b = np.array([streams[1].draw(rngs[1]) for _ in range(1000)])
-  np.testing.assert_array_equal(a, b)   # same seed, same noise
-  assert np.std(a) == pytest.approx(0.002, rel=0.05) and abs(np.mean(a)) < 2e-4
-  assert abs(np.corrcoef(a[:-1, 0], a[1:, 0])[0, 1]) < 0.1   # no repeats between steps
-  with pytest.raises(ValueError):
-    streams[0].draw(rngs[0])[0] = 1.0   # a read-only view: readers add, never write
+def test_hips_oscillating_too_little_to_lift_a_paw_give_no_strides(cpg_actions):
+  posture = gaits.start_posture()
+  faint = posture + 0.05 * (cpg_actions - posture)   # the CPG's rhythm, 5% amplitude
+  env = _walk_env()
+  env.reset()
+  for action in faint:
+    env.step(action)
+  assert env.task.stride_records() == []
+
+
+def test_strides_begin_at_the_lf_liftoffs_seen_in_the_contacts(cpg_actions):
+  offset = cpg_actions.copy()
+  offset[:, 3 * LF + 1] += 0.05   # LF hip pitch target 2.9° further forward
+  starts, liftoffs = _floor_liftoffs(_walk_env(), offset)
+  assert len(starts) >= 4
+  for t in starts[1:]:   # the first: LF in the air in the start pose, t = 0
+    assert min(abs(np.array(liftoffs) - t)) <= 0.0081, (t, liftoffs)
+
+
+def test_bad_actions_are_refused_by_the_walker_with_what_is_allowed():
+  env = _walk_env()
+  env.reset()
+  with pytest.raises(ValueError, match="12 joint position targets"):
+    env.step(np.zeros(11))
+  with pytest.raises(ValueError, match="must be finite"):
+    env.step(np.full(12, np.nan))
+  with pytest.raises(ValueError, match="actuator noise"):
+    env.task.walker.set_actuator_noise(-1.0)

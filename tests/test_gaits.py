@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from stepover_suite.controllers import gaits
+from stepover_suite import gaits
 
 
 def test_paper_gait_durations():

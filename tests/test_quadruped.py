@@ -8,7 +8,7 @@ from dm_control import mjcf
 from stepover_suite import assets
 from stepover_suite import quadruped
 from stepover_suite import suite
-from stepover_suite.controllers import cpg
+from stepover_suite import gaits
 
 
 @pytest.mark.parametrize("filename", ["quadruped.xml", "ir_array.xml", "arena.xml"])
@@ -71,4 +71,4 @@ def test_standing_paws_load_the_soles_not_the_sides():
   assert np.all(ts.observation["paw_back_touch"] == 0)
   # It stands in its start pose: the CPG's posture at the start of a stride.
   hips = ts.observation["hip_angles"]
-  assert np.allclose(hips, cpg.start_posture()[1::3], atol=np.deg2rad(2))
+  assert np.allclose(hips, gaits.start_posture()[1::3], atol=np.deg2rad(2))

@@ -4,7 +4,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from stepover_suite import calibration
+from stepover_suite import constants as names
 from stepover_suite import controllers
+from stepover_suite import gaits
 from stepover_suite import experiment
 from stepover_suite import suite
 from stepover_suite.controllers import cpg as cpg_lib
@@ -73,6 +76,8 @@ def test_short_schedule_runs_end_to_end_with_the_spec_columns(short_table):
   assert walk["outcome"] == "none" and walk["obstacle_height_m"] == 0
   assert set(obstacle["outcome"]) <= {"clean", "collision", "short", "fall", "timeout"}
   assert set(obstacle["contact"]) <= {"none", "fore", "back", "sole"}
+  assert all(type(v) is str for v in trials["outcome"])   # plain strings, not enums
+  assert all(type(v) is float for v in trials["sim_time_s"])
   assert np.all(np.isfinite(obstacle["gap_at_reflex_m"]))
   assert np.all((obstacle["approach_stride_m"] > 0.05) & (obstacle["approach_stride_m"] < 0.1))
   assert set(trials["delta"]) <= {-1, 0, 1}
@@ -134,9 +139,62 @@ def test_reflex_paw_is_placed_where_the_swing_carried_it():
   """From a gap in the middle of the clean window (≈ 6 cm) the held reflex swing
   steps over, a fifth longer than an ordinary stride; without the hold the paw comes
   down further back, on the bar."""
-  sl = stepover.nominal_stride()
+  sl = calibration.nominal_stride("default", 0.004)
   record, held_step = _reflex_trial(0.8)
   assert 0.055 < record["gap_at_reflex_m"] < 0.067
   assert record["outcome"] == "clean" and held_step > 1.2 * sl
   record, step = _reflex_trial(0.8, cpg_lib.CPGParams(reflex_hold_max=0.0))
   assert record["outcome"] == "collision" and step < held_step - 0.005
+
+
+class _LiftAndHold:
+  """Not a CPG: stands in the start pose, and once the cue is up lifts the RF paw
+  (hip forward, knee flexed) for `hold` s, then puts it back down."""
+
+  def __init__(self, env, hold=0.5):
+    self._pose = gaits.start_posture()
+    self._lifted = self._pose.copy()
+    rf = 3 * names.RIGHT_FORE_INDEX
+    self._lifted[rf + 1] += np.radians(10.0)
+    self._lifted[rf + 2] = np.radians(40.0)
+    self._steps = int(round(hold / env.control_timestep()))
+    self._since_cue = None
+
+  def step(self, ts):
+    if self._since_cue is None and ts.observation["stepover_cue"][0] > 0.5:
+      self._since_cue = 0
+    if self._since_cue is not None:
+      self._since_cue += 1
+      if self._since_cue <= self._steps:
+        return self._lifted
+    return self._pose
+
+
+@pytest.mark.parametrize("policy", ["cpg", "lift_and_hold"])
+def test_the_reflex_swing_ends_at_rf_touchdown_whoever_commands_it(policy):
+  """The trial ends `settle_time` after the first sole load of the RF paw after its
+  lift-off following the cue, seen here from the sole sensor and paw height."""
+  env = suite.stepover_environment(schedules.repeat_psl(0.0, 1), random=0,
+                                   base_distance=0.05 if policy != "cpg" else 0.3,
+                                   noise=False)
+  ctrl = (controllers.make("cpg", env) if policy == "cpg" else _LiftAndHold(env))
+  ts = env.reset()
+  if policy == "cpg":
+    ctrl.begin_trial()
+  walker, physics = env.task.walker, env.physics
+  rf = names.RIGHT_FORE_INDEX
+  lifted_at = touchdown_at = None
+  while not ts.last():
+    ts = env.step(ctrl.step(ts))
+    cued = ts.observation["stepover_cue"][0] > 0.5
+    if cued and lifted_at is None and walker.paw_height(physics, rf) > 0.003 and (
+        walker.sole_load(physics, rf) <= 0.05):
+      lifted_at = float(physics.data.time)
+    elif lifted_at is not None and touchdown_at is None and (
+        walker.sole_load(physics, rf) > 0.05):
+      touchdown_at = float(physics.data.time)
+  record = env.task.trial_record()
+  assert lifted_at is not None and touchdown_at is not None
+  assert record["outcome"] != "timeout"
+  assert record["sim_time_s"] == pytest.approx(touchdown_at + stepover.DEFAULT_SETTLE,
+                                               abs=0.0081)

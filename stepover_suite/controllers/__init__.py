@@ -6,7 +6,7 @@
 """
 
 from stepover_suite.controllers.cpg import CPG, CPGParams
-from stepover_suite.controllers.gaits import GAITS, Gait, get_gait
+from stepover_suite.gaits import GAITS, Gait, get_gait
 from stepover_suite.controllers.learning import LearningPolicy
 from stepover_suite.controllers.params import LearningParams
 from stepover_suite.controllers.policy import CPGPolicy

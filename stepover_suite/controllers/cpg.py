@@ -40,7 +40,7 @@ import numba
 import numpy as np
 
 from stepover_suite import constants
-from stepover_suite.controllers import gaits as gaits_lib
+from stepover_suite import gaits as gaits_lib
 
 NUM_LEGS = len(constants.LEGS)
 RF = constants.RIGHT_FORE_INDEX
@@ -108,11 +108,11 @@ class CPGParams:
   coupling_gain: float = 1.0
   b: float = 5.0
   dt: float = 0.001
-  hip_offsets_deg: tuple = (-25.0, -25.0, 25.0, 25.0)
-  knee_flex_sign: tuple = (1.0, 1.0, -1.0, -1.0)
-  theta_swing_deg: float = 10.0
-  theta_stance_deg: float = 0.0
-  mu_nominal: float = 100.0
+  hip_offsets_deg: tuple = gaits_lib.HIP_OFFSETS_DEG
+  knee_flex_sign: tuple = gaits_lib.KNEE_FLEX_SIGN
+  theta_swing_deg: float = gaits_lib.THETA_SWING_DEG
+  theta_stance_deg: float = gaits_lib.THETA_STANCE_DEG
+  mu_nominal: float = gaits_lib.MU_NOMINAL
   mu_reflex: float = 400.0
   reflex_knee_factor: float = 1.25
   reflex_hold_max: float = 0.2
@@ -236,13 +236,6 @@ def _integrate(u, z, s, p, cos_t, sin_t, substeps, action, lower, upper):
   return events
 
 
-def start_posture(gait="default", params=None):
-  """The 12 joint targets (rad) a CPG outputs at `reset`: the walking posture at the
-  start of a stride (LF at swing onset) at the nominal μ. Tasks start the robot in this
-  pose, so that the first control step does not jolt it."""
-  return CPG(params, gait).action.copy()
-
-
 class CPG:
   """The coupled Hopf network, its knee rule, the reflex hook and the stride phase.
 
@@ -296,28 +289,17 @@ class CPG:
     np.fill_diagonal(self._sin, 0.0)
 
   def reset(self, lags=None, mu=None):
-    """Puts every oscillator on its limit cycle at its lag behind LF.
-
-    LF starts at its swing onset (u = −√μ, z = 0), so a stride begins at t = 0. Each
-    other leg starts where it would be `lag` of a stride later in time (swing takes a
-    share `1 − duty factor` of the stride but half a turn).
+    """Puts every oscillator on its limit cycle at its lag behind LF
+    (`gaits.oscillator_start`: LF at its swing onset, so a stride begins at t = 0).
 
     Args:
       lags: optional lags behind LF, fractions of a stride (default: the gait's).
       mu: optional starting μ (default: `params.mu_nominal`).
     """
     mu = self.params.mu_nominal if mu is None else float(mu)
-    lags = self.gait.lags if lags is None else np.asarray(lags, dtype=float)
-    beta = self.gait.duty_factor
-    # Progress through the stride in time, as a turn of the oscillator: the first
-    # (1 − β) of the stride is the swing half-turn, the rest the stance half-turn.
-    tau = (-lags) % 1.0
-    turn = np.where(tau < 1 - beta, 0.5 * tau / (1 - beta),
-                    0.5 + 0.5 * (tau - (1 - beta)) / beta)
-    angle = np.pi - 2 * np.pi * turn   # clockwise from (u, z) = (−r, 0)
-    amplitude = math.sqrt(mu)
-    self.u[:] = amplitude * np.cos(angle)
-    self.z[:] = amplitude * np.sin(angle)
+    u, z = gaits_lib.oscillator_start(self.gait, mu, lags)
+    self.u[:] = u
+    self.z[:] = z
     self._s[:] = 0.0
     self._s[_S_MU] = mu
     self._s[_S_REFLEX] = REFLEX_IDLE

@@ -1,24 +1,23 @@
-"""What every stepover task shares: composition, the start pose, the action path,
-observables, noise, falls and the per-stride bookkeeping.
+"""What every stepover task shares: composition, the start pose, observables and noise,
+falls, paw lift-offs and touchdowns, and the per-stride bookkeeping.
 
 A task composes the entities it is given (arena ← quadruped ← IR array) and builds no
-geometry. Observation keys are the SPEC's fixed names (`ir_ranges`, `hip_angles`,
-`sole_touch`, `paw_fore_touch`, `paw_back_touch`, `stepover_cue`, `gait`), exposed as
-task observables that read through the entities' own reading methods; the entities'
-prefixed observables (e.g. `quadruped/joints_pos`) stay available to enable.
+geometry. It judges from physics alone: strides, the reflex swing and outcomes come
+from contacts, touch sensors and positions, never from the action or a controller.
 
-Noise (SPEC "Observables"): Gaussian, drawn from the environment's `random_state`, so a
-seed fixes it. `Noise()` is the documented default: 1 mm on each IR reading (the
-feasibility probe's level), and 0.1° on each hip angle reading and on each joint target
-per control step: the error of rounding an angle to a Dynamixel AX-12's position step
-(300°/1024 = 0.29°) has a standard deviation of 0.29°/√12 = 0.085°, here rounded up.
-(Sessions 1–3 used 0.3°, a whole step: that moves the gap at the reflex swing by
-≈ 4 mm (sd) against a clean window of 12–14 mm, which alone caps a perfectly learned
-approach near 85% clean, below what the paper reports; at 0.1° the sd is ≈ 0.8 mm.
-`Noise(hip_rad=math.radians(0.3), actuator_rad=math.radians(0.3))` restores it.)
+Observation keys are fixed names (`ir_ranges`, `hip_angles`, `sole_touch`,
+`paw_fore_touch`, `paw_back_touch`, `stepover_cue`, `gait`). The first five are the
+entities' own observables, declared once there and exported under these names; noise
+is added by their corruptors. The walker's other observables (e.g.
+`quadruped/joints_pos`) stay available to enable under their prefixed names.
+
+Noise (`noise.Noise`): Gaussian, drawn from the environment's `random_state`, so a
+seed fixes it. `Noise()` is the default: 1 mm on each IR reading, 0.1° on each hip
+angle reading and on each joint target per control step (docs/decisions.md, "Noise").
 """
 
-import dataclasses
+import collections
+import enum
 import math
 
 import numpy as np
@@ -26,101 +25,67 @@ from dm_control import composer
 from dm_control.composer.observation import observable
 
 from stepover_suite import constants as names
-from stepover_suite.controllers import cpg as cpg_lib
-from stepover_suite.controllers import gaits as gaits_lib
+from stepover_suite import gaits as gaits_lib
+from stepover_suite import noise as noise_lib
+from stepover_suite import records
 
 DEFAULT_PHYSICS_TIMESTEP = 0.004   # s; 1 and 2 ms give the same gait table (benchmarks/gait.py)
 DEFAULT_CONTROL_TIMESTEP = 0.008   # s; the paper's sensing period
 # A fall: trunk centre below this height (m) or its z axis tilted past 60°.
 FALL_HEIGHT = 0.07
 FALL_MIN_UPRIGHT = 0.5
-# Start pose: the nominal CPG's posture at the start of a stride of the commanded gait
-# (`cpg.start_posture`: LF at swing onset, the other legs at their lags, μ = 100), the
-# trunk high enough that the paws just touch the floor. Starting in the walking posture
-# rather than a symmetric stand avoids a jolt at the first step, whose odd first
-# stride the forward model would otherwise flag in every trial.
+# Start pose: the walking posture at the start of a stride of the commanded gait
+# (`gaits.start_posture`), the trunk high enough that the paws just touch the floor.
 STAND_HEIGHT = 0.1555
 # Strides at the start of a walk left out of its mean stride (the CPG starts from rest).
 TRANSIENT_STRIDES = 2
+# A paw has lifted off when its sole reads no load and its lowest corner is this high, m.
+LIFT_HEIGHT = 0.003
+# A sole reading above this is a loaded (standing) paw, N.
+TOUCH_THRESHOLD = 0.05
+
+# Kept here for the tasks' callers: the noise levels live in `stepover_suite.noise`.
+Noise = noise_lib.Noise
+NO_NOISE = noise_lib.NO_NOISE
+make_noise = noise_lib.make_noise
 
 
-@dataclasses.dataclass(frozen=True)
-class Noise:
-  """Sensor and actuator noise (standard deviations of zero-mean Gaussians).
-
-  Attributes:
-    ir_m: on each IR reading, m.
-    hip_rad: on each hip angle reading, rad.
-    actuator_rad: on each joint position target, per control step, rad.
-  """
-  ir_m: float = 0.001
-  hip_rad: float = math.radians(0.1)
-  actuator_rad: float = math.radians(0.1)
-
-  def __post_init__(self):
-    for field in dataclasses.fields(self):
-      value = getattr(self, field.name)
-      if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-        raise ValueError(f"Noise.{field.name} must be a finite number >= 0, got {value!r}.")
+class PawEvent(enum.IntEnum):
+  """What a paw did in a control step, seen from its sole load and height."""
+  NONE = 0
+  LIFTOFF = 1     # it was standing; now its sole reads no load and it is up
+  TOUCHDOWN = 2   # it was lifted; now its sole reads a load
 
 
-NO_NOISE = Noise(0.0, 0.0, 0.0)
+class PawTracker:
+  """Lift-offs and touchdowns of one paw, from its sole touch and height only.
 
-
-def make_noise(noise):
-  """A `Noise` from `True` (default levels), `False`/`None` (none), a dict or a Noise."""
-  if noise is True:
-    return Noise()
-  if noise is False or noise is None:
-    return NO_NOISE
-  if isinstance(noise, Noise):
-    return noise
-  if isinstance(noise, dict):
-    unknown = set(noise) - {f.name for f in dataclasses.fields(Noise)}
-    if unknown:
-      raise ValueError(f"Unknown noise fields {sorted(unknown)}; allowed: "
-                       f"{[f.name for f in dataclasses.fields(Noise)]}.")
-    return Noise(**noise)
-  raise ValueError(f"noise must be True, False, a dict or a Noise, got {noise!r}.")
-
-
-class _GaussianStream:
-  """Zero-mean Gaussian noise of one size, drawn from a random state in blocks.
-
-  One `random_state.normal` call per `block` readings instead of one per reading (the
-  per-step path runs millions of times per experiment). Deterministic: the same random
-  state, called in the same order, gives the same noise.
+  A paw is standing from a touchdown (sole load > `TOUCH_THRESHOLD`) to a lift-off
+  (no sole load and its lowest corner above `LIFT_HEIGHT`): an unloaded standing paw
+  (the rigid trunk rocks onto two or three paws) does not lift off.
   """
 
-  def __init__(self, sd, size, block=256):
-    self._sd, self._size, self._block = float(sd), int(size), int(block)
-    self._random_state = None
-    self._rows = None
-    self._next = self._block
+  def __init__(self, walker, leg):
+    self._walker, self._leg = walker, int(leg)
+    self.standing = True
 
-  def draw(self, random_state):
-    """The next `size` draws (a read-only row of the current block)."""
-    if self._next == self._block or random_state is not self._random_state:
-      self._random_state = random_state
-      self._rows = random_state.normal(0.0, self._sd, (self._block, self._size))
-      self._rows.flags.writeable = False
-      self._next = 0
-    row = self._rows[self._next]
-    self._next += 1
-    return row
+  def reset(self, physics=None, standing=None):
+    """Starts standing or not: as given, or from the paw's height in `physics`."""
+    if standing is None:
+      standing = self._walker.paw_height(physics, self._leg) <= LIFT_HEIGHT
+    self.standing = bool(standing)
 
-
-class _NoisyGeneric(observable.Generic):
-  """A Generic observable whose raw callable adds its own noise.
-
-  `raw_observation_callable(physics, random_state)` returns a fresh array with the
-  noise already added: one Python call per reading instead of composer's callable +
-  corruptor pair (the per-step path runs millions of times per experiment).
-  """
-
-  def observation_callable(self, physics, random_state=None):
-    raw = self._raw_callable
-    return lambda: raw(physics, random_state)
+  def update(self, physics):
+    """The `PawEvent` of the physics state now."""
+    loaded = self._walker.sole_load(physics, self._leg) > TOUCH_THRESHOLD
+    if self.standing:
+      if not loaded and self._walker.paw_height(physics, self._leg) > LIFT_HEIGHT:
+        self.standing = False
+        return PawEvent.LIFTOFF
+    elif loaded:
+      self.standing = True
+      return PawEvent.TOUCHDOWN
+    return PawEvent.NONE
 
 
 class StepOverTask(composer.Task):
@@ -143,7 +108,8 @@ class StepOverTask(composer.Task):
     """
     for key, value in (("physics_timestep", physics_timestep),
                        ("control_timestep", control_timestep), ("start_x", start_x)):
-      if not (isinstance(value, (int, float)) and math.isfinite(value)):
+      if isinstance(value, bool) or not (isinstance(value, (int, float))
+                                         and math.isfinite(value)):
         raise ValueError(f"{key} must be a finite number, got {value!r}.")
     if physics_timestep <= 0 or control_timestep <= 0:
       raise ValueError("physics_timestep and control_timestep must be positive, got "
@@ -159,19 +125,18 @@ class StepOverTask(composer.Task):
     self._walker.attach(ir_array, attach_site=walker.ir_mount_site)
     self._arena.add_free_entity(walker)
     self.set_gait(gait)
-    self._noise = make_noise(noise)
+    self._noise = noise_lib.make_noise(noise)
     self._start_x = float(start_x)
+    self._physics_timestep = float(physics_timestep)
     self._cue = np.zeros(1)
-    self._num_actuators = len(walker.actuators)
-    self._actuator_noise = _GaussianStream(self._noise.actuator_rad, self._num_actuators)
-    self._action_shape = (self._num_actuators,)
+    self._walker.set_actuator_noise(self._noise.actuator_rad)
     self.set_timesteps(control_timestep=control_timestep,
                        physics_timestep=physics_timestep)
+    self._exported = self._export_entity_observables()
     self._task_observables = self._build_task_observables()
     self._fallen = False
+    self._lf = PawTracker(walker, names.LEFT_FORE_INDEX)
     self._strides = []
-    self._lf_prev = None
-    self._lf_falling = False
 
   # -- Composition -------------------------------------------------------------------
 
@@ -204,42 +169,42 @@ class StepOverTask(composer.Task):
   def _start_posture(self):
     posture = self._postures.get(self._gait)
     if posture is None:
-      posture = self._postures[self._gait] = cpg_lib.start_posture(self._gait)
+      posture = self._postures[self._gait] = gaits_lib.start_posture(self._gait)
     return posture
 
   @property
   def noise(self):
     return self._noise
 
-  def _build_task_observables(self):
+  @property
+  def physics_timestep(self):
+    return self._physics_timestep
+
+  def _export_entity_observables(self):
+    """The entities' observables exposed under the fixed names, noise as corruptors."""
     walker, ir, noise = self._walker, self._ir_array, self._noise
-    ir_noise = _GaussianStream(noise.ir_m, len(ir.sensors))
-    hip_noise = _GaussianStream(noise.hip_rad, len(walker.hip_pitch_joints))
+    exported = collections.OrderedDict([
+        (names.OBS_IR_RANGES, ir.observables.ir_ranges),
+        (names.OBS_HIP_ANGLES, walker.observables.hip_angles),
+        (names.OBS_SOLE_TOUCH, walker.observables.sole_touch),
+        (names.OBS_PAW_FORE_TOUCH, walker.observables.paw_fore_touch),
+        (names.OBS_PAW_BACK_TOUCH, walker.observables.paw_back_touch),
+    ])
+    if noise.ir_m > 0:
+      ir.observables.ir_ranges.corruptor = noise_lib.GaussianStream(
+          noise.ir_m, len(ir.sensors)).corruptor()
+    if noise.hip_rad > 0:
+      walker.observables.hip_angles.corruptor = noise_lib.GaussianStream(
+          noise.hip_rad, len(walker.hip_pitch_joints)).corruptor()
+    for o in exported.values():
+      o.enabled = True
+    return exported
 
-    def ir_ranges(physics, random_state):
-      ranges = ir.ranges(physics)
-      if noise.ir_m > 0:
-        ranges += ir_noise.draw(random_state)
-      return ranges
-
-    def hip_angles(physics, random_state):
-      angles = walker.hip_angles(physics)
-      if noise.hip_rad > 0:
-        angles += hip_noise.draw(random_state)
-      return angles
-
-    obs = {
-        names.OBS_IR_RANGES: _NoisyGeneric(ir_ranges),
-        names.OBS_HIP_ANGLES: _NoisyGeneric(hip_angles),
-        names.OBS_SOLE_TOUCH: observable.Generic(
-            lambda physics: walker.touch(physics, "sole")),
-        names.OBS_PAW_FORE_TOUCH: observable.Generic(
-            lambda physics: walker.touch(physics, "fore")),
-        names.OBS_PAW_BACK_TOUCH: observable.Generic(
-            lambda physics: walker.touch(physics, "back")),
-        names.OBS_STEPOVER_CUE: observable.Generic(lambda physics: self._cue.copy()),
-        names.OBS_GAIT: observable.Generic(lambda physics: self._gait_obs.copy()),
-    }
+  def _build_task_observables(self):
+    obs = collections.OrderedDict([
+        (names.OBS_STEPOVER_CUE, observable.Generic(lambda physics: self._cue.copy())),
+        (names.OBS_GAIT, observable.Generic(lambda physics: self._gait_obs.copy())),
+    ])
     for o in obs.values():
       o.enabled = True
     return obs
@@ -248,23 +213,35 @@ class StepOverTask(composer.Task):
   def task_observables(self):
     return self._task_observables
 
+  @property
+  def observables(self):
+    """Every observable once: the exported entity observables under their fixed
+    names, the task's own, then the entities' others under their prefixed names."""
+    obs = collections.OrderedDict(self._exported)
+    obs.update(self._task_observables)
+    exported = {id(o) for o in self._exported.values()}
+    for entity in self.root_entity.iter_entities():
+      for name, o in entity.observables.as_dict().items():
+        if id(o) not in exported:
+          obs[name] = o
+    return obs
+
   # -- Episode -----------------------------------------------------------------------
 
   def after_compile(self, physics, random_state):
-    idx = self._walker.indices(physics)
-    ctrl = idx.ctrl
-    # The walker's actuators are the model's only ones, in order: a slice is faster.
-    contiguous = np.array_equal(ctrl, ctrl[0] + np.arange(ctrl.size))
-    self._ctrl_index = slice(int(ctrl[0]), int(ctrl[0]) + ctrl.size) if contiguous else ctrl
-    self._trunk_body = idx.trunk_body
+    self._trunk_body = self._walker.indices(physics).trunk_body
 
   def initialize_episode(self, physics, random_state):
     self._place_walker(physics)
     self._fallen = False
     self._strides = []
-    self._lf_prev = None
-    self._lf_falling = False
     self._cue[:] = 0.0
+    physics.forward()
+    # An LF paw in the air in the start pose (the walking posture has LF at its swing
+    # onset) begins the first stride at t = 0.
+    self._lf.reset(physics)
+    if not self._lf.standing:
+      self._open_stride(physics)
 
   def _place_walker(self, physics):
     """Puts the walker in the start pose at `start_x`, at rest."""
@@ -280,48 +257,10 @@ class StepOverTask(composer.Task):
 
   def validate_action(self, action):
     """The action as a float array; `ValueError` if wrongly shaped or non-finite."""
-    action = np.asarray(action, dtype=float)
-    if action.shape != self._action_shape:
-      raise ValueError(
-          f"The action must be {self._num_actuators} joint position targets in radians "
-          f"(LF, RF, LH, RH x roll, pitch, knee), got shape {action.shape}.")
-    if not np.isfinite(action).all():
-      raise ValueError(f"The action must be finite, got {action!r}.")
-    return action
+    return self._walker.validate_action(action)
 
   def before_step(self, physics, action, random_state):
-    action = self.validate_action(action)
-    self._track_stride(physics, action[1])
-    if self._noise.actuator_rad > 0:
-      action = action + self._actuator_noise.draw(random_state)
-    physics.data.ctrl[self._ctrl_index] = action
-
-  def _track_stride(self, physics, lf_pitch_target):
-    """A stride ends at LF's swing onset: the commanded LF hip pitch stops falling."""
-    prev = self._lf_prev
-    self._lf_prev = lf_pitch_target
-    if prev is None:
-      self._open_stride(physics)
-      return
-    if lf_pitch_target < prev:
-      self._lf_falling = True
-    elif lf_pitch_target > prev and self._lf_falling:
-      self._lf_falling = False
-      self._close_stride(physics)
-      self._open_stride(physics)
-
-  def _open_stride(self, physics):
-    self._strides.append({
-        "stride": len(self._strides),
-        "t_start_s": float(physics.time()),
-        "x_start_m": float(self._walker.trunk_position(physics)[0]),
-    })
-
-  def _close_stride(self, physics):
-    row = self._strides[-1]
-    x = float(self._walker.trunk_position(physics)[0])
-    row["t_end_s"] = float(physics.time())
-    row["stride_length_m"] = x - row["x_start_m"]
+    self._walker.apply_action(physics, action, random_state)
 
   def after_step(self, physics, random_state):
     data = physics.data
@@ -329,6 +268,28 @@ class StepOverTask(composer.Task):
     if (data.xpos[self._trunk_body, 2] < FALL_HEIGHT
         or data.xmat[self._trunk_body, 8] < FALL_MIN_UPRIGHT):
       self._fallen = True
+    if self._lf.update(physics) == PawEvent.LIFTOFF:
+      if self._strides:
+        self._close_stride(physics)
+      self._open_stride(physics)
+
+  # -- Strides: from one LF paw lift-off to the next --------------------------------
+
+  def _open_stride(self, physics):
+    self._strides.append({
+        "stride": len(self._strides),
+        "t_start_s": self._time(physics),
+        "x_start_m": float(data_x(physics, self._trunk_body)),
+    })
+
+  def _close_stride(self, physics):
+    row = self._strides[-1]
+    row["t_end_s"] = self._time(physics)
+    row["stride_length_m"] = float(data_x(physics, self._trunk_body)) - row["x_start_m"]
+
+  def _time(self, physics):
+    """Simulated time, s, rounded to the physics step."""
+    return records.round_time(float(physics.data.time), self._physics_timestep)
 
   def should_terminate_episode(self, physics):
     return self._fallen
@@ -344,8 +305,15 @@ class StepOverTask(composer.Task):
     return self._fallen
 
   def stride_records(self):
-    """One row per completed stride: stride, t_start_s, t_end_s, stride_length_m."""
-    return [dict(r) for r in self._strides if "stride_length_m" in r]
+    """One row per completed stride (`records.StrideRecord` fields), as dicts."""
+    return [records.StrideRecord(**r).as_row() for r in self._strides
+            if "stride_length_m" in r]
 
   def completed_stride_lengths(self):
-    return np.array([r["stride_length_m"] for r in self.stride_records()])
+    return np.array([r["stride_length_m"] for r in self._strides
+                     if "stride_length_m" in r])
+
+
+def data_x(physics, body):
+  """World x of a body, m."""
+  return physics.data.xpos[body, 0]

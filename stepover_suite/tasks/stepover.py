@@ -1,72 +1,82 @@
-"""The step-over trial protocol (paper §5, SPEC "Step-over reflex", "Experiments").
+"""The step-over trial protocol (paper §5).
 
 One episode is one trial of the task's schedule. The robot starts in the same pose and
-CPG phase every trial, with the right fore toe at base_distance + psl · sl from the
-obstacle's near face (sl: the nominal stride of the trial's gait, measured by
-`nominal_stride`). The task raises `stepover_cue` once the right fore paw stands (its
-sole loaded) with its toe within the constant trigger distance `d_trig` of the
-obstacle; the controller's next right-fore swing is the reflex swing, which the task
-sees begin when that paw leaves the ground (gap at the reflex: where it stood). The episode ends `settle_time` after that swing
-(its paw placed), on a fall, or at the time limit. Trials without obstacle are 2 m
-walks.
+phase every trial, with the right fore toe at base_distance + psl · sl from the
+obstacle's near face (sl: the nominal stride of the trial's gait, from the shipped
+calibration table, `calibration.nominal_stride`, or the task's `nominal_stride`
+option). The task raises `stepover_cue` once the right fore paw stands (its sole
+loaded) with its toe within the constant trigger distance `d_trig` of the obstacle.
+The reflex swing is the task's view of what follows, from physics only: it begins
+when the RF paw lifts off after the cue (the gap at the reflex: where it stood) and
+ends when it touches down (a sole load, on the floor or on the obstacle). The episode
+ends `settle_time` after that touchdown, on a fall, or at the time limit. Trials
+without obstacle are 2 m walks.
 
-The simulator's record (`trial_record`): outcome (`clean`: the reflex paw placed beyond
-the obstacle without touching it; `collision`: the right fore paw touched the obstacle;
-`short`: placed before it untouched; `fall`; `timeout`; `none` without obstacle), the
-first RF-obstacle contact (`none | fore | back | sole`, from the contact point in the
-paw's frame, the same regions as the paw's touch sites), the gap between toe and near
-face at the reflex swing's onset, the mean stride of the approach (the strides that
-began within `APPROACH_DISTANCE` of the obstacle), psl, obstacle height, gait.
+The record (`trial_record`, `records.TrialRecord`): the outcome (`records.Outcome`:
+`clean`, the RF paw placed beyond the obstacle without touching it; `collision`, it
+touched the obstacle; `short`, placed before it untouched; `fall`; `timeout`; `none`
+without obstacle), the first RF-obstacle contact (`records.Contact`, from the contact
+point in the paw's frame: the same regions as the paw's touch sites), the gap at the
+reflex, the mean stride of the approach (the strides that began within
+`APPROACH_DISTANCE` of the obstacle), psl, obstacle height, gait.
 Reward: +1 on a clean step-over, −1 on a collision, 0 otherwise (at the last step).
 """
 
-import functools
+import enum
 import math
 
 import numpy as np
 
+from stepover_suite import calibration
 from stepover_suite import constants as names
+from stepover_suite import records
 from stepover_suite.tasks import base
 from stepover_suite.tasks import schedules as schedules_lib
 
 # m: at least the longest adapted stride (9.27 cm at μ = 144), so that no ordinary
 # swing reaches the bar, and within the held reflex swing's reach, so that no gap
-# ends short (benchmarks/reflex_calibration.py).
+# ends short (docs/decisions.md, "Trigger distance").
 DEFAULT_D_TRIG = 0.093
-DEFAULT_SETTLE = 0.4         # s after the reflex swing
+DEFAULT_SETTLE = 0.4         # s after the reflex paw's touchdown
 APPROACH_DISTANCE = 0.40     # m: strides that begin this close are the approach
 WALK_DISTANCE = 2.0          # m: trials without obstacle
-LIFT_HEIGHT = 0.003          # m: a paw whose lowest corner is this high has lifted
-TOUCH_THRESHOLD = 0.05       # N: a sole reading above this is a standing paw
+LIFT_HEIGHT = base.LIFT_HEIGHT
+TOUCH_THRESHOLD = base.TOUCH_THRESHOLD
 _SIDE_X = 0.0085             # m: |x| beyond this (paw frame) is a fore or back contact
 _SOLE_Z = -0.0085            # m: z below this (paw frame) is a sole contact
+_REWARD = {records.Outcome.CLEAN: 1.0, records.Outcome.COLLISION: -1.0}
 
 
-@functools.lru_cache(maxsize=None)
-def nominal_stride(gait="default", physics_timestep=base.DEFAULT_PHYSICS_TIMESTEP):
-  """The measured stride of the `cpg` controller at nominal μ, m (noise off; cached).
+class TrialPhase(enum.Enum):
+  """Where a trial with an obstacle is, from the simulator's view."""
+  APPROACH = "approach"   # walking towards the obstacle
+  CUED = "cued"           # the cue is up; the RF paw still stands
+  REFLEX = "reflex"       # the RF paw is in the air (lift-off to touchdown)
+  SETTLE = "settle"       # the RF paw has touched down; the outcome comes after
 
-  Walks 12 strides on the `walk` task and averages the trunk's advance over the
-  strides after the first two.
-  """
-  from stepover_suite import controllers  # pylint: disable=g-import-not-at-top
-  from stepover_suite import suite  # pylint: disable=g-import-not-at-top
-  env = suite.load("stepover", "walk", task_kwargs=dict(
-      random=0, gait=gait, noise=False, distance=100.0,
-      physics_timestep=physics_timestep))
-  ctrl = controllers.make("cpg", env)
-  ts = env.reset()
-  ctrl.begin_trial()
-  while len(env.task.stride_records()) < 12:
-    ts = env.step(ctrl.step(ts))
-  return float(np.mean(env.task.completed_stride_lengths()[base.TRANSIENT_STRIDES:]))
+
+def _nominal_strides(nominal_stride):
+  """{gait: m} overrides from the task option (None, a number, or a dict)."""
+  if nominal_stride is None:
+    return {}
+  if isinstance(nominal_stride, dict):
+    items = dict(nominal_stride)
+  else:
+    items = {None: nominal_stride}
+  for gait, value in items.items():
+    if isinstance(value, bool) or not (isinstance(value, (int, float))
+                                       and math.isfinite(value) and 0 < value < 1):
+      raise ValueError(f"nominal_stride must be a stride in metres in (0, 1), or a "
+                       f"dict of them by gait name; got {value!r} for {gait!r}.")
+  return {k: float(v) for k, v in items.items()}
 
 
 class StepOver(base.StepOverTask):
   """Trials of a schedule: approach, step-over reflex, outcome."""
 
   def __init__(self, walker, ir_array, arena, schedule, base_distance=2.0,
-               d_trig=DEFAULT_D_TRIG, settle_time=DEFAULT_SETTLE, **kwargs):
+               d_trig=DEFAULT_D_TRIG, settle_time=DEFAULT_SETTLE, nominal_stride=None,
+               **kwargs):
     """Builds the task.
 
     Args:
@@ -74,12 +84,15 @@ class StepOver(base.StepOverTask):
       schedule: a tuple of `schedules.Trial`, one per episode (cycled).
       base_distance: distance of the toe from the obstacle at psl = 0, m.
       d_trig: trigger distance of `stepover_cue`, m.
-      settle_time: how long after the reflex swing the episode goes on, s.
+      settle_time: how long after the reflex paw's touchdown the episode goes on, s.
+      nominal_stride: psl's unit, m: None (the shipped calibration table, per gait
+        and physics step), one number for every gait, or a dict {gait name: m}.
       **kwargs: `noise`, `physics_timestep`, `control_timestep`, `start_x`.
     """
-    for key, value, low in (("base_distance", base_distance, 0.0),
-                            ("d_trig", d_trig, 0.0), ("settle_time", settle_time, 0.0)):
-      if not (isinstance(value, (int, float)) and math.isfinite(value) and value > low):
+    for key, value in (("base_distance", base_distance), ("d_trig", d_trig),
+                       ("settle_time", settle_time)):
+      if isinstance(value, bool) or not (isinstance(value, (int, float))
+                                         and math.isfinite(value) and value > 0):
         raise ValueError(f"{key} must be a positive number, got {value!r}.")
     schedule = tuple(schedule)
     if not schedule or not all(isinstance(t, schedules_lib.Trial) for t in schedule):
@@ -89,9 +102,11 @@ class StepOver(base.StepOverTask):
     self._base_distance = float(base_distance)
     self._d_trig = float(d_trig)
     self._settle = float(settle_time)
+    self._nominal = _nominal_strides(nominal_stride)
+    for gait in {t.gait for t in schedule if t.has_obstacle}:
+      self.nominal_stride(gait)   # a missing calibration fails here, not mid-run
     self._index = -1
-    self._physics_timestep = kwargs.get("physics_timestep",
-                                        base.DEFAULT_PHYSICS_TIMESTEP)
+    self._rf = base.PawTracker(walker, names.RIGHT_FORE_INDEX)
 
   # -- Schedule --------------------------------------------------------------------
 
@@ -122,19 +137,34 @@ class StepOver(base.StepOverTask):
     """The trial the next reset will run (the runner resets the learner on it)."""
     return self._schedule[(self._index + 1) % len(self._schedule)]
 
+  def nominal_stride(self, gait):
+    """psl's unit for `gait` (a name), m: the task's override or the calibration."""
+    if gait in self._nominal:
+      return self._nominal[gait]
+    if None in self._nominal:
+      return self._nominal[None]
+    return calibration.nominal_stride(gait, self.physics_timestep)
+
+  @property
+  def phase(self):
+    """The current trial's `TrialPhase` (None without obstacle)."""
+    return self._phase
+
   # -- Episode -----------------------------------------------------------------------
 
   def initialize_episode(self, physics, random_state):
     self._index += 1
     trial = self.current_trial
     self.set_gait(trial.gait)
+    # The phase first: the base opens the first stride, which records its gap.
+    self._phase = TrialPhase.APPROACH if trial.has_obstacle else None
+    self._obstacle = {"x": np.inf}
     super().initialize_episode(physics, random_state)
     self._paw_geom = int(self._walker.indices(physics).paw_geoms[names.RIGHT_FORE_INDEX])
     self._obstacle_geom = int(physics.bind(self._arena.obstacle_geom).element_id)
-    physics.forward()
     toe = self._toe_x(physics)
     if trial.has_obstacle:
-      self._sl = nominal_stride(trial.gait, self._physics_timestep)
+      self._sl = self.nominal_stride(trial.gait)
       start_gap = self._base_distance + trial.psl * self._sl
       self._arena.place_obstacle(physics, random_state, x=toe + start_gap,
                                  height=trial.obstacle_height)
@@ -142,21 +172,21 @@ class StepOver(base.StepOverTask):
       self._sl = float("nan")
       self._arena.place_obstacle(physics, random_state, height=0.0)
     self._obstacle = self._arena.obstacle
+    if self._strides:   # a stride opened at t = 0, before the obstacle was placed
+      self._strides[0]["gap_start_m"] = self.gap(physics)
     self._walk_end_x = float(physics.data.xpos[self._trunk_body, 0]) + WALK_DISTANCE
-    self._rf_prev = None
-    self._rf_rising = False
-    self._phase = "approach"   # approach → cued → reflex → settle → done
     self._gap_at_reflex = float("nan")
     self._reflex_toe = float("nan")
     self._standing_gap = float("nan")
     self._standing_toe = float("nan")
     self._reflex_step = float("nan")
-    self._reflex_end_time = None
-    self._contact = "none"
+    self._touchdown_time = None
+    self._contact = records.Contact.NONE
     self._contact_in_air = False
     self._outcome = None
     self._reward = 0.0
     self._approach_lengths = []
+    self._sim_time = 0.0
 
   def _toe_x(self, physics):
     return self._walker.toe_x(physics, names.RIGHT_FORE_INDEX)
@@ -165,80 +195,67 @@ class StepOver(base.StepOverTask):
     """Distance from the right fore toe to the obstacle's near face, m."""
     return self._obstacle["x"] - self._toe_x(physics)
 
-  def before_step(self, physics, action, random_state):
-    super().before_step(physics, action, random_state)
-    self._track_rf_swing(physics, action[3 * names.RIGHT_FORE_INDEX + 1])
-
-  def _track_rf_swing(self, physics, rf_pitch):
-    """The reflex swing: it begins when the RF paw leaves the ground after the cue
-    (the gap is the one it stood at), and ends when RF's commanded hip pitch stops
-    rising (the end of the swing: the paw is being placed)."""
-    prev = self._rf_prev
-    self._rf_prev = rf_pitch
-    if self._phase == "cued":
-      if self._rf_sole(physics) > TOUCH_THRESHOLD:
-        self._standing_gap = self.gap(physics)
-        self._standing_toe = self._toe_x(physics)
-      elif self._paw_height(physics) > LIFT_HEIGHT:
-        self._phase = "reflex"
-        self._gap_at_reflex = self._standing_gap
-        self._reflex_toe = self._standing_toe
-    if prev is None:
-      return
-    rising = rf_pitch > prev
-    if not rising and self._rf_rising and self._phase == "reflex":
-      self._phase = "settle"
-      self._reflex_end_time = float(physics.time())
-    self._rf_rising = rising
-
   def _rf_sole(self, physics):
-    return float(self._walker.touch(physics, "sole")[names.RIGHT_FORE_INDEX])
-
-  def _paw_height(self, physics):
-    return self._walker.paw_height(physics, names.RIGHT_FORE_INDEX)
+    return self._walker.sole_load(physics, names.RIGHT_FORE_INDEX)
 
   def _close_stride(self, physics):
     super()._close_stride(physics)
     row = self._strides[-1]
-    if self.current_trial.has_obstacle:
-      row["in_approach"] = bool(row.get("gap_start_m", np.inf) <= APPROACH_DISTANCE
-                                and self._phase in ("approach", "cued"))
-      if row["in_approach"]:
-        self._approach_lengths.append(row["stride_length_m"])
-    else:
-      row["in_approach"] = False
+    row["in_approach"] = bool(
+        self._phase in (TrialPhase.APPROACH, TrialPhase.CUED)
+        and row.get("gap_start_m", np.inf) <= APPROACH_DISTANCE)
+    if row["in_approach"]:
+      self._approach_lengths.append(row["stride_length_m"])
 
   def _open_stride(self, physics):
     super()._open_stride(physics)
-    if self.current_trial.has_obstacle:
+    if self._phase is not None:
       self._strides[-1]["gap_start_m"] = self.gap(physics)
 
   def after_step(self, physics, random_state):
     super().after_step(physics, random_state)
-    self._sim_time = float(physics.time())
-    trial = self.current_trial
+    self._sim_time = self._time(physics)
     if self._fallen:
-      self._finish("fall")
+      self._finish(records.Outcome.FALL)
       return
-    if not trial.has_obstacle:
+    if self._phase is None:
       if physics.data.xpos[self._trunk_body, 0] >= self._walk_end_x:
-        self._finish("none")
+        self._finish(records.Outcome.NONE)
       return
+    self._track_reflex_paw(physics)
     gap = self.gap(physics)
-    if (self._phase == "approach" and gap <= self._d_trig
+    if (self._phase == TrialPhase.APPROACH and gap <= self._d_trig
         and self._rf_sole(physics) > TOUCH_THRESHOLD):
-      self._phase = "cued"
+      self._phase = TrialPhase.CUED
       self._cue[0] = 1.0
       self._standing_gap = gap
       self._standing_toe = self._toe_x(physics)
-    if gap < 0.05 or self._phase in ("reflex", "settle"):
+      self._rf.reset(standing=True)
+    if gap < 0.05 or self._phase in (TrialPhase.REFLEX, TrialPhase.SETTLE):
       self._check_contact(physics)
-    if self._phase == "settle" and (
-        physics.time() - self._reflex_end_time >= self._settle):
+    if (self._phase == TrialPhase.SETTLE
+        and self._sim_time - self._touchdown_time >= self._settle - 1e-9):
       self._finish(self._placement_outcome(physics))
 
+  def _track_reflex_paw(self, physics):
+    """The reflex swing from the RF paw itself: its lift-off after the cue (the gap
+    is where it stood), then its touchdown."""
+    if self._phase == TrialPhase.CUED:
+      event = self._rf.update(physics)
+      if event == base.PawEvent.LIFTOFF:
+        self._phase = TrialPhase.REFLEX
+        self._gap_at_reflex = self._standing_gap
+        self._reflex_toe = self._standing_toe
+      elif self._rf_sole(physics) > TOUCH_THRESHOLD:
+        self._standing_gap = self.gap(physics)
+        self._standing_toe = self._toe_x(physics)
+    elif self._phase == TrialPhase.REFLEX:
+      if self._rf.update(physics) == base.PawEvent.TOUCHDOWN:
+        self._phase = TrialPhase.SETTLE
+        self._touchdown_time = self._sim_time
+
   def _check_contact(self, physics):
-    if self._contact != "none":
+    if self._contact != records.Contact.NONE:
       return
     contact = physics.data.contact
     if not contact.geom.shape[0]:
@@ -253,14 +270,15 @@ class StepOver(base.StepOverTask):
     body = physics.model.geom_bodyid[self._paw_geom]
     local = physics.data.xmat[body].reshape(3, 3).T @ (pos - physics.data.xpos[body])
     if local[2] < _SOLE_Z:
-      self._contact = "sole"
+      self._contact = records.Contact.SOLE
     elif local[0] > _SIDE_X:
-      self._contact = "fore"
+      self._contact = records.Contact.FORE
     elif local[0] < -_SIDE_X:
-      self._contact = "back"
+      self._contact = records.Contact.BACK
     else:
-      self._contact = "sole"
-    self._contact_in_air = self._phase in ("approach", "cued", "reflex")
+      self._contact = records.Contact.SOLE
+    self._contact_in_air = self._phase in (TrialPhase.APPROACH, TrialPhase.CUED,
+                                           TrialPhase.REFLEX)
 
   @property
   def reflex_step(self):
@@ -269,17 +287,17 @@ class StepOver(base.StepOverTask):
 
   def _placement_outcome(self, physics):
     self._reflex_step = self._toe_x(physics) - self._reflex_toe
-    if self._contact != "none":
-      return "collision"
+    if self._contact != records.Contact.NONE:
+      return records.Outcome.COLLISION
     heel = self._toe_x(physics) - self._walker.paw_length(physics,
                                                           names.RIGHT_FORE_INDEX)
     far_face = self._obstacle["x"] + self._obstacle["depth"]
-    return "clean" if heel > far_face else "short"
+    return records.Outcome.CLEAN if heel > far_face else records.Outcome.SHORT
 
   def _finish(self, outcome):
     if self._outcome is None:
       self._outcome = outcome
-      self._reward = {"clean": 1.0, "collision": -1.0}.get(outcome, 0.0)
+      self._reward = _REWARD.get(outcome, 0.0)
 
   def should_terminate_episode(self, physics):
     return self._outcome is not None
@@ -289,28 +307,23 @@ class StepOver(base.StepOverTask):
 
   # -- Records -----------------------------------------------------------------------
 
-  def trial_record(self):
-    """The simulator's record of the trial (SPEC "Interfaces")."""
+  def trial_result(self):
+    """The simulator's record of the trial, a `records.TrialRecord`."""
     trial = self.current_trial
-    outcome = self._outcome or "timeout"
     lengths = (self._approach_lengths if trial.has_obstacle else
                list(self.completed_stride_lengths()[base.TRANSIENT_STRIDES:]))
-    return {
-        "psl": float(trial.psl),
-        "obstacle_height_m": float(trial.obstacle_height),
-        "gait": trial.gait,
-        "outcome": outcome,
-        "contact": self._contact,
-        "gap_at_reflex_m": float(self._gap_at_reflex),
-        "approach_stride_m": float(np.mean(lengths)) if lengths else float("nan"),
-        "sim_time_s": float(self._sim_time),
-    }
+    return records.TrialRecord(
+        psl=trial.psl, obstacle_height_m=trial.obstacle_height, gait=trial.gait,
+        outcome=self._outcome or records.Outcome.TIMEOUT, contact=self._contact,
+        gap_at_reflex_m=self._gap_at_reflex,
+        approach_stride_m=float(np.mean(lengths)) if lengths else float("nan"),
+        sim_time_s=self._sim_time)
 
-  def stride_records(self):
-    """One row per completed stride: stride, stride_length_m, in_approach, ..."""
-    return [dict(r) for r in self._strides if "stride_length_m" in r]
+  def trial_record(self):
+    """`trial_result()` as a dict of plain values (a row of the trials table)."""
+    return self.trial_result().as_row()
 
   @property
   def contact_in_air(self):
-    """Whether the first obstacle contact happened before the reflex paw was placed."""
+    """Whether the first obstacle contact happened before the reflex paw touched down."""
     return self._contact_in_air

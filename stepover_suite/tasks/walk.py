@@ -10,8 +10,8 @@ import math
 
 import numpy as np
 
+from stepover_suite import records
 from stepover_suite.tasks import base
-
 
 
 class Walk(base.StepOverTask):
@@ -48,23 +48,23 @@ class Walk(base.StepOverTask):
 
   def after_step(self, physics, random_state):
     super().after_step(physics, random_state)
-    self._sim_time = float(physics.time())
+    self._sim_time = self._time(physics)
     if self._walker.trunk_position(physics)[0] - self._start_x >= self._distance:
       self._done = True
 
   def should_terminate_episode(self, physics):
     return self._done or super().should_terminate_episode(physics)
 
-  def trial_record(self):
-    """The simulator's record of the episode (SPEC "Interfaces")."""
+  def trial_result(self):
+    """The simulator's record of the episode, a `records.TrialRecord`."""
     lengths = self.completed_stride_lengths()[base.TRANSIENT_STRIDES:]
-    return {
-        "psl": 0.0,
-        "obstacle_height_m": 0.0,
-        "gait": self._gait.name,
-        "outcome": "fall" if self._fallen else "none",
-        "contact": "none",
-        "gap_at_reflex_m": float("nan"),
-        "approach_stride_m": float(np.mean(lengths)) if lengths.size else float("nan"),
-        "sim_time_s": self._sim_time,
-    }
+    return records.TrialRecord(
+        psl=0.0, obstacle_height_m=0.0, gait=self._gait.name,
+        outcome=records.Outcome.FALL if self._fallen else records.Outcome.NONE,
+        contact=records.Contact.NONE, gap_at_reflex_m=float("nan"),
+        approach_stride_m=float(np.mean(lengths)) if lengths.size else float("nan"),
+        sim_time_s=self._sim_time)
+
+  def trial_record(self):
+    """`trial_result()` as a dict of plain values (a row of the trials table)."""
+    return self.trial_result().as_row()

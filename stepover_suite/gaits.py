@@ -1,4 +1,8 @@
-"""The paper's gaits: oscillator frequencies and the phase relation (SPEC "Locomotion").
+"""The paper's gaits and the walking posture: shared by tasks and controllers.
+
+This module is the vocabulary below both layers: a task needs the commanded gait (its
+`gait` observation) and the pose an episode starts in, a controller the frequencies
+and lags it oscillates at; neither imports the other.
 
 A gait is what the `gait` observable carries: `(omega_swing, omega_stance,
 phase_relation)`, frequencies in rad/s (negative: the Hopf oscillators turn clockwise,
@@ -12,6 +16,15 @@ import dataclasses
 import math
 
 import numpy as np
+
+from stepover_suite import constants
+
+# The walking posture of the CPG (the defaults of `controllers.CPGParams`), deg.
+HIP_OFFSETS_DEG = (-25.0, -25.0, 25.0, 25.0)   # centre of each hip's oscillation
+KNEE_FLEX_SIGN = (1.0, 1.0, -1.0, -1.0)        # knee flexion direction, fore / hind
+THETA_SWING_DEG = 10.0                          # knee flexion during swing
+THETA_STANCE_DEG = 0.0                          # knee stance reference
+MU_NOMINAL = 100.0                              # deg²: 10° hip amplitude
 
 
 @dataclasses.dataclass(frozen=True)
@@ -97,3 +110,51 @@ def get_gait(gait):
     return GAITS[gait]
   except (KeyError, TypeError):
     raise ValueError(f"Unknown gait {gait!r}; allowed: {sorted(GAITS)}.") from None
+
+
+def oscillator_start(gait, mu=MU_NOMINAL, lags=None):
+  """Each hip oscillator's (u, z) on its limit cycle at the start of a stride, deg.
+
+  LF starts at its swing onset (u = −√μ, z = 0), so a stride begins at t = 0. Each
+  other leg starts where it would be `lag` of a stride later in time: swing takes a
+  share `1 − duty factor` of the stride but half a turn of the oscillator.
+
+  Args:
+    gait: a `Gait` or a name in `GAITS`.
+    mu: μ = amplitude², deg².
+    lags: optional lags behind LF, fractions of a stride (default: the gait's).
+
+  Returns:
+    (u, z): two arrays of 4 values, LF, RF, LH, RH.
+  """
+  gait = get_gait(gait)
+  lags = gait.lags if lags is None else np.asarray(lags, dtype=float)
+  beta = gait.duty_factor
+  tau = (-lags) % 1.0
+  turn = np.where(tau < 1 - beta, 0.5 * tau / (1 - beta),
+                  0.5 + 0.5 * (tau - (1 - beta)) / beta)
+  angle = np.pi - 2 * np.pi * turn   # clockwise from (u, z) = (−r, 0)
+  amplitude = math.sqrt(mu)
+  return amplitude * np.cos(angle), amplitude * np.sin(angle)
+
+
+def joint_targets(u, z, hip_offsets_deg=HIP_OFFSETS_DEG, knee_flex_sign=KNEE_FLEX_SIGN,
+                  theta_swing_deg=THETA_SWING_DEG, theta_stance_deg=THETA_STANCE_DEG):
+  """The 12 joint targets (rad) of hip oscillator states (u, z): roll 0, hip pitch
+  O + u, knee flexed by θ_sw while its hip swings (z > 0)."""
+  out = np.zeros(3 * len(constants.LEGS))
+  swing = np.asarray(z) > 0.0
+  out[1::3] = np.radians(np.asarray(hip_offsets_deg) + u)
+  out[2::3] = np.radians(np.asarray(knee_flex_sign)
+                         * (theta_stance_deg + theta_swing_deg * swing))
+  return out
+
+
+def start_posture(gait="default"):
+  """The 12 joint targets (rad) of the walking posture at the start of a stride of
+  `gait` (LF at swing onset, the other legs at their lags, μ = `MU_NOMINAL`).
+
+  Tasks start an episode in this pose, and the `cpg` controller outputs it at reset,
+  so that the first control step does not jolt the robot.
+  """
+  return joint_targets(*oscillator_start(gait))

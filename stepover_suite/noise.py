@@ -1,0 +1,89 @@
+"""Sensor and actuator noise: levels (`Noise`) and seeded Gaussian streams.
+
+Shared below tasks and entities: a task chooses the levels and installs them as
+observable corruptors (`corruptor`) and as the walker's actuator noise; the draws come
+from the environment's `random_state`, so a seed fixes them. The default levels and
+why they are what they are: docs/decisions.md, "Noise".
+"""
+
+import dataclasses
+import math
+
+
+@dataclasses.dataclass(frozen=True)
+class Noise:
+  """Sensor and actuator noise (standard deviations of zero-mean Gaussians).
+
+  Attributes:
+    ir_m: on each IR reading, m.
+    hip_rad: on each hip angle reading, rad.
+    actuator_rad: on each joint position target, per control step, rad.
+  """
+  ir_m: float = 0.001
+  hip_rad: float = math.radians(0.1)
+  actuator_rad: float = math.radians(0.1)
+
+  def __post_init__(self):
+    for field in dataclasses.fields(self):
+      value = getattr(self, field.name)
+      if not (isinstance(value, (int, float)) and not isinstance(value, bool)
+              and math.isfinite(value) and value >= 0):
+        raise ValueError(f"Noise.{field.name} must be a finite number >= 0, got {value!r}.")
+
+
+NO_NOISE = Noise(0.0, 0.0, 0.0)
+
+
+def make_noise(noise):
+  """A `Noise` from `True` (default levels), `False`/`None` (none), a dict or a Noise."""
+  if noise is True:
+    return Noise()
+  if noise is False or noise is None:
+    return NO_NOISE
+  if isinstance(noise, Noise):
+    return noise
+  if isinstance(noise, dict):
+    allowed = [f.name for f in dataclasses.fields(Noise)]
+    unknown = set(noise) - set(allowed)
+    if unknown:
+      raise ValueError(f"Unknown noise fields {sorted(unknown)}; allowed: {allowed}.")
+    return Noise(**noise)
+  raise ValueError(f"noise must be True, False, a dict or a Noise, got {noise!r}.")
+
+
+class GaussianStream:
+  """Zero-mean Gaussian noise of one size, drawn from a random state in blocks.
+
+  One `random_state.normal` call per `block` readings instead of one per reading (the
+  per-step path runs millions of times per experiment). Deterministic: the same random
+  state, called in the same order, gives the same noise.
+  """
+
+  def __init__(self, sd, size, block=256):
+    self._sd, self._size, self._block = float(sd), int(size), int(block)
+    self._random_state = None
+    self._rows = None
+    self._next = self._block
+
+  @property
+  def sd(self):
+    return self._sd
+
+  def draw(self, random_state):
+    """The next `size` draws (a read-only row of the current block)."""
+    if self._next == self._block or random_state is not self._random_state:
+      self._random_state = random_state
+      self._rows = random_state.normal(0.0, self._sd, (self._block, self._size))
+      self._rows.flags.writeable = False
+      self._next = 0
+    row = self._rows[self._next]
+    self._next += 1
+    return row
+
+  def corruptor(self):
+    """An observable corruptor adding this stream's noise (composer's signature)."""
+    draw = self.draw
+
+    def add_noise(value, random_state):
+      return value + draw(random_state)
+    return add_noise

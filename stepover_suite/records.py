@@ -1,0 +1,135 @@
+"""Records of a trial and of a stride, and the tables' columns derived from them.
+
+Shared vocabulary below tasks, controllers and runners: a task returns a `TrialRecord`
+(what the simulator saw), a controller a `ControllerRecord` (what it did and learned),
+and the runner joins them with its own fields into one row of the trials table. The
+columns of the tables are the fields of these dataclasses, in order.
+
+`as_row()` gives plain Python values (enums as their strings, floats as `float`), so
+the tables hold plain strings and numbers.
+"""
+
+import dataclasses
+import enum
+import math
+
+
+class Outcome(str, enum.Enum):
+  """How a trial ended (from the simulator only)."""
+  CLEAN = "clean"          # the reflex paw placed beyond the obstacle, never touching it
+  COLLISION = "collision"  # the right fore paw touched the obstacle
+  SHORT = "short"          # the reflex paw placed before the obstacle, untouched
+  FALL = "fall"            # the trunk fell (low or tilted)
+  TIMEOUT = "timeout"      # the time limit came first
+  NONE = "none"            # a trial without obstacle, walked to its end
+
+
+class Contact(str, enum.Enum):
+  """Where the right fore paw first touched the obstacle (in the paw's frame)."""
+  NONE = "none"
+  FORE = "fore"
+  BACK = "back"
+  SOLE = "sole"
+
+
+def _plain(value):
+  if isinstance(value, enum.Enum):
+    return value.value
+  if isinstance(value, bool):
+    return value
+  if isinstance(value, int) or (hasattr(value, "dtype") and value.dtype.kind in "iu"):
+    return int(value)
+  if isinstance(value, float) or hasattr(value, "dtype"):
+    return float(value)
+  return value
+
+
+class _Record:
+  """Mixin: `as_row()` and `columns()` of a record dataclass."""
+
+  def as_row(self):
+    """The record as a dict of plain Python values, in column order."""
+    return {f.name: _plain(getattr(self, f.name)) for f in dataclasses.fields(self)}
+
+  @classmethod
+  def columns(cls):
+    return tuple(f.name for f in dataclasses.fields(cls))
+
+
+def round_time(t, step):
+  """`t` (s) rounded to a whole number of `step` (s), without float residue."""
+  if not math.isfinite(t):
+    return float(t)
+  digits = max(0, -math.floor(math.log10(step)) + 3)
+  return round(round(t / step) * step, digits)
+
+
+@dataclasses.dataclass(frozen=True)
+class TrialRecord(_Record):
+  """The simulator's record of one trial.
+
+  Attributes:
+    psl: start position, fraction of the nominal stride.
+    obstacle_height_m: m; 0 for a trial without obstacle.
+    gait: name of the commanded gait.
+    outcome: an `Outcome`.
+    contact: the first right-fore/obstacle contact, a `Contact`.
+    gap_at_reflex_m: toe to the obstacle's near face where the RF paw stood when the
+      reflex swing lifted it, m (NaN without one).
+    approach_stride_m: mean trunk advance per stride of the approach (the strides
+      that began within 40 cm of the obstacle), or of a walk after its first strides, m.
+    sim_time_s: simulated duration of the trial, s (a whole number of physics steps).
+  """
+  psl: float
+  obstacle_height_m: float
+  gait: str
+  outcome: Outcome
+  contact: Contact
+  gap_at_reflex_m: float
+  approach_stride_m: float
+  sim_time_s: float
+
+
+@dataclasses.dataclass(frozen=True)
+class ControllerRecord(_Record):
+  """A controller's record of one trial.
+
+  Attributes:
+    delta: the learning signal δ it raised (−1 shorten, +1 lengthen, 0 none).
+    n_detections: cells its attention layer fired in the trial.
+    approach_mu: mean adapted μ over the approach's phases, deg².
+    approach_bl: mean burst length bl over the approach's phases.
+  """
+  delta: int = 0
+  n_detections: int = 0
+  approach_mu: float = float("nan")
+  approach_bl: float = 0.0
+
+
+@dataclasses.dataclass(frozen=True)
+class StrideRecord(_Record):
+  """The simulator's record of one stride: from one LF paw lift-off to the next.
+
+  Attributes:
+    stride: index in the trial, from 0 (the stride that begins at the first lift-off).
+    t_start_s, t_end_s: simulated times of the two lift-offs, s.
+    x_start_m: trunk x at the first, m.
+    stride_length_m: trunk advance between them, m.
+    in_approach: the stride began within 40 cm of the obstacle, before the cue's swing.
+    gap_start_m: toe-to-obstacle gap at the stride's start, m (NaN without obstacle).
+  """
+  stride: int
+  t_start_s: float
+  t_end_s: float
+  x_start_m: float
+  stride_length_m: float
+  in_approach: bool = False
+  gap_start_m: float = float("nan")
+
+
+RUN_COLUMNS = ("task", "repeat", "seed", "trial")
+TRIAL_COLUMNS = (RUN_COLUMNS + TrialRecord.columns() + ControllerRecord.columns()
+                 + ("wall_time_s",))
+# A stride row joins the task's stride (length, approach) with the controller's (μ, bl).
+STRIDE_COLUMNS = ("task", "repeat", "trial", "stride", "stride_length_m", "in_approach",
+                  "mu", "bl")

@@ -1,0 +1,62 @@
+"""Noise levels and the seeded block-drawn streams behind the corruptors."""
+
+import numpy as np
+import pytest
+
+from stepover_suite import noise
+from stepover_suite import suite
+
+
+def test_noise_settings():
+  assert noise.make_noise(True) == noise.Noise()
+  assert noise.make_noise(False) == noise.NO_NOISE
+  assert noise.make_noise({"ir_m": 0.002}).ir_m == 0.002
+  with pytest.raises(ValueError, match="Unknown noise fields"):
+    noise.make_noise({"imu": 1.0})
+  with pytest.raises(ValueError, match="noise must be"):
+    noise.make_noise("loud")
+  with pytest.raises(ValueError, match="Noise.hip_rad must be a finite number"):
+    noise.Noise(hip_rad=float("nan"))
+
+
+def test_ir_noise_has_the_documented_level():
+  env = suite.load("stepover", "walk", task_kwargs={"random": 0, "noise": {"ir_m": 0.001}})
+  ts = env.reset()
+  stand = env.physics.data.ctrl.copy()
+  readings = []
+  for _ in range(200):
+    ts = env.step(stand)
+    readings.append(ts.observation["ir_ranges"] - env.task.ir_array.ranges(env.physics))
+  assert np.std(readings) == pytest.approx(0.001, rel=0.1)
+
+
+def test_noise_is_the_entities_corruptor_not_a_second_observable():
+  env = suite.load("stepover", "walk", task_kwargs={"random": 0})
+  ts = env.reset()
+  walker, ir = env.task.walker, env.task.ir_array
+  assert walker.observables.hip_angles.corruptor is not None
+  assert ir.observables.ir_ranges.corruptor is not None
+  # Each reading appears once, under its fixed name (no prefixed twin).
+  assert "hip_angles" in ts.observation and "quadruped/hip_angles" not in ts.observation
+  assert "ir_ranges" in ts.observation and "ir_array/ir_ranges" not in ts.observation
+  assert not any(k.endswith("/hip_angles") for k in env.task.observables)
+
+
+def test_no_noise_gives_clean_readings():
+  env = suite.load("stepover", "walk", task_kwargs={"random": 0, "noise": False})
+  ts = env.reset()
+  np.testing.assert_array_equal(ts.observation["ir_ranges"],
+                                env.task.ir_array.ranges(env.physics))
+  assert env.task.walker.observables.hip_angles.corruptor is None
+
+
+def test_block_drawn_noise_is_seeded_independent_and_at_its_level():
+  streams = [noise.GaussianStream(0.002, 4, block=64) for _ in range(2)]
+  rngs = [np.random.RandomState(7), np.random.RandomState(7)]
+  a = np.array([streams[0].draw(rngs[0]) for _ in range(1000)])   # across 16 blocks
+  b = np.array([streams[1].draw(rngs[1]) for _ in range(1000)])
+  np.testing.assert_array_equal(a, b)   # same seed, same noise
+  assert np.std(a) == pytest.approx(0.002, rel=0.05) and abs(np.mean(a)) < 2e-4
+  assert abs(np.corrcoef(a[:-1, 0], a[1:, 0])[0, 1]) < 0.1   # no repeats between steps
+  with pytest.raises(ValueError):
+    streams[0].draw(rngs[0])[0] = 1.0   # a read-only view: readers add, never write
