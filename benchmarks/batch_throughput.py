@@ -32,11 +32,10 @@ PAPER_TRIALS = 5 * (11 + 3 * 46 + 121 + 6 * 501 + 2 * 501)
 
 def _rate(workers):
   with tempfile.TemporaryDirectory() as tmp:
-    run_flags = {"task": _TASK.value, "controller": "learning", "repeats": _REPEATS.value,
-                 "trials": _TRIALS.value, "seed": 0, "trace_cell": None,
-                 "base_distance": _BASE.value}
+    spec = batch.BatchSpec(_TASK.value, "learning", _REPEATS.value, _TRIALS.value, seed=0,
+                           base_distance=_BASE.value)
     start = time.perf_counter()
-    trials = batch.run_batch(run_flags, os.path.join(tmp, "run"), workers=workers)
+    trials = batch.run_batch(spec, os.path.join(tmp, "run"), workers=workers)
     elapsed = time.perf_counter() - start
     # Steady state: obstacle trials only (the opening walk is one per repeat).
     per_trial = trials.loc[trials["obstacle_height_m"] > 0, "wall_time_s"].mean()

@@ -20,6 +20,7 @@ fields of the tasks' `Noise` (rad, m); both for probes.
 
 import concurrent.futures
 import dataclasses
+import enum
 import os
 
 import numpy as np
@@ -55,7 +56,9 @@ def parse_fields(items, cls, flag):
       raise ValueError(f"{flag} wants name=value with a {cls.__name__} field, got "
                        f"{item!r}; fields: {', '.join(sorted(types))}.")
     kind = types[name] if isinstance(types[name], str) else types[name].__name__
-    if kind == "bool":
+    if isinstance(types[name], type) and issubclass(types[name], enum.Enum):
+      values[name] = text   # the dataclass checks it against the enum's values
+    elif kind == "bool":
       if text.lower() not in ("true", "false"):
         raise ValueError(f"{flag} {name} wants true or false, got {text!r}.")
       values[name] = text.lower() == "true"

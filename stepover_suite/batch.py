@@ -1,7 +1,8 @@
 """Batch runs as a library: repeats of one task's schedule, in parallel, as tables.
 
-`run_batch(run_flags, output_dir, ...)` is what `python -m stepover_suite.run` calls
-(see there for the command line); `stepover_suite.reproduce` calls it for every task.
+`run_batch(spec, output_dir, ...)` with a `BatchSpec` is what
+`python -m stepover_suite.run` calls (see there for the command line);
+`stepover_suite.reproduce` calls `run_batches` for every task.
 A repeat is written atomically, as its own parquet files under `parts/`, when it
 finishes; a restarted run with `resume=True` runs only the missing repeats.
 """
@@ -21,23 +22,123 @@ from absl import app
 
 from stepover_suite import controllers
 from stepover_suite import experiment
+from stepover_suite import records
 from stepover_suite import suite
 from stepover_suite import video
 from stepover_suite.controllers import learning
 
 RUN_FLAGS = ("task", "controller", "repeats", "trials", "seed", "trace_cell",
              "base_distance", "video_trials")
+AUTO_CELL = "auto"
+
+
+def parse_trace_cell(value):
+  """None, `"auto"` or a 1-based (i, j) cell from 'i,j' text or a pair.
+
+  Raises:
+    ValueError: anything else, or a cell outside 1..10 x 1..16.
+  """
+  if value is None or value == AUTO_CELL:
+    return value
+  try:
+    i, j = (int(v) for v in (value.split(",") if isinstance(value, str) else value))
+  except (TypeError, ValueError):
+    raise ValueError(f"trace_cell must be 'auto' or 'i,j' (1-based sensor and phase), "
+                     f"got {value!r}.") from None
+  if not (1 <= i <= 10 and 1 <= j <= 16):
+    raise ValueError(f"trace_cell must have 1 <= i <= 10 and 1 <= j <= 16, got {value!r}.")
+  return (i, j)
+
+
+def _positive_int(name, value, allow_none=False, low=1):
+  if value is None and allow_none:
+    return None
+  if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
+    raise ValueError(f"{name} must be an integer >= {low}, got {value!r}.")
+  return int(value)
+
+
+@dataclasses.dataclass(frozen=True)
+class BatchSpec:
+  """What a batch run runs: `repeats` repeats of one task's schedule.
+
+  Attributes:
+    task: a task of the stepover domain.
+    controller: `learning` or `cpg`.
+    repeats: repeats, each with a fresh learner and its own seed.
+    trials: the task's `num_trials` option (None: the task's default).
+    seed: root seed; repeat r's seed is `repeat_seeds(seed, repeats)[r]`.
+    trace_cell: None, `"auto"` or a 1-based (i, j) cell to trace (`traces.parquet`).
+    base_distance: the task's `base_distance` option, m (None: its default).
+    video_trials: trial indices of every repeat to film (0 is the opening walk).
+  """
+  task: str
+  controller: str = "learning"
+  repeats: int = 1
+  trials: int = None
+  seed: int = 0
+  trace_cell: object = None
+  base_distance: float = None
+  video_trials: frozenset = frozenset()
+
+  def __post_init__(self):
+    tasks = suite.TASKS_BY_DOMAIN[suite.DOMAIN]
+    if self.task not in tasks:
+      raise ValueError(f"Unknown task {self.task!r}; allowed: {list(tasks)}.")
+    if self.controller not in controllers.CONTROLLERS:
+      raise ValueError(f"Unknown controller {self.controller!r}; allowed: "
+                       f"{list(controllers.CONTROLLERS)}.")
+    set_ = lambda k, v: object.__setattr__(self, k, v)  # frozen
+    set_("repeats", _positive_int("repeats", self.repeats))
+    set_("trials", _positive_int("trials", self.trials, allow_none=True))
+    set_("seed", _positive_int("seed", self.seed, low=0))
+    set_("trace_cell", parse_trace_cell(self.trace_cell))
+    if self.base_distance is not None:
+      if isinstance(self.base_distance, bool) or not (
+          isinstance(self.base_distance, (int, float)) and self.base_distance > 0
+          and np.isfinite(self.base_distance)):
+        raise ValueError(f"base_distance must be positive (metres), got "
+                         f"{self.base_distance!r}.")
+      set_("base_distance", float(self.base_distance))
+    trials = self.video_trials
+    set_("video_trials", video.parse_trials(trials) if trials is None
+         or isinstance(trials, str) else frozenset(int(t) for t in trials))
+
+  def as_flags(self):
+    """The spec as the run's flags (run.json; text as on the command line)."""
+    cell = self.trace_cell
+    return {"task": self.task, "controller": self.controller, "repeats": self.repeats,
+            "trials": self.trials, "seed": self.seed,
+            "trace_cell": cell if cell is None or cell == AUTO_CELL
+                          else f"{cell[0]},{cell[1]}",
+            "base_distance": self.base_distance,
+            "video_trials": ",".join(str(t) for t in sorted(self.video_trials)) or None}
+
+  @classmethod
+  def from_flags(cls, run_flags):
+    """A spec from a flags dict (`RUN_FLAGS` keys; missing ones take the defaults)."""
+    unknown = set(run_flags) - set(RUN_FLAGS)
+    if unknown:
+      raise ValueError(f"Unknown batch fields {sorted(unknown)}; allowed: {list(RUN_FLAGS)}.")
+    return cls(**{k: v for k, v in run_flags.items() if v is not None})
+
+
+def as_spec(spec):
+  """A `BatchSpec` from a spec or a flags dict."""
+  return spec if isinstance(spec, BatchSpec) else BatchSpec.from_flags(dict(spec))
+
 
 @dataclasses.dataclass(frozen=True)
 class RepeatJob:
+  """One repeat of a batch, as a worker runs it."""
   task: str
   controller: str
   repeat: int
   seed: int
   num_trials: int = None
   base_distance: float = None
-  trace_cell: str = None
-  video_trials: str = None
+  trace_cell: object = None          # None, "auto" or a 1-based (i, j)
+  video_trials: frozenset = frozenset()
   video_dir: str = None
   progress_path: str = None
 
@@ -48,18 +149,34 @@ def repeat_seeds(seed, repeats):
   return [int(c.generate_state(1, dtype=np.uint32)[0]) for c in children]
 
 
-def _note_progress(path, line=None):
-  """Appends a line to a repeat's progress file, or empties it (`line` None) when the
-  repeat starts. Best effort: a cluster worker may not see the run's directory;
-  progress is then reported per repeat only."""
+def _note_progress(path, record=None):
+  """Appends a record (a dict) as a JSON line to a repeat's progress file, or empties
+  it (`record` None) when the repeat starts. Best effort: a cluster worker may not see
+  the run's directory; progress is then reported per repeat only."""
   if not path:
     return
   try:
-    with open(path, "w" if line is None else "a") as f:
-      if line is not None:
-        f.write(line + "\n")
+    with open(path, "w" if record is None else "a") as f:
+      if record is not None:
+        f.write(json.dumps(record) + "\n")
   except OSError:
     pass
+
+
+def read_progress(path):
+  """The complete records of a progress file (a partial last line is skipped)."""
+  try:
+    with open(path) as f:
+      lines = f.read().split("\n")
+  except OSError:
+    return []
+  out = []
+  for line in lines:
+    try:
+      out.append(json.loads(line))
+    except ValueError:
+      continue
+  return out
 
 
 def _environment(job):
@@ -81,7 +198,7 @@ def run_repeat(job):
   _note_progress(job.progress_path)   # a fresh start, also on --resume
 
   def collect(row):
-    _note_progress(job.progress_path, f"{row['trial']} {row['outcome']}")
+    _note_progress(job.progress_path, {"trial": row["trial"], "outcome": row["outcome"]})
     if trace:
       for t in ctrl.trace_records():
         traces.append({"trial": row["trial"], **t})
@@ -112,11 +229,11 @@ def _trace_table(job, traces, obstacle_trials):
   (the opening walk, where the untrained forward model flags every cell, not counted)."""
   if not traces:
     return pd.DataFrame()
-  if job.trace_cell == "auto":
+  if job.trace_cell == AUTO_CELL:
     approach = [t for t in traces if t["trial"] in obstacle_trials] or traces
     cell, _ = learning.cell_trace(approach)
   else:
-    cell = tuple(int(v) for v in job.trace_cell.split(","))
+    cell = job.trace_cell
   (i, j), rows = learning.cell_trace(traces, cell)
   table = pd.DataFrame(rows)
   table.insert(0, "trial", [t["trial"] for t in traces])
@@ -131,7 +248,7 @@ def _part(output_dir, repeat, kind):
 
 
 def _progress_path(output_dir, repeat):
-  """Per-trial progress of a running repeat: one 'trial outcome' line per trial."""
+  """Per-trial progress of a running repeat: one JSON line per trial."""
   return os.path.join(output_dir, "parts", f"repeat_{repeat:05d}.progress")
 
 
@@ -243,19 +360,15 @@ class _Progress:
 
   def _running(self, repeat):
     """(done, obstacle trials, clean) of a running repeat's progress file."""
-    try:
-      with open(_progress_path(*repeat)) as f:
-        lines = f.read().split("\n")
-    except OSError:
-      return 0, 0, 0
+    lines = read_progress(_progress_path(*repeat))
     done = obstacle = clean = 0
-    for line in lines:
-      parts = line.split()
-      if len(parts) != 2:
+    for record in lines:
+      outcome = record.get("outcome") if isinstance(record, dict) else None
+      if outcome is None:
         continue
       done += 1
-      obstacle += parts[1] != "none"
-      clean += parts[1] == "clean"
+      obstacle += outcome != records.Outcome.NONE.value
+      clean += outcome == records.Outcome.CLEAN.value
     return done, obstacle, clean
 
   def poll(self, force=False):
@@ -296,32 +409,33 @@ def _executor(kind, workers, scheduler):
   return client.get_executor(), client
 
 
-def _jobs(run_flags, output_dir):
-  seeds = repeat_seeds(run_flags["seed"], run_flags["repeats"])
+def _jobs(spec, output_dir):
+  seeds = repeat_seeds(spec.seed, spec.repeats)
   finished = done_repeats(output_dir)
   os.makedirs(os.path.join(output_dir, "parts"), exist_ok=True)
-  return [RepeatJob(run_flags["task"], run_flags["controller"], r, seeds[r],
-                    run_flags["trials"], run_flags["base_distance"],
-                    run_flags["trace_cell"], run_flags.get("video_trials"),
+  return [RepeatJob(spec.task, spec.controller, r, seeds[r], spec.trials,
+                    spec.base_distance, spec.trace_cell, spec.video_trials,
                     os.path.join(output_dir, "videos"), _progress_path(output_dir, r))
-          for r in range(run_flags["repeats"]) if r not in finished]
+          for r in range(spec.repeats) if r not in finished]
 
 
 def run_batches(batches, resume=False, workers=1, executor="process", scheduler=None):
   """Runs (or resumes) several batches on one pool of workers.
 
   Args:
-    batches: a sequence of (run_flags, output_dir); their repeats are submitted in this
-      order (put the longest first, so that the short ones fill the last free workers).
+    batches: a sequence of (spec, output_dir), each spec a `BatchSpec` (or its flags
+      dict); their repeats are submitted in this order (put the longest first, so
+      that the short ones fill the last free workers).
     resume, workers, executor, scheduler: as `run_batch`.
 
   Returns:
     The merged trials table of each batch, in order.
   """
-  for run_flags, output_dir in batches:
-    prepare_output(output_dir, run_flags, resume)
-  jobs = [(output_dir, job) for run_flags, output_dir in batches
-          for job in _jobs(run_flags, output_dir)]
+  batches = [(as_spec(spec), output_dir) for spec, output_dir in batches]
+  for spec, output_dir in batches:
+    prepare_output(output_dir, spec.as_flags(), resume)
+  jobs = [(output_dir, job) for spec, output_dir in batches
+          for job in _jobs(spec, output_dir)]
   # Schedule lengths (for the time left): building an environment is cheap, and every
   # repeat of a batch has the same number of trials.
   lengths = {}
@@ -360,13 +474,14 @@ def run_batches(batches, resume=False, workers=1, executor="process", scheduler=
       if client is not None:
         client.close()
   tables = []
-  for run_flags, output_dir in batches:
-    merge(output_dir, run_flags["repeats"])
+  for spec, output_dir in batches:
+    merge(output_dir, spec.repeats)
     tables.append(pd.read_parquet(os.path.join(output_dir, "trials.parquet")))
   return tables
 
 
-def run_batch(run_flags, output_dir, resume=False, workers=1, executor="process",
+def run_batch(spec, output_dir, resume=False, workers=1, executor="process",
               scheduler=None):
-  """Runs (or resumes) a batch; returns the merged trials table."""
-  return run_batches([(run_flags, output_dir)], resume, workers, executor, scheduler)[0]
+  """Runs (or resumes) a batch of a `BatchSpec` (or its flags dict); returns the merged
+  trials table."""
+  return run_batches([(spec, output_dir)], resume, workers, executor, scheduler)[0]

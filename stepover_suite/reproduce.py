@@ -53,16 +53,15 @@ def run_all(output_dir, repeats, scale, workers, seed, base_distance=None):
   batches = []
   for task, n in sorted(EXPERIMENTS.items(), key=lambda item: -item[1]):
     trials = max(1, int(round(n * scale))) if n >= 100 else n
-    run_flags = {"task": task, "controller": "learning", "repeats": repeats,
-                 "trials": trials, "seed": seed,
-                 "trace_cell": "auto" if task in TRACED else None,
-                 "base_distance": base_distance}
-    batches.append((run_flags, os.path.join(output_dir, task)))
+    spec = run_lib.BatchSpec(task, "learning", repeats, trials, seed,
+                             trace_cell="auto" if task in TRACED else None,
+                             base_distance=base_distance)
+    batches.append((spec, os.path.join(output_dir, task)))
   start = time.time()
   tables = run_lib.run_batches(batches, resume=True, workers=workers)
   print(f"[reproduce] {sum(len(t) for t in tables)} trials of {len(tables)} experiments "
         f"in {(time.time() - start) / 60:.1f} min", file=sys.stderr, flush=True)
-  return {flags["task"]: table for (flags, _), table in zip(batches, tables)}
+  return {spec.task: table for (spec, _), table in zip(batches, tables)}
 
 
 def _read(output_dir, task, kind):

@@ -68,13 +68,11 @@ def _check_video_trials(value):
 @flags.validator("trace_cell", message="--trace_cell must be 'auto' or 'i,j' with "
                  "1 <= i <= 10, 1 <= j <= 16")
 def _check_trace_cell(value):
-  if value is None or value == "auto":
-    return True
   try:
-    i, j = (int(v) for v in value.split(","))
+    batch.parse_trace_cell(value)
   except ValueError:
     return False
-  return 1 <= i <= 10 and 1 <= j <= 16
+  return True
 
 
 def main(argv):
@@ -82,8 +80,11 @@ def main(argv):
     raise app.UsageError(f"Unexpected arguments: {argv[1:]}")
   if FLAGS.task is None or FLAGS.output_dir is None:
     raise app.UsageError("--task and --output_dir are required.")
-  run_flags = {k: getattr(FLAGS, k) for k in batch.RUN_FLAGS}
-  trials = batch.run_batch(run_flags, FLAGS.output_dir, FLAGS.resume, FLAGS.workers,
+  try:
+    spec = batch.BatchSpec.from_flags({k: getattr(FLAGS, k) for k in batch.RUN_FLAGS})
+  except ValueError as e:
+    raise app.UsageError(str(e)) from None
+  trials = batch.run_batch(spec, FLAGS.output_dir, FLAGS.resume, FLAGS.workers,
                            FLAGS.executor, FLAGS.scheduler)
   obstacle = trials[trials["obstacle_height_m"] > 0]
   clean = (f"clean {100 * (obstacle['outcome'] == 'clean').mean():.1f}% of "

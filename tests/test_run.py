@@ -48,7 +48,7 @@ def test_tables_have_the_spec_columns_and_types(reference):
   assert pd.api.types.is_string_dtype(trials["outcome"]) and trials["delta"].dtype.kind == "i"
   assert strides["in_approach"].dtype == bool
   meta = json.load(open(os.path.join(out, "run.json")))
-  assert meta["flags"] == FLAGS and len(meta["repeat_seeds"]) == 3
+  assert meta["flags"] == dict(FLAGS, video_trials=None) and len(meta["repeat_seeds"]) == 3
   assert list(trials.groupby("repeat")["seed"].first()) == meta["repeat_seeds"]
   assert {"mujoco", "dm_control", "numpy", "pandas"} <= set(meta["versions"])
 
@@ -159,7 +159,8 @@ def test_dask_executor_gives_the_rows_of_the_process_executor(reference, tmp_pat
 def test_progress_counts_trials_of_running_and_finished_repeats(tmp_path, capsys):
   os.makedirs(tmp_path / "parts")
   with open(run._progress_path(str(tmp_path), 1), "w") as f:
-    f.write("0 none\n1 clean\n2 collision\n")
+    f.write('{"trial": 0, "outcome": "none"}\n{"trial": 1, "outcome": "clean"}\n'
+            '{"trial": 2, "outcome": "collision"}\n{"trial": 3, "outc')   # cut mid-line
   progress = run._Progress({(str(tmp_path), 0): 4, (str(tmp_path), 1): 4})
   finished = pd.DataFrame({"obstacle_height_m": [0.0, 0.0085, 0.0085, 0.0085],
                            "outcome": ["none", "clean", "clean", "short"]})
@@ -179,3 +180,22 @@ def test_batches_on_one_pool_give_each_batch_its_own_rows(reference, tmp_path):
   trials, strides = _rows(str(tmp_path / "a"))
   pd.testing.assert_frame_equal(trials, ref_trials)
   pd.testing.assert_frame_equal(strides, ref_strides)
+
+
+def test_batch_spec_parses_and_refuses_with_what_is_allowed():
+  spec = run.BatchSpec("single_ap", trace_cell="9,11", video_trials="5,1")
+  assert spec.trace_cell == (9, 11) and spec.video_trials == frozenset({1, 5})
+  assert spec.as_flags()["trace_cell"] == "9,11" and spec.as_flags()["video_trials"] == "1,5"
+  assert run.BatchSpec.from_flags(spec.as_flags()) == spec
+  assert run.BatchSpec("single_ap", trace_cell="auto").trace_cell == "auto"
+  for kwargs, message in (({"task": "hop"}, "Unknown task 'hop'; allowed"),
+                          ({"controller": "rl"}, "Unknown controller 'rl'; allowed"),
+                          ({"repeats": 0}, "repeats must be an integer >= 1"),
+                          ({"trace_cell": "11,3"}, "1 <= i <= 10"),
+                          ({"trace_cell": "x"}, "'auto' or 'i,j'"),
+                          ({"base_distance": -1.0}, "base_distance must be positive"),
+                          ({"video_trials": "a"}, "comma-separated")):
+    with pytest.raises(ValueError, match=message):
+      run.BatchSpec(**{"task": "single_ap", **kwargs})
+  with pytest.raises(ValueError, match="Unknown batch fields"):
+    run.BatchSpec.from_flags({"task": "single_ap", "speed": 2})

@@ -18,6 +18,8 @@ Updated once per stride phase, with dt the phase's duration in seconds:
 
 import numpy as np
 
+from stepover_suite.controllers import params as params_lib
+
 DELTA_NONE, DELTA_SHORTEN, DELTA_LENGTHEN = 0, -1, 1
 
 
@@ -64,9 +66,9 @@ def update_weights(w, x, delta, params):
   w[active] += delta * x[active] * (np.abs(w[active]) + params.c) * params.alpha_stm
   np.clip(w, -1.0, 1.0, out=w)
   column_sum = np.abs(w).sum(axis=0)
-  if params.column_rule == "normalize":
+  if params.column_rule == params_lib.ColumnRule.NORMALIZE:
     rescale = column_sum > 0
-  else:   # "cap"
+  else:   # ColumnRule.CAP
     rescale = column_sum > 1.0
   w[:, rescale] /= column_sum[rescale]
   return active

@@ -34,6 +34,7 @@ experiment, and a plain-Python version cost ≈ 35 µs per 8 ms control step.
 """
 
 import dataclasses
+import enum
 import math
 
 import numba
@@ -45,10 +46,28 @@ from stepover_suite import gaits as gaits_lib
 NUM_LEGS = len(constants.LEGS)
 RF = constants.RIGHT_FORE_INDEX
 
-# Reflex states.
-# LANDING: the reflex swing has ended and RF's oscillator is held until the paw is
-# placed (`CPG.place_reflex`) or `reflex_hold_max` has passed; then DONE.
-REFLEX_IDLE, REFLEX_ARMED, REFLEX_ACTIVE, REFLEX_DONE, REFLEX_LANDING = 0, 1, 2, 3, 4
+
+
+class ReflexState(enum.IntEnum):
+  """The step-over reflex's state (ints: the numba kernel keeps it in a float array)."""
+  IDLE = 0      # not armed
+  ARMED = 1     # the cue came; RF's next swing is the reflex swing
+  ACTIVE = 2    # RF's reflex swing is under way
+  DONE = 3      # the reflex is over; RF's oscillator runs on
+  LANDING = 4   # the swing has ended; RF is held until its paw is placed
+                # (`CPG.place_reflex`) or `reflex_hold_max` has passed, then DONE
+
+
+REFLEX_IDLE, REFLEX_ARMED, REFLEX_ACTIVE, REFLEX_DONE, REFLEX_LANDING = (
+    int(ReflexState.IDLE), int(ReflexState.ARMED), int(ReflexState.ACTIVE),
+    int(ReflexState.DONE), int(ReflexState.LANDING))
+
+
+class NominalMuFrom(str, enum.Enum):
+  """When the other hips leave the adapted μ for the nominal one
+  (`CPGParams.nominal_mu_from`)."""
+  REFLEX = "reflex"   # at the reflex swing's onset
+  CUE = "cue"         # when the reflex is armed
 
 # Event bits returned by `CPG.step`.
 EVENT_STRIDE = 1         # LF swing onset: a new stride began.
@@ -67,7 +86,7 @@ _P_SIZE = 22
 _S_T, _S_STRIDE, _S_REFLEX, _S_MU, _S_PHASE, _S_TIME, _S_PERIOD, _S_HELD = range(8)
 _S_SIZE = 8
 # CPGParams.nominal_mu_from: the adapted μ applies while the reflex state is below this.
-_NOMINAL_FROM = {"cue": REFLEX_ARMED, "reflex": REFLEX_ACTIVE}
+_NOMINAL_FROM = {NominalMuFrom.CUE: REFLEX_ARMED, NominalMuFrom.REFLEX: REFLEX_ACTIVE}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -116,7 +135,7 @@ class CPGParams:
   mu_reflex: float = 400.0
   reflex_knee_factor: float = 1.25
   reflex_hold_max: float = 0.2
-  nominal_mu_from: str = "reflex"
+  nominal_mu_from: NominalMuFrom = NominalMuFrom.REFLEX
   n_phases: int = 16
 
   def __post_init__(self):
@@ -130,9 +149,12 @@ class CPGParams:
     if len(self.hip_offsets_deg) != NUM_LEGS or len(self.knee_flex_sign) != NUM_LEGS:
       raise ValueError("hip_offsets_deg and knee_flex_sign need one value per leg "
                        f"{constants.LEGS}.")
-    if self.nominal_mu_from not in _NOMINAL_FROM:
+    try:
+      object.__setattr__(self, "nominal_mu_from", NominalMuFrom(self.nominal_mu_from))
+    except ValueError:
       raise ValueError(f"CPGParams.nominal_mu_from must be one of "
-                       f"{sorted(_NOMINAL_FROM)}, got {self.nominal_mu_from!r}.")
+                       f"{[m.value for m in NominalMuFrom]}, got "
+                       f"{self.nominal_mu_from!r}.") from None
     if int(self.n_phases) != self.n_phases or self.n_phases < 1:
       raise ValueError(f"n_phases must be a positive integer, got {self.n_phases!r}.")
 
@@ -398,6 +420,7 @@ class CPG:
 
   @property
   def reflex_state(self):
+    """The reflex's state, an int equal to a `ReflexState` (plain int: hot path)."""
     return int(self._s[_S_REFLEX])
 
   def state_dict(self):

@@ -6,7 +6,14 @@ decided.
 """
 
 import dataclasses
+import enum
 import math
+
+
+class ColumnRule(str, enum.Enum):
+  """How a column of W is kept in bounds after Eq. 7 (`LearningParams.column_rule`)."""
+  CAP = "cap"              # Σ_i |w_ij| ≤ 1: a column over 1 is scaled back to 1
+  NORMALIZE = "normalize"  # the paper's Σ_i |w_ij| = 1 for every non-zero column
 
 
 @dataclasses.dataclass(frozen=True)
@@ -91,7 +98,7 @@ class LearningParams:
   alpha_stm: float = 1e4
   c: float = 0.1
   trace_eps: float = 1e-5
-  column_rule: str = "cap"
+  column_rule: ColumnRule = ColumnRule.CAP
   hold_detections: bool = False
   tau_bl: float = 0.5
   a_k: float = 10.0
@@ -122,9 +129,12 @@ class LearningParams:
       if not isinstance(getattr(self, name), bool):
         raise ValueError(f"LearningParams.{name} must be True or False, got "
                          f"{getattr(self, name)!r}.")
-    if self.column_rule not in ("normalize", "cap"):
-      raise ValueError(f"column_rule must be 'normalize' or 'cap', got "
-                       f"{self.column_rule!r}.")
+    try:
+      object.__setattr__(self, "column_rule", ColumnRule(self.column_rule))
+    except ValueError:
+      raise ValueError(f"LearningParams.column_rule must be one of "
+                       f"{[r.value for r in ColumnRule]}, got {self.column_rule!r}."
+                       ) from None
     for name in ("n_sensors", "n_phases"):
       value = getattr(self, name)
       if int(value) != value or value < 1:
