@@ -195,6 +195,6 @@ def test_the_reflex_swing_ends_at_rf_touchdown_whoever_commands_it(policy):
       touchdown_at = float(physics.data.time)
   record = env.task.trial_record()
   assert lifted_at is not None and touchdown_at is not None
-  assert record["outcome"] != "timeout"
+  assert record["outcome"] != "timeout" and ts.discount == 0.0   # terminal, not cut
   assert record["sim_time_s"] == pytest.approx(touchdown_at + stepover.DEFAULT_SETTLE,
                                                abs=0.0081)

@@ -305,6 +305,11 @@ class StepOver(base.StepOverTask):
   def get_reward(self, physics):
     return self._reward if self._outcome is not None else 0.0
 
+  def get_discount(self, physics):
+    """0 once the trial has its outcome (a terminal state), 1 before: an episode cut
+    by the time limit ends with discount 1 (truncated, in gymnasium's terms)."""
+    return 0.0 if self._outcome is not None else 1.0
+
   # -- Records -----------------------------------------------------------------------
 
   def trial_result(self):

@@ -55,6 +55,10 @@ class Walk(base.StepOverTask):
   def should_terminate_episode(self, physics):
     return self._done or super().should_terminate_episode(physics)
 
+  def get_discount(self, physics):
+    """0 once the walk is done or fallen (terminal), else 1."""
+    return 0.0 if self._done or self._fallen else 1.0
+
   def trial_result(self):
     """The simulator's record of the episode, a `records.TrialRecord`."""
     lengths = self.completed_stride_lengths()[base.TRANSIENT_STRIDES:]
