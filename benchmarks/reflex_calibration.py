@@ -15,9 +15,11 @@ import numpy as np
 from absl import app
 from absl import flags
 
+from stepover_suite import calibration
 from stepover_suite import controllers
 from stepover_suite import suite
 from stepover_suite.controllers import cpg as cpg_lib
+from stepover_suite.tasks import base
 from stepover_suite.tasks import schedules
 from stepover_suite.tasks import stepover
 
@@ -32,7 +34,7 @@ _MU_REFLEX = flags.DEFINE_float("mu_reflex", None, "RF mu during the reflex swin
 
 
 def sweep(d_trig, step, base, noise, height, cpg_params=None):
-  sl = stepover.nominal_stride()
+  sl = calibration.nominal_stride("default", base.DEFAULT_PHYSICS_TIMESTEP)
   rows = []
   for offset in np.arange(0.0, sl + 1e-9, step):
     env = suite.stepover_environment(

@@ -1,17 +1,25 @@
-"""Real-time factor of the suite against bare MuJoCo (issue "walking quadruped").
+"""Real-time factor of the suite against bare MuJoCo, for a walk and a learning trial.
 
 Prints, in one run, the real-time factor (simulated s per wall s, one core) of
   (a) bare `mujoco.mj_step` on the suite's own compiled `walk` model at the suite's
       physics timestep, replaying the controls of a recorded walk (the same physics
       work as (b) without any Python: the limit); for reference also (a0) with the
-      controls held at the standing pose, and
-  (b) a full `walk` episode through `suite.load` with the `cpg` controller,
-and their ratio (b)/(a). Target: ≥ 0.5. Each is the best of `--repeats` runs. For
-reference also (b0): (b) with composer's own one-substep-at-a-time stepping
+      controls held at the standing pose;
+  (b) a full `walk` episode through `suite.load` with the `cpg` controller;
+  (c) bare `mj_step` on the `single_ap` model replaying the controls of one recorded
+      obstacle trial of the `learning` controller (after its opening walk), and
+  (d) that trial through `suite.load` with the `learning` controller (its learned
+      state restored before each run, so that every run is the same trial),
+and the ratios (b)/(a) and (d)/(c). Targets: walk ≥ 0.6, learning trial ≥ 0.5. Each
+figure is the best of `--repeats` runs, interleaved so that all see the same machine.
+For reference also (b0): (b) with composer's own one-substep-at-a-time stepping
 (`environment_kwargs={"fuse_substeps": False}`).
 
   python benchmarks/throughput.py [--physics_timestep=0.004] [--repeats=3]
 """
+
+import os
+import tempfile
 
 import time
 
@@ -87,18 +95,64 @@ def _walk_env(fuse=True):
   return env, ctrl
 
 
+def _learning_trial():
+  """The single_ap env after its opening walk, a learner saved at that point, and the
+  physics state and controls of the first obstacle trial."""
+  env = suite.load("stepover", "single_ap", task_kwargs=dict(
+      random=0, physics_timestep=_TIMESTEP.value, num_trials=50))
+  ctrl = controllers.make("learning", env)
+  ctrl.reset_learning()
+  ts = env.reset()
+  ctrl.begin_trial()
+  while not ts.last():   # the opening walk trains the forward model
+    ts = env.step(ctrl.step(ts))
+  saved = os.path.join(tempfile.mkdtemp(), "learner.npz")
+  ctrl.save(saved)
+  start, controls, sim = _record_trial(env, ctrl)
+  return env, ctrl, saved, start, controls, sim
+
+
+def _record_trial(env, ctrl):
+  ts = env.reset()
+  ctrl.begin_trial()
+  model = env.physics.model._model  # pylint: disable=protected-access
+  start = mujoco.MjData(model)
+  mujoco.mj_copyData(start, model, env.physics.data._data)  # pylint: disable=protected-access
+  controls = []
+  while not ts.last():
+    ts = env.step(ctrl.step(ts))
+    controls.append(env.physics.data.ctrl.copy())
+  return start, np.array(controls), len(controls) * env.control_timestep()
+
+
+def learning_trial(env, ctrl, saved):
+  """RTF of one obstacle trial with the learning controller (same learned start)."""
+  ctrl.load(saved)
+  ts = env.reset()
+  ctrl.begin_trial()
+  steps = 0
+  begin = time.perf_counter()
+  while not ts.last():
+    ts = env.step(ctrl.step(ts))
+    steps += 1
+  return steps * env.control_timestep() / (time.perf_counter() - begin)
+
+
 def main(argv):
   del argv
+  lenv, lctrl, saved, lstart, lcontrols, lsim = _learning_trial()
   env, ctrl = _walk_env()
   env0, ctrl0 = _walk_env(fuse=False)
   start, controls = record_walk(env, ctrl, _SIM_SECONDS.value)
   stand = max(bare_mujoco(env, start, sim_seconds=_SIM_SECONDS.value)
               for _ in range(_REPEATS.value))
-  bare, full, unfused = 0.0, 0.0, 0.0
+  bare, full, unfused, lbare, lfull = 0.0, 0.0, 0.0, 0.0, 0.0
   for _ in range(_REPEATS.value):   # interleaved, so that all see the same machine
     bare = max(bare, bare_mujoco(env, start, controls))
     full = max(full, composer_walk(env, ctrl, _SIM_SECONDS.value))
     unfused = max(unfused, composer_walk(env0, ctrl0, _SIM_SECONDS.value))
+    lbare = max(lbare, bare_mujoco(lenv, lstart, lcontrols))
+    lfull = max(lfull, learning_trial(lenv, lctrl, saved))
   ctrl_step = env.control_timestep()
   print(f"physics timestep {_TIMESTEP.value * 1000:g} ms, control step "
         f"{ctrl_step * 1000:g} ms, {_SIM_SECONDS.value:g} s simulated per run, best of "
@@ -112,8 +166,15 @@ def main(argv):
   print(f"(b0) (b), composer stepping  RTF {unfused:7.1f}  "
         f"({1e6 * ctrl_step / unfused:6.1f} us per control step); fused/composer "
         f"{full / unfused:.2f}x")
-  ratio = full / bare
-  print(f"ratio (b)/(a) = {ratio:.2f}  (target >= 0.5: {'PASS' if ratio >= 0.5 else 'FAIL'})")
+  print(f"(c) bare mj_step, single_ap trial replay ({lsim:.1f} s) RTF {lbare:7.1f}  "
+        f"({1e6 * ctrl_step / lbare:6.1f} us per control step)")
+  print(f"(d) single_ap trial + learning  RTF {lfull:7.1f}  "
+        f"({1e6 * ctrl_step / lfull:6.1f} us per control step)")
+  ratio, lratio = full / bare, lfull / lbare
+  print(f"ratio (b)/(a) walk = {ratio:.2f}  (target >= 0.6: "
+        f"{'PASS' if ratio >= 0.6 else 'FAIL'})")
+  print(f"ratio (d)/(c) learning trial = {lratio:.2f}  (target >= 0.5: "
+        f"{'PASS' if lratio >= 0.5 else 'FAIL'})")
 
 
 if __name__ == "__main__":

@@ -7,9 +7,12 @@ per control step, at its end (update interval 1, no delay, a buffer of one, no
 aggregator). `Environment` then
 - runs the substeps as two `mj_step` calls, the first `n - 1` with MuJoCo's sensors
   off (nothing reads them before the last substep; they cost about a fifth of a
-  substep here, the ten rangefinders most of it);
+  substep here, the ten rangefinders most of it), and checks MuJoCo's warning
+  counters once per control step instead of through `check_invalid_state`'s context
+  manager (the same `PhysicsError`);
 - reads each observable's callable directly instead of going through composer's
-  observation buffers (same order, so the same noise draws).
+  observation buffers (same order, so the same noise draws), without a copy for the
+  suite's `FreshGeneric` observables, which return new arrays.
 The trajectory, the observations and the random draws are the same as composer's
 (tests/test_environment.py runs both, step by step). If a task, an entity or an extra
 hook does need the substeps, or an observable samples within the control step, it
@@ -20,10 +23,13 @@ from absl import logging
 from dm_control import composer
 from dm_control.composer import environment as composer_env
 from dm_control.composer.observation import updater as updater_lib
+from dm_control.mujoco import engine
 from dm_control.rl import control
 import dm_env
 import mujoco
 import numpy as np
+
+from stepover_suite import observables as observables_lib
 
 _SUBSTEP_HOOKS = ("before_substep", "after_substep")
 _SENSOR_OFF = int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
@@ -45,7 +51,12 @@ class Environment(composer.Environment):
     self._fast_observations = (self._fast_observation_list() if self._fuse_substeps
                                else None)   # (dict type, [(name, callable)]) or None
     model = self._physics.model.ptr
-    self._raw = (model, self._physics.data.ptr, model.opt)
+    data = self._physics.data.ptr
+    # The warning counters that `Physics.check_invalid_state` watches (a view).
+    warnings = self._physics._warnings  # pylint: disable=protected-access
+    self._raw = (model, data, model.opt, int(model.opt.disableflags), warnings)
+    self._warnings_seen = warnings.copy()
+    self._warnings_total = int(warnings.sum())
     return timestep
 
   def add_extra_hook(self, hook_name, hook_callable):
@@ -87,8 +98,11 @@ class Environment(composer.Environment):
     if updater._is_nested or not updater._strip_singleton_buffer_dim:  # pylint: disable=protected-access
       return None
     structure = updater._enabled_structure  # pylint: disable=protected-access
-    return type(structure), [(name, enabled.observation_callable)
-                             for name, enabled in structure.items()]
+    # (name, callable, copy): a `FreshGeneric`'s reading is a new array already.
+    return type(structure), [
+        (name, enabled.observation_callable,
+         not isinstance(enabled.observable, observables_lib.FreshGeneric))
+        for name, enabled in structure.items()]
 
   def _step_physics(self):
     """The control step's substeps in MuJoCo calls, sensors only in the last one.
@@ -102,15 +116,27 @@ class Environment(composer.Environment):
     if physics.legacy_step:   # its mj_step2 / mj_step1 split: leave it to dm_control
       physics.step(self._n_sub_steps)
       return
-    model, data, opt = self._raw   # resolved at reset: compiling happens only there
-    with physics.check_invalid_state():
-      flags = opt.disableflags
-      opt.disableflags = flags | _SENSOR_OFF
-      try:
-        mujoco.mj_step(model, data, self._n_sub_steps - 1)
-      finally:
-        opt.disableflags = flags
-      mujoco.mj_step(model, data, 1)
+    model, data, opt, flags, warnings = self._raw   # resolved at reset (compiles)
+    opt.disableflags = flags | _SENSOR_OFF
+    try:
+      mujoco.mj_step(model, data, self._n_sub_steps - 1)
+    finally:
+      opt.disableflags = flags
+    mujoco.mj_step(model, data, 1)
+    # `physics.check_invalid_state()`, cheaper: MuJoCo's warning counters only grow,
+    # so a new warning shows as a larger total (a context manager costs ≈ 3 µs here).
+    total = int(warnings.sum())
+    if total != self._warnings_total:
+      self._warnings_total = total
+      new = warnings > self._warnings_seen
+      self._warnings_seen = warnings.copy()
+      if new.any():
+        names = np.compress(new, list(mujoco.mjtWarning.__members__))
+        message = engine._INVALID_PHYSICS_STATE.format(  # pylint: disable=protected-access
+            warning_names=", ".join(names))
+        if physics._warnings_cause_exception:  # pylint: disable=protected-access
+          raise control.PhysicsError(message)
+        logging.warn(message)
 
   def step(self, action):
     """As `composer.Environment.step`, with the substeps in one call when possible."""
@@ -150,7 +176,8 @@ class Environment(composer.Environment):
       obs = updater.get_observation()
     else:
       obs_type, readers = fast
-      obs = obs_type((name, np.array(read())) for name, read in readers)
+      obs = obs_type([(name, np.array(read()) if copy else read())
+                      for name, read, copy in readers])
     if not terminating:
       return dm_env.TimeStep(dm_env.StepType.MID, reward, discount, obs)
     self._reset_next_step = True

@@ -14,10 +14,11 @@ import math
 import numpy as np
 from dm_control import composer
 from dm_control import mjcf
-from dm_control.composer.observation import observable
+
 
 from stepover_suite import assets
 from stepover_suite import constants as names
+from stepover_suite import observables as observables_lib
 
 # Sharp GP2Y0A21-class IR rangers read 10–80 cm; a beam reads at most this.
 DEFAULT_MAX_RANGE = 0.8
@@ -85,6 +86,7 @@ class IRArray(composer.Entity):
       for site, axis in zip(self._sites, axes):
         site.zaxis = axis
     self._slice = None
+    self._sensordata = (None, None)   # (physics, a view of its sensordata)
 
   def _build_observables(self):
     return IRArrayObservables(self)
@@ -109,6 +111,7 @@ class IRArray(composer.Entity):
   def after_compile(self, physics, random_state):
     del random_state
     self._slice = self._resolve_slice(physics)
+    self._sensordata = (physics, physics.data.sensordata)
 
   def _resolve_slice(self, physics):
     adr = np.asarray(physics.bind(self._sensors).adr, dtype=int)
@@ -124,7 +127,10 @@ class IRArray(composer.Entity):
 
   def ranges(self, physics):
     """The 10 mapped readings, m (see `map_ranges`)."""
-    raw = physics.data.sensordata[self._slice or self.sensor_slice(physics)]
+    seen, sensordata = self._sensordata
+    if physics is not seen:
+      sensordata = physics.data.sensordata
+    raw = sensordata[self._slice or self.sensor_slice(physics)]
     return np.where(raw < 0.0, self._max_range, raw)   # beyond: clamped by `cutoff`
 
 
@@ -132,4 +138,4 @@ class IRArrayObservables(composer.Observables):
 
   @composer.observable
   def ir_ranges(self):
-    return observable.Generic(self._entity.ranges)
+    return observables_lib.FreshGeneric(self._entity.ranges)

@@ -23,15 +23,16 @@ added, written to the position servos.
 """
 
 import functools
+import math
 
 import numpy as np
 from dm_control import composer
 from dm_control import mjcf
-from dm_control.composer.observation import observable
 
 from stepover_suite import assets
 from stepover_suite import constants as names
 from stepover_suite import noise as noise_lib
+from stepover_suite import observables as observables_lib
 
 _NUM_LEGS = len(names.LEGS)
 
@@ -131,12 +132,14 @@ class Quadruped(composer.Entity):
 
   def validate_action(self, action):
     """The action as a float array; `ValueError` if wrongly shaped or non-finite."""
-    action = np.asarray(action, dtype=float)
+    if type(action) is not np.ndarray or action.dtype != np.float64:  # pylint: disable=unidiomatic-typecheck
+      action = np.asarray(action, dtype=float)
     if action.shape != (len(self._actuators),):
       raise ValueError(
           f"The action must be {len(self._actuators)} joint position targets in radians "
           f"(LF, RF, LH, RH x roll, pitch, knee), got shape {action.shape}.")
-    if not np.isfinite(action).all():
+    # A finite sum has only finite terms; only an overflowing one needs the full check.
+    if not math.isfinite(action.sum()) and not np.isfinite(action).all():
       raise ValueError(f"The action must be finite, got {action!r}.")
     return action
 
@@ -145,7 +148,8 @@ class Quadruped(composer.Entity):
     action = self.validate_action(action)
     if self._actuator_noise is not None:
       action = action + self._actuator_noise.draw(random_state)
-    physics.data.ctrl[self.indices(physics).ctrl_slice] = action
+    v = self.indices(physics)
+    v.ctrl_view[v.ctrl_slice] = action
 
   # -- Fast indices -----------------------------------------------------------------
 
@@ -154,74 +158,106 @@ class Quadruped(composer.Entity):
     self._indices = _Indices(self, physics)
 
   def indices(self, physics):
-    """Index arrays into `physics.data` for this walker (resolved once per model)."""
-    if self._indices is None:   # `after_compile` sets them in an environment
-      self._indices = _Indices(self, physics)
+    """Indices into, and views of, `physics`' arrays for this walker (resolved once
+    per compiled model; `after_compile` does it in an environment)."""
+    idx = self._indices
+    if idx is not None:
+      for seen in idx.physics:
+        if physics is seen:
+          return idx
+      if physics.data.ptr is idx.data_ptr:   # the same physics through another handle
+        idx.physics.append(physics)
+        return idx
+    self._indices = _Indices(self, physics)
     return self._indices
 
   # -- Readings (the observables' callables; also used by tasks) ----------------
+  # They read the arrays of `physics.data` through views and indices resolved once per
+  # compiled model (`_Indices`): they run at every control step.
 
   def hip_angles(self, physics):
     """Hip pitch angles, rad (LF, RF, LH, RH)."""
-    return physics.data.qpos[self.indices(physics).hip_qpos]
+    v = self.indices(physics)
+    return v.qpos_view[v.hip_qpos]
 
   def touch(self, physics, side):
     """Normal force on the four paws' `side` touch sensors, N (LF, RF, LH, RH).
 
-    `side` is `sole`, `fore` or `back`; the back-side sensor sums the back face and
-    the underside sites (see xml/quadruped.xml).
+    `side` is a `constants.PawSide` or its name (`sole`, `fore` or `back`); the
+    back-side sensor sums the back face and the underside sites (xml/quadruped.xml).
     """
-    idx = self.indices(physics).touch
-    data = physics.data.sensordata
-    side = names.PawSide(side).value
+    v = self.indices(physics)
+    side = getattr(side, "value", side)
     if side == "back":
-      return data[idx["back"]] + data[idx["under"]]
-    return data[idx[side]].copy()
+      return v.sensordata[v.touch["back"]] + v.sensordata[v.touch["under"]]
+    if side not in ("sole", "fore"):
+      raise ValueError(f"Unknown paw side {side!r}; allowed: {names.PAW_TOUCH_SIDES}.")
+    return v.sensordata[v.touch[side]].copy()
+
+  def _sole_touch(self, physics):
+    v = self.indices(physics)
+    return v.sensordata[v.touch_sole].copy()
+
+  def _fore_touch(self, physics):
+    v = self.indices(physics)
+    return v.sensordata[v.touch_fore].copy()
+
+  def _back_touch(self, physics):
+    v = self.indices(physics)
+    return v.sensordata[v.touch_back] + v.sensordata[v.touch_under]
 
   def sole_load(self, physics, leg):
     """Normal force on paw `leg`'s sole touch site, N (leg: index in LF, RF, LH, RH)."""
-    return float(physics.data.sensordata[self.indices(physics).sole_adr[leg]])
+    v = self.indices(physics)
+    return float(v.sensordata[v.sole_adr[leg]])
 
   def joints_pos(self, physics):
-    return physics.data.qpos[self.indices(physics).qpos]
+    v = self.indices(physics)
+    return v.qpos_view[v.qpos]
 
   def joints_vel(self, physics):
-    return physics.data.qvel[self.indices(physics).qvel]
+    v = self.indices(physics)
+    return v.qvel_view[v.qvel]
 
   def imu(self, physics, sensor):
     """Trunk IMU reading: `sensor` in `gyro`, `accelerometer`, `velocimeter`."""
-    return physics.data.sensordata[getattr(self.indices(physics), sensor)].copy()
+    v = self.indices(physics)
+    return v.sensordata[getattr(v, sensor)].copy()
 
   def world_zaxis(self, physics):
     """The world's z axis in the trunk frame."""
-    return physics.data.xmat[self.indices(physics).trunk_body][6:9].copy()
+    v = self.indices(physics)
+    return v.xmat[v.trunk_body][6:9].copy()
 
   def toe_x(self, physics, leg):
     """x of the front face (toe) of paw `leg` (index in LF, RF, LH, RH), m."""
-    geom = self.indices(physics).paw_geoms[leg]
-    half_length = physics.model.geom_size[geom, 0]
-    return float(physics.data.geom_xpos[geom, 0]
-                 + half_length * physics.data.geom_xmat[geom, 0])
+    v = self.indices(physics)
+    geom = v.paw_geom_list[leg]
+    return float(v.geom_xpos[geom, 0] + v.geom_size[geom, 0] * v.geom_xmat[geom, 0])
 
   def paw_length(self, physics, leg):
     """Length of paw `leg` along its x axis, m."""
-    return 2.0 * float(physics.model.geom_size[self.indices(physics).paw_geoms[leg], 0])
+    v = self.indices(physics)
+    return 2.0 * float(v.geom_size[v.paw_geom_list[leg], 0])
 
   def paw_height(self, physics, leg):
     """Height of the lowest corner of paw `leg`'s box above z = 0, m."""
-    geom = self.indices(physics).paw_geoms[leg]
-    xmat = physics.data.geom_xmat[geom]
-    half = physics.model.geom_size[geom]
-    return float(physics.data.geom_xpos[geom, 2]
-                 - abs(xmat[6]) * half[0] - abs(xmat[7]) * half[1] - abs(xmat[8]) * half[2])
+    v = self.indices(physics)
+    geom = v.paw_geom_list[leg]
+    m = v.geom_xmat[geom]
+    h = v.geom_size[geom]
+    return float(v.geom_xpos[geom, 2]
+                 - abs(m[6]) * h[0] - abs(m[7]) * h[1] - abs(m[8]) * h[2])
 
   def trunk_position(self, physics):
     """World position of the trunk, m."""
-    return physics.data.xpos[self.indices(physics).trunk_body].copy()
+    v = self.indices(physics)
+    return v.xpos[v.trunk_body].copy()
 
   def trunk_zaxis(self, physics):
     """The trunk's z axis in world coordinates (a unit vector; z > 0 when upright)."""
-    return physics.data.xmat[self.indices(physics).trunk_body].reshape(3, 3)[:, 2].copy()
+    v = self.indices(physics)
+    return v.xmat[v.trunk_body].reshape(3, 3)[:, 2].copy()
 
 
 class _Indices:
@@ -240,8 +276,20 @@ class _Indices:
     self.trunk_body = int(bind(walker.root_body).element_id)
     self.paw_bodies = np.asarray(bind(walker.paw_bodies).element_id, dtype=int)
     self.paw_geoms = np.asarray(bind(walker.paw_geoms).element_id, dtype=int)
+    self.paw_geom_list = [int(g) for g in self.paw_geoms]
+    # Views of this physics' arrays (valid for the life of its MjData and MjModel,
+    # i.e. until the next compile, when `after_compile` resolves them again).
+    data, model = physics.data, physics.model
+    self.physics, self.data_ptr = [physics], data.ptr
+    self.sensordata, self.ctrl_view = data.sensordata, data.ctrl
+    self.qpos_view, self.qvel_view = data.qpos, data.qvel
+    self.xpos, self.xmat = data.xpos, data.xmat
+    self.geom_xpos, self.geom_xmat = data.geom_xpos, data.geom_xmat
+    self.geom_size = model.geom_size
     self.touch = {side: _contiguous(bind(walker.touch_sensors(side)).adr)
                   for side in names.PAW_TOUCH_SITES}
+    self.touch_sole, self.touch_fore = self.touch["sole"], self.touch["fore"]
+    self.touch_back, self.touch_under = self.touch["back"], self.touch["under"]
     # sensordata address of each paw's sole touch (LF, RF, LH, RH).
     self.sole_adr = np.arange(self.touch["sole"].start, self.touch["sole"].stop)
     self.gyro = _contiguous(bind([walker._gyro]).adr, width=3)  # pylint: disable=protected-access
@@ -269,43 +317,46 @@ class QuadrupedObservables(composer.Observables):
 
   @composer.observable
   def hip_angles(self):
-    return observable.Generic(self._entity.hip_angles)
+    return observables_lib.FreshGeneric(self._entity.hip_angles)
 
   @composer.observable
   def sole_touch(self):
-    return observable.Generic(functools.partial(self._entity.touch, side="sole"))
+    return observables_lib.FreshGeneric(self._entity._sole_touch)  # pylint: disable=protected-access
 
   @composer.observable
   def paw_fore_touch(self):
-    return observable.Generic(functools.partial(self._entity.touch, side="fore"))
+    return observables_lib.FreshGeneric(self._entity._fore_touch)  # pylint: disable=protected-access
 
   @composer.observable
   def paw_back_touch(self):
-    return observable.Generic(functools.partial(self._entity.touch, side="back"))
+    return observables_lib.FreshGeneric(self._entity._back_touch)  # pylint: disable=protected-access
 
   @composer.observable
   def joints_pos(self):
-    return observable.Generic(self._entity.joints_pos)
+    return observables_lib.FreshGeneric(self._entity.joints_pos)
 
   @composer.observable
   def joints_vel(self):
-    return observable.Generic(self._entity.joints_vel)
+    return observables_lib.FreshGeneric(self._entity.joints_vel)
 
   @composer.observable
   def sensors_gyro(self):
-    return observable.Generic(functools.partial(self._entity.imu, sensor="gyro"))
+    return observables_lib.FreshGeneric(
+        functools.partial(self._entity.imu, sensor="gyro"))
 
   @composer.observable
   def sensors_accelerometer(self):
-    return observable.Generic(functools.partial(self._entity.imu, sensor="accelerometer"))
+    return observables_lib.FreshGeneric(
+        functools.partial(self._entity.imu, sensor="accelerometer"))
 
   @composer.observable
   def sensors_velocimeter(self):
-    return observable.Generic(functools.partial(self._entity.imu, sensor="velocimeter"))
+    return observables_lib.FreshGeneric(
+        functools.partial(self._entity.imu, sensor="velocimeter"))
 
   @composer.observable
   def world_zaxis(self):
-    return observable.Generic(self._entity.world_zaxis)
+    return observables_lib.FreshGeneric(self._entity.world_zaxis)
 
   @property
   def proprioception(self):

@@ -58,3 +58,16 @@ def test_fused_observations_equal_composers_step_by_step():
     np.testing.assert_array_equal(envs[0].physics.data.sensordata,
                                   envs[1].physics.data.sensordata)
     assert steps[0].step_type == steps[1].step_type
+
+
+def test_a_new_mujoco_warning_in_a_fused_step_is_a_physics_error():
+  import mujoco  # pylint: disable=g-import-not-at-top
+  import pytest  # pylint: disable=g-import-not-at-top
+  from dm_control.rl import control  # pylint: disable=g-import-not-at-top
+  env = suite.load("stepover", "walk", task_kwargs={"random": 0})
+  env.reset()
+  stand = env.physics.data.ctrl.copy()
+  env.step(stand)
+  env.physics.data.warning[int(mujoco.mjtWarning.mjWARN_BADQACC)].number += 1
+  with pytest.raises(control.PhysicsError, match="BADQACC"):
+    env.step(stand)

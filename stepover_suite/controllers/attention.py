@@ -125,6 +125,7 @@ class Attention:
     self._inputs = np.zeros(n_f)
     self._hip_scale = params.hip_scale
     self._touch_scale = params.touch_scale
+    self._hip_inputs, self._touch_inputs = self._inputs[:4], self._inputs[4:]   # views
 
   def reset_learning(self):
     """A fresh learner: FIM weights 0, g = g_min."""
@@ -137,12 +138,9 @@ class Attention:
 
   def add_sample(self, ranges, hip_angles, sole_touch):
     """One control step's readings (m, rad, N) in the current phase."""
-    inputs = self._inputs
-    inputs[:4] = hip_angles
-    inputs[:4] *= self._hip_scale
-    inputs[4:] = sole_touch
-    inputs[4:] *= self._touch_scale
-    self.averager.add(ranges, inputs)
+    np.multiply(hip_angles, self._hip_scale, out=self._hip_inputs)
+    np.multiply(sole_touch, self._touch_scale, out=self._touch_inputs)
+    self.averager.add(ranges, self._inputs)
 
   def end_phase(self, j, learn=True):
     """Closes phase j: returns (r, h, d, o) of column j, or None if it had no sample.

@@ -22,11 +22,12 @@ import math
 
 import numpy as np
 from dm_control import composer
-from dm_control.composer.observation import observable
+
 
 from stepover_suite import constants as names
 from stepover_suite import gaits as gaits_lib
 from stepover_suite import noise as noise_lib
+from stepover_suite import observables as observables_lib
 from stepover_suite import records
 
 DEFAULT_PHYSICS_TIMESTEP = 0.004   # s; 1 and 2 ms give the same gait table (benchmarks/gait.py)
@@ -68,18 +69,24 @@ class PawTracker:
   def __init__(self, walker, leg):
     self._walker, self._leg = walker, int(leg)
     self.standing = True
+    self._physics = None
+    self._sensordata = None
+    self._sole = None
 
-  def reset(self, physics=None, standing=None):
+  def reset(self, physics, standing=None):
     """Starts standing or not: as given, or from the paw's height in `physics`."""
+    views = self._walker.indices(physics)
+    self._physics, self._sensordata = physics, views.sensordata
+    self._sole = int(views.sole_adr[self._leg])
     if standing is None:
       standing = self._walker.paw_height(physics, self._leg) <= LIFT_HEIGHT
     self.standing = bool(standing)
 
-  def update(self, physics):
-    """The `PawEvent` of the physics state now."""
-    loaded = self._walker.sole_load(physics, self._leg) > TOUCH_THRESHOLD
+  def update(self):
+    """The `PawEvent` of the physics state now (of the physics given to `reset`)."""
+    loaded = self._sensordata[self._sole] > TOUCH_THRESHOLD
     if self.standing:
-      if not loaded and self._walker.paw_height(physics, self._leg) > LIFT_HEIGHT:
+      if not loaded and self._walker.paw_height(self._physics, self._leg) > LIFT_HEIGHT:
         self.standing = False
         return PawEvent.LIFTOFF
     elif loaded:
@@ -202,8 +209,10 @@ class StepOverTask(composer.Task):
 
   def _build_task_observables(self):
     obs = collections.OrderedDict([
-        (names.OBS_STEPOVER_CUE, observable.Generic(lambda physics: self._cue.copy())),
-        (names.OBS_GAIT, observable.Generic(lambda physics: self._gait_obs.copy())),
+        (names.OBS_STEPOVER_CUE,
+         observables_lib.FreshGeneric(lambda physics: self._cue.copy())),
+        (names.OBS_GAIT,
+         observables_lib.FreshGeneric(lambda physics: self._gait_obs.copy())),
     ])
     for o in obs.values():
       o.enabled = True
@@ -229,7 +238,10 @@ class StepOverTask(composer.Task):
   # -- Episode -----------------------------------------------------------------------
 
   def after_compile(self, physics, random_state):
-    self._trunk_body = self._walker.indices(physics).trunk_body
+    views = self._walker.indices(physics)
+    self._trunk_body = views.trunk_body
+    self._xpos, self._xmat = views.xpos, views.xmat
+    self._mjdata = physics.data.ptr
 
   def initialize_episode(self, physics, random_state):
     self._place_walker(physics)
@@ -263,12 +275,12 @@ class StepOverTask(composer.Task):
     self._walker.apply_action(physics, action, random_state)
 
   def after_step(self, physics, random_state):
-    data = physics.data
+    trunk = self._trunk_body
     # Trunk height, and the z component of the trunk's z axis (xmat is row-major).
-    if (data.xpos[self._trunk_body, 2] < FALL_HEIGHT
-        or data.xmat[self._trunk_body, 8] < FALL_MIN_UPRIGHT):
+    if (self._xpos[trunk, 2] < FALL_HEIGHT
+        or self._xmat[trunk, 8] < FALL_MIN_UPRIGHT):
       self._fallen = True
-    if self._lf.update(physics) == PawEvent.LIFTOFF:
+    if self._lf.update() == PawEvent.LIFTOFF:
       if self._strides:
         self._close_stride(physics)
       self._open_stride(physics)
@@ -279,13 +291,13 @@ class StepOverTask(composer.Task):
     self._strides.append({
         "stride": len(self._strides),
         "t_start_s": self._time(physics),
-        "x_start_m": float(data_x(physics, self._trunk_body)),
+        "x_start_m": float(self._xpos[self._trunk_body, 0]),
     })
 
   def _close_stride(self, physics):
     row = self._strides[-1]
     row["t_end_s"] = self._time(physics)
-    row["stride_length_m"] = float(data_x(physics, self._trunk_body)) - row["x_start_m"]
+    row["stride_length_m"] = float(self._xpos[self._trunk_body, 0]) - row["x_start_m"]
 
   def _time(self, physics):
     """Simulated time, s, rounded to the physics step."""
@@ -313,7 +325,3 @@ class StepOverTask(composer.Task):
     return np.array([r["stride_length_m"] for r in self._strides
                      if "stride_length_m" in r])
 
-
-def data_x(physics, body):
-  """World x of a body, m."""
-  return physics.data.xpos[body, 0]

@@ -158,7 +158,7 @@ class StepOver(base.StepOverTask):
     self.set_gait(trial.gait)
     # The phase first: the base opens the first stride, which records its gap.
     self._phase = TrialPhase.APPROACH if trial.has_obstacle else None
-    self._obstacle = {"x": np.inf}
+    self._obstacle, self._obstacle_x = {"x": np.inf}, np.inf
     super().initialize_episode(physics, random_state)
     self._paw_geom = int(self._walker.indices(physics).paw_geoms[names.RIGHT_FORE_INDEX])
     self._obstacle_geom = int(physics.bind(self._arena.obstacle_geom).element_id)
@@ -172,6 +172,7 @@ class StepOver(base.StepOverTask):
       self._sl = float("nan")
       self._arena.place_obstacle(physics, random_state, height=0.0)
     self._obstacle = self._arena.obstacle
+    self._obstacle_x = float(self._obstacle["x"])
     if self._strides:   # a stride opened at t = 0, before the obstacle was placed
       self._strides[0]["gap_start_m"] = self.gap(physics)
     self._walk_end_x = float(physics.data.xpos[self._trunk_body, 0]) + WALK_DISTANCE
@@ -193,7 +194,7 @@ class StepOver(base.StepOverTask):
 
   def gap(self, physics):
     """Distance from the right fore toe to the obstacle's near face, m."""
-    return self._obstacle["x"] - self._toe_x(physics)
+    return self._obstacle_x - self._walker.toe_x(physics, names.RIGHT_FORE_INDEX)
 
   def _rf_sole(self, physics):
     return self._walker.sole_load(physics, names.RIGHT_FORE_INDEX)
@@ -214,12 +215,12 @@ class StepOver(base.StepOverTask):
 
   def after_step(self, physics, random_state):
     super().after_step(physics, random_state)
-    self._sim_time = self._time(physics)
+    self._sim_time = self._mjdata.time   # rounded in the record
     if self._fallen:
       self._finish(records.Outcome.FALL)
       return
     if self._phase is None:
-      if physics.data.xpos[self._trunk_body, 0] >= self._walk_end_x:
+      if self._xpos[self._trunk_body, 0] >= self._walk_end_x:
         self._finish(records.Outcome.NONE)
       return
     self._track_reflex_paw(physics)
@@ -230,7 +231,7 @@ class StepOver(base.StepOverTask):
       self._cue[0] = 1.0
       self._standing_gap = gap
       self._standing_toe = self._toe_x(physics)
-      self._rf.reset(standing=True)
+      self._rf.reset(physics, standing=True)
     if gap < 0.05 or self._phase in (TrialPhase.REFLEX, TrialPhase.SETTLE):
       self._check_contact(physics)
     if (self._phase == TrialPhase.SETTLE
@@ -241,7 +242,7 @@ class StepOver(base.StepOverTask):
     """The reflex swing from the RF paw itself: its lift-off after the cue (the gap
     is where it stood), then its touchdown."""
     if self._phase == TrialPhase.CUED:
-      event = self._rf.update(physics)
+      event = self._rf.update()
       if event == base.PawEvent.LIFTOFF:
         self._phase = TrialPhase.REFLEX
         self._gap_at_reflex = self._standing_gap
@@ -250,7 +251,7 @@ class StepOver(base.StepOverTask):
         self._standing_gap = self.gap(physics)
         self._standing_toe = self._toe_x(physics)
     elif self._phase == TrialPhase.REFLEX:
-      if self._rf.update(physics) == base.PawEvent.TOUCHDOWN:
+      if self._rf.update() == base.PawEvent.TOUCHDOWN:
         self._phase = TrialPhase.SETTLE
         self._touchdown_time = self._sim_time
 
@@ -322,7 +323,7 @@ class StepOver(base.StepOverTask):
         outcome=self._outcome or records.Outcome.TIMEOUT, contact=self._contact,
         gap_at_reflex_m=self._gap_at_reflex,
         approach_stride_m=float(np.mean(lengths)) if lengths else float("nan"),
-        sim_time_s=self._sim_time)
+        sim_time_s=records.round_time(self._sim_time, self.physics_timestep))
 
   def trial_record(self):
     """`trial_result()` as a dict of plain values (a row of the trials table)."""

@@ -48,7 +48,7 @@ class Walk(base.StepOverTask):
 
   def after_step(self, physics, random_state):
     super().after_step(physics, random_state)
-    self._sim_time = self._time(physics)
+    self._sim_time = self._mjdata.time   # rounded in the record
     if self._walker.trunk_position(physics)[0] - self._start_x >= self._distance:
       self._done = True
 
@@ -67,7 +67,7 @@ class Walk(base.StepOverTask):
         outcome=records.Outcome.FALL if self._fallen else records.Outcome.NONE,
         contact=records.Contact.NONE, gap_at_reflex_m=float("nan"),
         approach_stride_m=float(np.mean(lengths)) if lengths.size else float("nan"),
-        sim_time_s=self._sim_time)
+        sim_time_s=records.round_time(self._sim_time, self.physics_timestep))
 
   def trial_record(self):
     """`trial_result()` as a dict of plain values (a row of the trials table)."""
