@@ -19,7 +19,7 @@ from stepover_suite import calibration
 from stepover_suite import controllers
 from stepover_suite import suite
 from stepover_suite.controllers import cpg as cpg_lib
-from stepover_suite.tasks import base
+from stepover_suite.tasks import base as task_base
 from stepover_suite.tasks import schedules
 from stepover_suite.tasks import stepover
 
@@ -34,7 +34,7 @@ _MU_REFLEX = flags.DEFINE_float("mu_reflex", None, "RF mu during the reflex swin
 
 
 def sweep(d_trig, step, base, noise, height, cpg_params=None):
-  sl = calibration.nominal_stride("default", base.DEFAULT_PHYSICS_TIMESTEP)
+  sl = calibration.nominal_stride("default", task_base.DEFAULT_PHYSICS_TIMESTEP)
   rows = []
   for offset in np.arange(0.0, sl + 1e-9, step):
     env = suite.stepover_environment(

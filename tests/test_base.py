@@ -34,23 +34,27 @@ def cpg_actions():
 
 
 def _floor_liftoffs(env, actions):
-  """Replays `actions`; returns the task's stride starts and the times at which the
-  LF paw's contact list shows it leaving the floor (no LF-floor contact, paw up)."""
+  """Replays `actions`; returns the task's stride starts and, from the contact list,
+  the times at which the LF paw left the floor for a swing (a stretch without
+  LF-floor contact in which it rises above 3 mm)."""
   ts = env.reset()
   physics, walker = env.physics, env.task.walker
   paw = int(walker.indices(physics).paw_geoms[LF])
   floor = int(physics.bind(env.task.arena.floor).element_id)
-  on_floor, liftoffs = True, []
+  left, liftoffs = None, []
   for action in actions:
     ts = env.step(action)
     g = physics.data.contact.geom
     touching = bool(np.any(((g[:, 0] == paw) & (g[:, 1] == floor))
                            | ((g[:, 1] == paw) & (g[:, 0] == floor))))
     if touching:
-      on_floor = True
-    elif on_floor and walker.paw_height(physics, LF) > base.LIFT_HEIGHT:
-      on_floor = False
-      liftoffs.append(float(physics.data.time))
+      left = None
+      continue
+    if left is None:
+      left = [float(physics.data.time), False]
+    if walker.paw_height(physics, LF) > base.LIFT_HEIGHT and not left[1]:
+      left[1] = True
+      liftoffs.append(left[0])
   return [r["t_start_s"] for r in env.task.stride_records()], liftoffs
 
 
@@ -86,7 +90,7 @@ def test_strides_begin_at_the_lf_liftoffs_seen_in_the_contacts(cpg_actions):
   offset[:, 3 * LF + 1] += 0.05   # LF hip pitch target 2.9° further forward
   starts, liftoffs = _floor_liftoffs(_walk_env(), offset)
   assert len(starts) >= 4
-  for t in starts[1:]:   # the first: LF in the air in the start pose, t = 0
+  for t in starts:
     assert min(abs(np.array(liftoffs) - t)) <= 0.0081, (t, liftoffs)
 
 

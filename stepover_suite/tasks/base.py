@@ -40,8 +40,16 @@ FALL_MIN_UPRIGHT = 0.5
 STAND_HEIGHT = 0.1555
 # Strides at the start of a walk left out of its mean stride (the CPG starts from rest).
 TRANSIENT_STRIDES = 2
-# A paw has lifted off when its sole reads no load and its lowest corner is this high, m.
+# A paw is off the floor when its sole reads no load and its lowest corner is above
+# this height, m (0: no contact with the floor).
+AIR_HEIGHT = 0.0
+# An airborne paw has lifted off (a swing, not the trunk rocking it off the floor for a
+# moment) once it rises this high, m, or travels this far forward, m.
 LIFT_HEIGHT = 0.003
+SWING_TRAVEL = 0.01
+# A paw that touched down less than this long before leaving again bounced, s: its
+# swing goes on (the robot settling onto its paws at the start, a paw glancing off).
+MIN_STANCE = 0.1
 # A sole reading above this is a loaded (standing) paw, N.
 TOUCH_THRESHOLD = 0.05
 
@@ -56,42 +64,69 @@ class PawEvent(enum.IntEnum):
   NONE = 0
   LIFTOFF = 1     # it was standing; now its sole reads no load and it is up
   TOUCHDOWN = 2   # it was lifted; now its sole reads a load
+  BOUNCE = 3      # it left the floor again less than `MIN_STANCE` after touching down
 
 
 class PawTracker:
-  """Lift-offs and touchdowns of one paw, from its sole touch and height only.
+  """Lift-offs and touchdowns of one paw, from its sole touch and position only.
 
-  A paw is standing from a touchdown (sole load > `TOUCH_THRESHOLD`) to a lift-off
-  (no sole load and its lowest corner above `LIFT_HEIGHT`): an unloaded standing paw
-  (the rigid trunk rocks onto two or three paws) does not lift off.
+  A standing paw lifts off when it leaves the floor (no sole load, its lowest corner
+  above `AIR_HEIGHT`) and then, before touching down again, rises above
+  `LIFT_HEIGHT` or travels `SWING_TRAVEL` forward: the rigid trunk rocks standing paws
+  off the floor for up to ≈ 0.1 s and 2.5 mm (docs/decisions.md, "Strides"). The
+  lift-off's time and place are those of the moment the paw left the floor
+  (`air_start`). It touches down at its next sole load; leaving the floor again
+  within `MIN_STANCE` is a bounce, not a new lift-off.
   """
 
   def __init__(self, walker, leg):
     self._walker, self._leg = walker, int(leg)
     self.standing = True
-    self._physics = None
-    self._sensordata = None
-    self._sole = None
+    self.air_start = None   # (time s, toe x m, trunk x m) when the paw left the floor
+    self._touchdown = -np.inf
+    self._physics = self._sensordata = self._mjdata = self._xpos = None
+    self._sole = self._trunk = None
 
-  def reset(self, physics, standing=None):
-    """Starts standing or not: as given, or from the paw's height in `physics`."""
+  def reset(self, physics, standing=True):
+    """Starts standing or not, on `physics`; None: from the paw's height there."""
     views = self._walker.indices(physics)
-    self._physics, self._sensordata = physics, views.sensordata
-    self._sole = int(views.sole_adr[self._leg])
+    self._physics, self._sensordata, self._xpos = physics, views.sensordata, views.xpos
+    self._mjdata = physics.data.ptr
+    self._sole, self._trunk = int(views.sole_adr[self._leg]), views.trunk_body
     if standing is None:
-      standing = self._walker.paw_height(physics, self._leg) <= LIFT_HEIGHT
+      standing = self._walker.paw_height(physics, self._leg) <= AIR_HEIGHT
     self.standing = bool(standing)
+    self.air_start = None if self.standing else self._where()
+    self._touchdown = -np.inf
+
+  def _where(self):
+    return (float(self._mjdata.time), self._walker.toe_x(self._physics, self._leg),
+            float(self._xpos[self._trunk, 0]))
 
   def update(self):
     """The `PawEvent` of the physics state now (of the physics given to `reset`)."""
     loaded = self._sensordata[self._sole] > TOUCH_THRESHOLD
-    if self.standing:
-      if not loaded and self._walker.paw_height(self._physics, self._leg) > LIFT_HEIGHT:
-        self.standing = False
-        return PawEvent.LIFTOFF
-    elif loaded:
-      self.standing = True
-      return PawEvent.TOUCHDOWN
+    if not self.standing:
+      if loaded:
+        self.standing = True
+        self._touchdown = float(self._mjdata.time)
+        return PawEvent.TOUCHDOWN
+      return PawEvent.NONE
+    if loaded:
+      self.air_start = None
+      return PawEvent.NONE
+    height = self._walker.paw_height(self._physics, self._leg)
+    if height <= AIR_HEIGHT:
+      self.air_start = None
+      return PawEvent.NONE
+    if self.air_start is None:
+      self.air_start = self._where()
+    if height > LIFT_HEIGHT or (self._walker.toe_x(self._physics, self._leg)
+                                - self.air_start[1] >= SWING_TRAVEL):
+      self.standing = False
+      if self.air_start[0] - self._touchdown < MIN_STANCE - 1e-9:
+        return PawEvent.BOUNCE
+      return PawEvent.LIFTOFF
     return PawEvent.NONE
 
 
@@ -249,11 +284,11 @@ class StepOverTask(composer.Task):
     self._strides = []
     self._cue[:] = 0.0
     physics.forward()
-    # An LF paw in the air in the start pose (the walking posture has LF at its swing
-    # onset) begins the first stride at t = 0.
-    self._lf.reset(physics)
+    # The first stride begins at LF's first lift-off; a start pose with LF in the air
+    # (its swing onset) is one, at t = 0.
+    self._lf.reset(physics, standing=None)
     if not self._lf.standing:
-      self._open_stride(physics)
+      self._open_stride(physics, self._lf.air_start)
 
   def _place_walker(self, physics):
     """Puts the walker in the start pose at `start_x`, at rest."""
@@ -282,26 +317,25 @@ class StepOverTask(composer.Task):
       self._fallen = True
     if self._lf.update() == PawEvent.LIFTOFF:
       if self._strides:
-        self._close_stride(physics)
-      self._open_stride(physics)
+        self._close_stride(physics, self._lf.air_start)
+      self._open_stride(physics, self._lf.air_start)
 
   # -- Strides: from one LF paw lift-off to the next --------------------------------
 
-  def _open_stride(self, physics):
+  def _open_stride(self, physics, where):
+    """A stride begins at `where` = (time s, LF toe x m, trunk x m), a lift-off."""
+    del physics
     self._strides.append({
         "stride": len(self._strides),
-        "t_start_s": self._time(physics),
-        "x_start_m": float(self._xpos[self._trunk_body, 0]),
+        "t_start_s": records.round_time(where[0], self._physics_timestep),
+        "x_start_m": where[2],
     })
 
-  def _close_stride(self, physics):
+  def _close_stride(self, physics, where):
+    del physics
     row = self._strides[-1]
-    row["t_end_s"] = self._time(physics)
-    row["stride_length_m"] = float(self._xpos[self._trunk_body, 0]) - row["x_start_m"]
-
-  def _time(self, physics):
-    """Simulated time, s, rounded to the physics step."""
-    return records.round_time(float(physics.data.time), self._physics_timestep)
+    row["t_end_s"] = records.round_time(where[0], self._physics_timestep)
+    row["stride_length_m"] = where[2] - row["x_start_m"]
 
   def should_terminate_episode(self, physics):
     return self._fallen

@@ -156,7 +156,7 @@ class StepOver(base.StepOverTask):
     self._index += 1
     trial = self.current_trial
     self.set_gait(trial.gait)
-    # The phase first: the base opens the first stride, which records its gap.
+    # The phase first: the base may open the first stride, which records its gap.
     self._phase = TrialPhase.APPROACH if trial.has_obstacle else None
     self._obstacle, self._obstacle_x = {"x": np.inf}, np.inf
     super().initialize_episode(physics, random_state)
@@ -199,8 +199,8 @@ class StepOver(base.StepOverTask):
   def _rf_sole(self, physics):
     return self._walker.sole_load(physics, names.RIGHT_FORE_INDEX)
 
-  def _close_stride(self, physics):
-    super()._close_stride(physics)
+  def _close_stride(self, physics, where):
+    super()._close_stride(physics, where)
     row = self._strides[-1]
     row["in_approach"] = bool(
         self._phase in (TrialPhase.APPROACH, TrialPhase.CUED)
@@ -208,9 +208,9 @@ class StepOver(base.StepOverTask):
     if row["in_approach"]:
       self._approach_lengths.append(row["stride_length_m"])
 
-  def _open_stride(self, physics):
-    super()._open_stride(physics)
-    if self._phase is not None:
+  def _open_stride(self, physics, where):
+    super()._open_stride(physics, where)
+    if self._phase is not None:   # the RF toe's gap now (it stands while LF lifts)
       self._strides[-1]["gap_start_m"] = self.gap(physics)
 
   def after_step(self, physics, random_state):
