@@ -4,9 +4,11 @@ Sweeps where the right fore paw stands when the cue comes, i.e. the gap between 
 obstacle at the reflex swing, across a whole stride in `--step` steps (≤ 5 mm), by
 moving the start distance. For each run it prints the gap at the reflex, the outcome,
 the simulator's first RF-obstacle contact (and whether the paw was still in the air),
-and the δ the `learning` controller raises from its touch sensors. Then: the clean
-window's width (share of a stride), whether every contact in the air gave δ = −1 and
-every contact after placement δ = +1, and whether any run ended `short`.
+and the δ the `learning` controller raises from its touch sensors ("air": the contact
+came before the RF paw's touchdown, in the task's physics-only view). Then: the clean
+window's width (share of a stride), whether every collision from closer than the window
+gave δ = −1 and every one from farther δ = +1 (0 for a sole landing on the bar, which
+no side touch reports), and whether any run ended `short`.
 
   python benchmarks/reflex_calibration.py [--d_trig=0.095] [--step=0.003] [--noise]
 """
@@ -72,17 +74,20 @@ def main(argv):
   gaps = np.array([r["gap"] for r in rows])
   clean = gaps[[r["outcome"] == "clean" for r in rows]]
   width = (clean.max() - clean.min() + _STEP.value) if clean.size else 0.0
-  agree = all((r["delta"] == -1) if r["in_air"] else (r["delta"] in (1, 0))
-              for r in rows if r["contact"] != "none")
-  placed_plus = all(r["delta"] == 1 for r in rows
-                    if r["contact"] in ("fore", "back") and not r["in_air"])
+  # The signal's sign by the side of the clean window the gap is on: too close,
+  # shorten (−1); too far, lengthen (+1). A sole landing on the bar gives 0 by design.
+  low, high = (clean.min(), clean.max()) if clean.size else (np.inf, -np.inf)
+  collisions = [r for r in rows if r["outcome"] == "collision"]
+  close_minus = all(r["delta"] == -1 for r in collisions if r["gap"] < low)
+  far_plus = all(r["delta"] in (1, 0) for r in collisions if r["gap"] > high)
+  far_zero = sum(r["delta"] == 0 for r in collisions if r["gap"] > high)
   shorts = sum(r["outcome"] == "short" for r in rows)
   print(f"\nclean window: {clean.min() * 100 if clean.size else float('nan'):.2f}-"
         f"{clean.max() * 100 if clean.size else float('nan'):.2f} cm, width "
         f"{width * 100:.2f} cm = {width / sl:.2f} of a stride (target <= 0.25)")
-  print(f"contacts in the air all gave delta = -1 (and after placement never -1): "
-        f"{'yes' if agree else 'NO'}; fore/back contacts after placement all gave "
-        f"delta = +1: {'yes' if placed_plus else 'NO'}")
+  print(f"collisions closer than the window all gave delta = -1: "
+        f"{'yes' if close_minus else 'NO'}; farther, +1 (or 0 for a sole landing on the "
+        f"bar, {far_zero} such): {'yes' if far_plus else 'NO'}")
   print(f"'short' outcomes: {shorts} (target 0)")
 
 

@@ -38,15 +38,18 @@ _REPEATS = flags.DEFINE_integer("repeats", 3, "Runs of each measurement; best ke
 _SIM_SECONDS = flags.DEFINE_float("sim_seconds", 20.0, "Simulated seconds per run.")
 
 
-def record_walk(env, ctrl, sim_seconds):
-  """Initial state and the applied controls of each control step of a walk."""
+def record(env, ctrl, sim_seconds=None):
+  """Initial state and the applied controls of each control step of an episode (the
+  first `sim_seconds` of it, if given)."""
   ts = env.reset()
   ctrl.begin_trial()
   model = env.physics.model._model  # pylint: disable=protected-access
   start = mujoco.MjData(model)
   mujoco.mj_copyData(start, model, env.physics.data._data)  # pylint: disable=protected-access
+  steps = (np.inf if sim_seconds is None
+           else int(round(sim_seconds / env.control_timestep())))
   controls = []
-  for _ in range(int(round(sim_seconds / env.control_timestep()))):
+  while len(controls) < steps and not ts.last():
     ts = env.step(ctrl.step(ts))
     controls.append(env.physics.data.ctrl.copy())
   return start, np.array(controls)
@@ -108,21 +111,8 @@ def _learning_trial():
     ts = env.step(ctrl.step(ts))
   saved = os.path.join(tempfile.mkdtemp(), "learner.npz")
   ctrl.save(saved)
-  start, controls, sim = _record_trial(env, ctrl)
-  return env, ctrl, saved, start, controls, sim
-
-
-def _record_trial(env, ctrl):
-  ts = env.reset()
-  ctrl.begin_trial()
-  model = env.physics.model._model  # pylint: disable=protected-access
-  start = mujoco.MjData(model)
-  mujoco.mj_copyData(start, model, env.physics.data._data)  # pylint: disable=protected-access
-  controls = []
-  while not ts.last():
-    ts = env.step(ctrl.step(ts))
-    controls.append(env.physics.data.ctrl.copy())
-  return start, np.array(controls), len(controls) * env.control_timestep()
+  start, controls = record(env, ctrl)
+  return env, ctrl, saved, start, controls, len(controls) * env.control_timestep()
 
 
 def learning_trial(env, ctrl, saved):
@@ -143,7 +133,7 @@ def main(argv):
   lenv, lctrl, saved, lstart, lcontrols, lsim = _learning_trial()
   env, ctrl = _walk_env()
   env0, ctrl0 = _walk_env(fuse=False)
-  start, controls = record_walk(env, ctrl, _SIM_SECONDS.value)
+  start, controls = record(env, ctrl, _SIM_SECONDS.value)
   stand = max(bare_mujoco(env, start, sim_seconds=_SIM_SECONDS.value)
               for _ in range(_REPEATS.value))
   bare, full, unfused, lbare, lfull = 0.0, 0.0, 0.0, 0.0, 0.0

@@ -223,8 +223,11 @@ class StepOver(base.StepOverTask):
       if self._xpos[self._trunk_body, 0] >= self._walk_end_x:
         self._finish(records.Outcome.NONE)
       return
-    self._track_reflex_paw(physics)
     gap = self.gap(physics)
+    # Contacts first: a paw that lands on the obstacle touched it from the air.
+    if gap < 0.05 or self._phase in (TrialPhase.REFLEX, TrialPhase.SETTLE):
+      self._check_contact(physics)
+    self._track_reflex_paw(physics)
     if (self._phase == TrialPhase.APPROACH and gap <= self._d_trig
         and self._rf_sole(physics) > TOUCH_THRESHOLD):
       self._phase = TrialPhase.CUED
@@ -232,8 +235,6 @@ class StepOver(base.StepOverTask):
       self._standing_gap = gap
       self._standing_toe = self._toe_x(physics)
       self._rf.reset(physics, standing=True)
-    if gap < 0.05 or self._phase in (TrialPhase.REFLEX, TrialPhase.SETTLE):
-      self._check_contact(physics)
     if (self._phase == TrialPhase.SETTLE
         and self._sim_time - self._touchdown_time >= self._settle - 1e-9):
       self._finish(self._placement_outcome(physics))
