@@ -1,30 +1,38 @@
-"""Figures (Figs. 6-12) and REPORT.md of a `stepover_suite.reproduce` directory.
+"""Figures and REPORT.md from the tables of a run or of a reproduce directory.
 
-  python analysis/make_figures.py RUN_DIR [--scale=1.0] [--repeats=5]
+  python analysis/make_figures.py DIR
 
-Reads the per-task tables under RUN_DIR (one sub-directory per task, as written by
-`python -m stepover_suite.run` or `reproduce`) and writes RUN_DIR/figures/*.png and
-RUN_DIR/REPORT.md. Tasks that were not run are skipped.
+DIR is either
+- a run directory of `python -m stepover_suite.run` (run.json, trials.parquet): writes
+  DIR/figures/trials.png (the gap at the reflex per trial, outcomes and signals) and,
+  if the run traced a cell, cell_trace.png and activation_patterns.png; or
+- a reproduce directory of `python -m stepover_suite.reproduce` (one run directory per
+  task): writes the paper's figures that its tasks support to DIR/figures/ and
+  DIR/REPORT.md, whose header (repeats, trials) is read from the tables.
+Anything else is refused with what it needs. Needs `pip install ".[figures]"`.
 """
 
+import os
 import sys
 
 from absl import app
-from absl import flags
 
 from stepover_suite import reproduce
-
-_SCALE = flags.DEFINE_float("report_scale", 1.0, "Trial-count scale noted in REPORT.md.")
-_REP = flags.DEFINE_integer("report_repeats", 5, "Repeats noted in REPORT.md.")
 
 
 def main(argv):
   if len(argv) != 2:
-    raise app.UsageError("usage: make_figures.py RUN_DIR")
-  made = reproduce.make_figures(argv[1])
-  report = reproduce.write_report(argv[1], _SCALE.value, _REP.value)
-  print("\n".join(made + [report]))
+    raise app.UsageError("usage: python analysis/make_figures.py DIR (a run or a "
+                         "reproduce directory)")
+  path = argv[1]
+  try:
+    made = reproduce.make_figures(path)
+    if not reproduce.is_run_dir(path):
+      made.append(reproduce.write_report(path))
+  except (FileNotFoundError, ValueError) as e:
+    sys.exit(f"make_figures: {e}")
+  print("\n".join(os.path.relpath(p) for p in made))
 
 
 if __name__ == "__main__":
-  sys.exit(app.run(main))
+  app.run(main)

@@ -29,6 +29,7 @@ from absl import app
 from absl import flags
 
 from stepover_suite import experiment
+from stepover_suite import suite
 from stepover_suite.controllers import params as params_lib
 from stepover_suite.tasks import base
 
@@ -134,6 +135,29 @@ def summarize_paired(table):
         "(target >= 3 of 5)")
 
 
+def summarize_blocks(table, block=50):
+  """Any other task: per seed, signals and clean share in each block of obstacle trials."""
+  task = table["task"].iloc[0]
+  print(f"\n{task} (learning): per {block} obstacle trials, signals / clean %, per seed")
+  group = table[(table["controller"] == "learning") & (table["obstacle_height_m"] > 0)]
+  for seed, runs in group.groupby("seed"):
+    cells = []
+    for start in range(0, len(runs), block):
+      b = runs.iloc[start:start + block]
+      cells.append(f"{int((b['delta'] != 0).sum())}/{100 * (b['outcome'] == 'clean').mean():.0f}%")
+    print(f"  seed {seed}: " + "  ".join(cells))
+
+
+_SUMMARIES = {"single_ap": summarize_single_ap, "psl_sweep": summarize_psl_sweep,
+              "paired_disjoint": summarize_paired}
+
+
+@flags.validator("tasks", message="--tasks must name tasks of the stepover domain "
+                 "other than walk")
+def _check_tasks(values):
+  return all(t in suite.TASKS_BY_DOMAIN[suite.DOMAIN] and t != "walk" for t in values)
+
+
 def main(argv):
   del argv
   params = parse_fields(_PARAM.value, params_lib.LearningParams, "--param")
@@ -153,8 +177,7 @@ def main(argv):
   for task, parts in tables.items():
     table = pd.concat(parts, ignore_index=True)
     table.to_csv(os.path.join(_OUT.value, f"{task}.csv"), index=False)
-    {"single_ap": summarize_single_ap, "psl_sweep": summarize_psl_sweep,
-     "paired_disjoint": summarize_paired}[task](table)
+    _SUMMARIES.get(task, summarize_blocks)(table)
 
 
 if __name__ == "__main__":

@@ -21,8 +21,10 @@ import pandas as pd
 from absl import app
 
 from stepover_suite import controllers
+from stepover_suite import executors
 from stepover_suite import experiment
 from stepover_suite import records
+from stepover_suite import rendering
 from stepover_suite import suite
 from stepover_suite import video
 from stepover_suite.controllers import learning
@@ -310,8 +312,16 @@ def _git_revision():
     return None
 
 
-def prepare_output(output_dir, run_flags, resume):
-  """Creates the run's directory and run.json, or checks them on --resume."""
+def prepare_output(output_dir, run_flags, resume, create=True):
+  """Creates the run's directory and run.json, or checks them on --resume.
+
+  Args:
+    output_dir, run_flags, resume: the run's directory, flags and --resume.
+    create: False: only check (a new run's directory is not created).
+
+  Returns:
+    Whether the directory holds a new run (False: a resumed one).
+  """
   meta_path = os.path.join(output_dir, "run.json")
   if os.path.exists(output_dir) and os.listdir(output_dir):
     if not resume:
@@ -327,7 +337,9 @@ def prepare_output(output_dir, run_flags, resume):
       raise app.UsageError(f"--resume with other flags than the run in {output_dir!r}: "
                            + ", ".join(f"{k}: was {a!r}, now {b!r}"
                                        for k, (a, b) in differ.items()))
-    return
+    return False
+  if not create:
+    return True
   os.makedirs(output_dir, exist_ok=True)
   meta = {"flags": run_flags, "versions": _versions(), "git_revision": _git_revision(),
           "repeat_seeds": repeat_seeds(run_flags["seed"], run_flags["repeats"])}
@@ -335,6 +347,26 @@ def prepare_output(output_dir, run_flags, resume):
   with open(tmp, "w") as f:
     json.dump(meta, f, indent=2)
   os.replace(tmp, meta_path)
+  return True
+
+
+def _discard_if_empty(output_dir):
+  """Removes a run directory this session created if no repeat was written to it,
+  so that a plain rerun is not refused."""
+  if done_repeats(output_dir):
+    return
+  parts = os.path.join(output_dir, "parts")
+  if os.path.isdir(parts):
+    for name in os.listdir(parts):
+      if name.endswith((".progress", ".tmp")):
+        os.remove(os.path.join(parts, name))
+    if not os.listdir(parts):
+      os.rmdir(parts)
+  meta = os.path.join(output_dir, "run.json")
+  if set(os.listdir(output_dir)) <= {"run.json"}:
+    if os.path.exists(meta):
+      os.remove(meta)
+    os.rmdir(output_dir)
 
 
 class _Progress:
@@ -393,22 +425,6 @@ class _Progress:
           file=sys.stderr, flush=True)
 
 
-def _executor(kind, workers, scheduler):
-  if kind == "process":
-    return concurrent.futures.ProcessPoolExecutor(workers), None
-  try:
-    from dask import distributed  # pylint: disable=g-import-not-at-top
-  except ImportError:
-    raise app.UsageError("--executor=dask needs dask.distributed: pip install "
-                         "'stepover_suite[cluster]'") from None
-  if scheduler:
-    client = distributed.Client(scheduler)
-  else:
-    client = distributed.Client(distributed.LocalCluster(
-        n_workers=workers, threads_per_worker=1, processes=True))
-  return client.get_executor(), client
-
-
 def _jobs(spec, output_dir):
   seeds = repeat_seeds(spec.seed, spec.repeats)
   finished = done_repeats(output_dir)
@@ -417,6 +433,43 @@ def _jobs(spec, output_dir):
                     spec.base_distance, spec.trace_cell, spec.video_trials,
                     os.path.join(output_dir, "videos"), _progress_path(output_dir, r))
           for r in range(spec.repeats) if r not in finished]
+
+
+def _run_jobs(batches, pool):
+  """Submits every missing repeat of `batches` to `pool` and writes each as it ends."""
+  jobs = [(output_dir, job) for spec, output_dir in batches
+          for job in _jobs(spec, output_dir)]
+  # Schedule lengths (for the time left): building an environment is cheap, and every
+  # repeat of a batch has the same number of trials.
+  lengths = {}
+  for output_dir, job in jobs:
+    if output_dir not in lengths:
+      lengths[output_dir] = _environment(job).task.num_trials
+  progress = _Progress({(output_dir, job.repeat): lengths[output_dir]
+                        for output_dir, job in jobs})
+  pending = {}
+  try:
+    pending = {pool.submit(run_repeat, job): (output_dir, job) for output_dir, job in jobs}
+    while pending:
+      done, _ = concurrent.futures.wait(
+          pending, timeout=2.0, return_when=concurrent.futures.FIRST_COMPLETED)
+      for future in done:
+        output_dir, job = pending.pop(future)
+        tables = future.result()
+        write_repeat(output_dir, job.repeat, tables)
+        progress.finish((output_dir, job.repeat), tables[0])
+        if os.path.exists(job.progress_path):
+          os.remove(job.progress_path)
+      progress.poll()
+  except KeyboardInterrupt:
+    sys.stderr.write(f"\n[stepover run] interrupted: finished repeats are kept, "
+                     f"{len(pending)} not written; rerun with --resume.\n")
+    raise
+  finally:
+    # On any early exit, the repeats not yet started are dropped: shutdown(wait=True)
+    # would otherwise run them all, for results nobody writes.
+    for future in pending:
+      future.cancel()
 
 
 def run_batches(batches, resume=False, workers=1, executor="process", scheduler=None):
@@ -432,47 +485,28 @@ def run_batches(batches, resume=False, workers=1, executor="process", scheduler=
     The merged trials table of each batch, in order.
   """
   batches = [(as_spec(spec), output_dir) for spec, output_dir in batches]
-  for spec, output_dir in batches:
-    prepare_output(output_dir, spec.as_flags(), resume)
-  jobs = [(output_dir, job) for spec, output_dir in batches
-          for job in _jobs(spec, output_dir)]
-  # Schedule lengths (for the time left): building an environment is cheap, and every
-  # repeat of a batch has the same number of trials.
-  lengths = {}
-  for output_dir, job in jobs:
-    if output_dir not in lengths:
-      lengths[output_dir] = _environment(job).task.num_trials
-  progress = _Progress({(output_dir, job.repeat): lengths[output_dir]
-                        for output_dir, job in jobs})
-  if jobs:
-    pool, client = _executor(executor, workers, scheduler)
-    pending = {}
-    try:
-      pending = {pool.submit(run_repeat, job): (output_dir, job)
-                 for output_dir, job in jobs}
-      while pending:
-        done, _ = concurrent.futures.wait(
-            pending, timeout=2.0, return_when=concurrent.futures.FIRST_COMPLETED)
-        for future in done:
-          output_dir, job = pending.pop(future)
-          tables = future.result()
-          write_repeat(output_dir, job.repeat, tables)
-          progress.finish((output_dir, job.repeat), tables[0])
-          if os.path.exists(job.progress_path):
-            os.remove(job.progress_path)
-        progress.poll()
-    except KeyboardInterrupt:
-      sys.stderr.write(f"\n[stepover run] interrupted: finished repeats are kept, "
-                       f"{len(pending)} not written; rerun with --resume.\n")
-      raise
-    finally:
-      # On any early exit, the repeats not yet started are dropped: shutdown(wait=True)
-      # would otherwise run them all, for results nobody writes.
-      for future in pending:
-        future.cancel()
-      pool.shutdown(wait=True)
-      if client is not None:
-        client.close()
+  if scheduler and executor != "dask":
+    raise app.UsageError("--scheduler needs --executor=dask.")
+  for spec, output_dir in batches:   # refusals first: nothing started, nothing written
+    prepare_output(output_dir, spec.as_flags(), resume, create=False)
+  try:
+    pool, client = executors.make(executor, workers, scheduler)
+  except (executors.ExecutorError, ValueError) as e:
+    raise app.UsageError(str(e)) from None
+  created = []
+  try:
+    for spec, output_dir in batches:
+      if prepare_output(output_dir, spec.as_flags(), resume):
+        created.append(output_dir)
+    _run_jobs(batches, pool)
+  except BaseException:
+    for output_dir in created:   # a run that failed before writing anything
+      _discard_if_empty(output_dir)
+    raise
+  finally:
+    pool.shutdown(wait=True)
+    if client is not None:
+      client.close()
   tables = []
   for spec, output_dir in batches:
     merge(output_dir, spec.repeats)

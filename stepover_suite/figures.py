@@ -209,3 +209,45 @@ def fig12_changes(gait_trials, size_trials, path):
                     "through the gait changes; opening walk left out", fontsize=9)
   axes[2].set_xlabel("trial")
   return _save(fig, path)
+
+
+_OUTCOME_STYLE = {"clean": ("tab:green", "o"), "collision": ("tab:red", "x"),
+                  "short": ("tab:orange", "v"), "fall": ("black", "s"),
+                  "timeout": ("gray", "d")}
+
+
+def trial_curve(trials, path, window=(None, None)):
+  """Any task: the gap at the reflex per obstacle trial (one line per repeat), each
+  point marked by its outcome, learning signals δ as arrows; the clean window shaded
+  if given as `window` = (low, high), m."""
+  plt = _plt()
+  fig, ax = plt.subplots(figsize=(8, 3.6))
+  obstacle = trials[trials["obstacle_height_m"] > 0].sort_values(["repeat", "trial"])
+  if window[0] is not None:
+    ax.axhspan(100 * window[0], 100 * window[1], color="tab:green", alpha=0.12, lw=0,
+               label="clean window")
+  for repeat, t in obstacle.groupby("repeat"):
+    ax.plot(t["trial"], 100 * t["gap_at_reflex_m"], color="0.6", lw=0.8, zorder=1)
+    for outcome, (color, marker) in _OUTCOME_STYLE.items():
+      o = t[t["outcome"] == outcome]
+      if len(o):
+        ax.scatter(o["trial"], 100 * o["gap_at_reflex_m"], c=color, marker=marker, s=22,
+                   zorder=2, label=outcome if repeat == obstacle["repeat"].min() else None)
+    signals = t[t["delta"] != 0]
+    # δ = −1 shortens the approach's strides, so the next gap is larger: the arrow
+    # points where the gap is sent.
+    ax.quiver(signals["trial"], 100 * signals["gap_at_reflex_m"],
+              np.zeros(len(signals)), -0.4 * signals["delta"], angles="xy",
+              scale_units="xy", scale=1, color="tab:blue", width=0.004, zorder=3,
+              label="δ (arrow: where it sends the gap)"
+              if repeat == obstacle["repeat"].min() and len(signals) else None)
+  gaps = 100 * obstacle["gap_at_reflex_m"]
+  if len(gaps.dropna()):
+    ax.set_ylim(gaps.min() - 0.6, gaps.max() + 0.6)
+  ax.set_xlabel("trial")
+  ax.set_ylabel("gap at the reflex (cm)")
+  task = trials["task"].iloc[0] if len(trials) else ""
+  ax.set_title(f"{task}: toe-to-bar gap when the right fore paw lifted for the step-over",
+               fontsize=9)
+  ax.legend(fontsize=7, loc="best")
+  return _save(fig, path)

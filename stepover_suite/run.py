@@ -12,22 +12,27 @@ Outputs in `--output_dir`: `trials.parquet`, `strides.parquet`, with `--trace_ce
 also `traces.parquet` (one cell through the layers, per stride) and `patterns.parquet`
 (each trial's activation pattern: the cells that fired, and how often), and `run.json`
 (flags, versions, git revision, per-repeat seeds); with `--video_trials=3,10` an mp4
-of trials 3 and 10 of every repeat in `videos/` (offscreen, `MUJOCO_GL=egl` unless set;
-needs `pip install "stepover_suite[video]"`).
+of trials 3 and 10 of every repeat in `videos/` (offscreen: EGL, or else OSMesa, loaded
+when a repeat starts filming; needs `pip install "stepover_suite[video]"`).
 Progress (trials done, clean rate so far, time left) goes to stderr every few seconds.
 An existing output directory is never overwritten: use `--resume` or a new directory.
 """
 
 import os
+import sys
 
-# Offscreen rendering for --video_trials; dm_control reads this when first imported.
-os.environ.setdefault("MUJOCO_GL", "egl")
+from stepover_suite import rendering
+
+# Before dm_control is imported: no display and MUJOCO_GL unset → nothing rendering-
+# related is tried until a trial is filmed (`rendering`).
+rendering.quiet_default()
 
 # pylint: disable=g-import-not-at-top,wrong-import-position
 from absl import app
 from absl import flags
 
 from stepover_suite import batch
+from stepover_suite import cli
 from stepover_suite import controllers
 from stepover_suite import suite
 from stepover_suite import video
@@ -43,8 +48,8 @@ flags.DEFINE_integer("seed", 0, "Root seed of the run.", lower_bound=0)
 flags.DEFINE_integer("workers", os.cpu_count() or 1, "Parallel repeats.", lower_bound=1)
 flags.DEFINE_enum("executor", "process", ["process", "dask"],
                   "`process`: one machine; `dask`: a dask.distributed cluster.")
-flags.DEFINE_string("scheduler", None, "dask scheduler address (default: a local "
-                    "cluster).")
+flags.DEFINE_string("scheduler", None, "dask scheduler address, with --executor=dask "
+                    "(default: a local cluster).")
 flags.DEFINE_string("output_dir", None, "Directory of the tables.")
 flags.DEFINE_bool("resume", False, "Continue the run in --output_dir.")
 flags.DEFINE_string("trace_cell", None, "Write traces.parquet for this cell, 'i,j' "
@@ -75,6 +80,12 @@ def _check_trace_cell(value):
   return True
 
 
+@flags.multi_flags_validator(["scheduler", "executor"],
+                             message="--scheduler needs --executor=dask")
+def _check_scheduler(values):
+  return not values["scheduler"] or values["executor"] == "dask"
+
+
 def main(argv):
   if len(argv) > 1:
     raise app.UsageError(f"Unexpected arguments: {argv[1:]}")
@@ -84,8 +95,11 @@ def main(argv):
     spec = batch.BatchSpec.from_flags({k: getattr(FLAGS, k) for k in batch.RUN_FLAGS})
   except ValueError as e:
     raise app.UsageError(str(e)) from None
-  trials = batch.run_batch(spec, FLAGS.output_dir, FLAGS.resume, FLAGS.workers,
-                           FLAGS.executor, FLAGS.scheduler)
+  try:
+    trials = batch.run_batch(spec, FLAGS.output_dir, FLAGS.resume, FLAGS.workers,
+                             FLAGS.executor, FLAGS.scheduler)
+  except rendering.RenderingError as e:
+    sys.exit(f"stepover run: {e}")
   obstacle = trials[trials["obstacle_height_m"] > 0]
   clean = (f"clean {100 * (obstacle['outcome'] == 'clean').mean():.1f}% of "
            f"{len(obstacle)} obstacle trials" if len(obstacle) else "no obstacle trials")
@@ -94,6 +108,7 @@ def main(argv):
 
 
 def console_main():
+  cli.adopt_flags_for_help(__name__)
   app.run(main)
 
 

@@ -31,7 +31,27 @@ _WALK_TIME_LIMIT = 120.0   # s: 2 m at the shortest stride (μ = 16, ≈ 2.3 cm/
 TASKS = containers.TaggedTasks()
 
 
+def _check_random(random):
+  """`random` as `composer.Environment` takes it; ValueError for anything else."""
+  if random is None or isinstance(random, np.random.RandomState):
+    return random
+  if isinstance(random, (int, np.integer)) and not isinstance(random, bool) and (
+      0 <= random < 2**32):
+    return int(random)
+  raise ValueError(f"random must be a seed (an int in [0, 2**32)), a "
+                   f"numpy.random.RandomState or None, got {random!r}.")
+
+
+def _check_time_limit(time_limit):
+  if isinstance(time_limit, bool) or not isinstance(time_limit, (int, float)) or not (
+      time_limit > 0):
+    raise ValueError(f"time_limit must be a positive number of seconds (or inf), got "
+                     f"{time_limit!r}.")
+  return float(time_limit)
+
+
 def _environment(task, random, time_limit, environment_kwargs):
+  random, time_limit = _check_random(random), _check_time_limit(time_limit)
   kwargs = dict(environment_kwargs or {})
   kwargs.setdefault("time_limit", time_limit)
   kwargs.setdefault("strip_singleton_obs_buffer_dim", True)
@@ -74,7 +94,8 @@ _TRIAL_TIME_LIMIT = 120.0   # s: 2 m + a stride at the shortest adapted stride
 
 def _schedule_rng(random):
   """The schedule's generator: from the task seed when it is an int."""
-  if isinstance(random, (int, np.integer)):
+  random = _check_random(random)
+  if isinstance(random, int):
     return np.random.default_rng(int(random))
   if isinstance(random, np.random.RandomState):
     return np.random.default_rng(random.randint(2**31))

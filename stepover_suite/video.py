@@ -5,14 +5,17 @@ recorder = video.TrialRecorder({3, 10}, "runs/n6/videos", repeat=0)
 experiment.run_trials(env, ctrl, recorder=recorder)   # writes repeat00000_trial00003.mp4 …
 ```
 
-Rendering needs an OpenGL backend without a screen: set `MUJOCO_GL=egl` (or `osmesa`)
-before dm_control is imported (`python -m stepover_suite.run` does so when unset). The
-mp4 is written by imageio's ffmpeg plugin: `pip install "stepover_suite[video]"`.
+Rendering needs an offscreen OpenGL backend: `rendering.ensure_offscreen()` loads EGL
+(or else OSMesa) when the first trial is filmed, and says in one line what to install
+if neither starts. The mp4 is written by imageio's ffmpeg plugin:
+`pip install "stepover_suite[video]"`.
 Rendering reads the physics and never changes it, so a recorded trial's rows are those
 of an unrecorded one (tests/test_video.py).
 """
 
 import os
+
+from stepover_suite import rendering
 
 DEFAULT_FPS = 30.0        # frames per simulated second (rounded to whole control steps)
 DEFAULT_SIZE = (320, 480)  # (height, width), pixels
@@ -69,6 +72,7 @@ class TrialRecorder:
     except ImportError:
       raise ImportError("Videos need imageio and imageio-ffmpeg: pip install "
                         "'stepover_suite[video]'") from None
+    rendering.ensure_offscreen()
     os.makedirs(self.directory, exist_ok=True)
     every = max(1, int(round(1.0 / (self.fps * env.control_timestep()))))
     path = self.path(trial)
@@ -90,7 +94,12 @@ class _Writer:
   def frame(self, physics):
     if self._count % self._every == 0:
       height, width = self._size
-      self._writer.append_data(physics.render(height, width, camera_id=self._camera))
+      try:
+        image = physics.render(height, width, camera_id=self._camera)
+      except Exception as e:  # pylint: disable=broad-except
+        self._writer.close()
+        raise rendering.render_error(e) from None
+      self._writer.append_data(image)
     self._count += 1
 
   def close(self):

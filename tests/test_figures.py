@@ -1,6 +1,8 @@
 """Each figure function makes a non-empty PNG from a small table; REPORT.md is written."""
 
 import os
+import subprocess
+import sys
 
 import numpy as np
 import pandas as pd
@@ -87,5 +89,32 @@ def test_report_and_figures_from_a_run_directory(tmp_path):
   assert sorted(os.path.basename(p) for p in made) == [
       "fig10_signals_per_psl.png", "fig11_random_psl.png", "fig6_cell_trace.png"]
   assert all(os.path.getsize(p) > 1000 for p in made)
-  report = open(reproduce.write_report(str(tmp_path), 1.0, 2)).read()
+  report = open(reproduce.write_report(str(tmp_path))).read()
   assert "| Fig. 5 |" in report and "| Fig. 10 |" in report and "N = 6" in report
+  # The header is the tables': their repeats and obstacle trials per repeat.
+  repeats = _trials(11)["repeat"].nunique()
+  assert f"Repeats per task: {repeats}." in report and "single_ap 10" in report
+
+
+def test_a_single_run_directory_gets_its_own_figures(tmp_path):
+  _trials(11).assign(task="single_ap").to_parquet(tmp_path / "trials.parquet")
+  (tmp_path / "run.json").write_text('{"flags": {}}')
+  _traces().to_parquet(tmp_path / "traces.parquet")
+  made = reproduce.make_figures(str(tmp_path))
+  assert sorted(os.path.basename(p) for p in made) == ["cell_trace.png", "trials.png"]
+  assert all(os.path.getsize(p) > 1000 for p in made)
+
+
+def test_make_figures_says_what_it_needs(tmp_path):
+  with pytest.raises(FileNotFoundError, match="not a directory"):
+    reproduce.make_figures(str(tmp_path / "missing"))
+  with pytest.raises(ValueError, match="expected a run directory"):
+    reproduce.make_figures(str(tmp_path))
+  script = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                        "analysis", "make_figures.py")
+  if os.path.exists(script):   # the checkout's script (CI tests the installed package)
+    result = subprocess.run([sys.executable, script, str(tmp_path)], capture_output=True,
+                            text=True)
+    assert result.returncode != 0
+    assert result.stderr.strip().splitlines()[-1].startswith("make_figures: ")
+    assert "Traceback" not in result.stderr

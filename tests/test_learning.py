@@ -155,8 +155,9 @@ def test_bad_saved_files_give_clear_errors(env, tmp_path):
     ctrl.load(str(tmp_path / "missing.npz"))
   corrupt = tmp_path / "corrupt.npz"
   corrupt.write_bytes(b"not a zip file at all")
-  with pytest.raises(ValueError, match="not a readable"):
+  with pytest.raises(ValueError, match="not an .npz archive") as error:
     ctrl.load(str(corrupt))
+  assert "pickle" not in str(error.value)   # numpy's guess for a non-archive
   good = str(tmp_path / "good.npz")
   ctrl.save(good)
   with np.load(good) as data:

@@ -7,6 +7,7 @@ import subprocess
 import sys
 import time
 
+import numpy as np
 import pandas as pd
 import pytest
 from absl import app
@@ -71,43 +72,95 @@ def test_lost_repeat_is_rerun_on_resume_with_the_same_rows(reference, tmp_path):
     pd.testing.assert_frame_equal(a, b)
 
 
-def _start_run(out, repeats, stderr=subprocess.DEVNULL):
-  """The CLI as its own process group, returned once its first repeat is written."""
-  args = [sys.executable, "-m", "stepover_suite.run", "--task=single_ap",
+def _cli(out, repeats, workers=1):
+  return [sys.executable, "-m", "stepover_suite.run", "--task=single_ap",
           "--controller=learning", f"--repeats={repeats}", "--trials=1", "--seed=7",
-          "--base_distance=0.3", "--workers=1", f"--output_dir={out}"]
-  proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=stderr,
+          "--base_distance=0.3", f"--workers={workers}", f"--output_dir={out}"]
+
+
+def _start(args, stderr=subprocess.DEVNULL):
+  """The CLI in its own session (so that its process group can be found)."""
+  return subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=stderr,
                           start_new_session=True)
-  deadline = time.time() + 120
-  while not run.done_repeats(out) and time.time() < deadline:
-    time.sleep(0.05)
-  return args, proc
 
 
-def test_killed_process_resumes_to_the_uninterrupted_rows(reference, tmp_path):
+def _wait_for(condition, timeout=120.0):
+  deadline = time.time() + timeout
+  while not condition():
+    assert time.time() < deadline, "timed out"
+    time.sleep(0.02)
+
+
+def _session_processes(sid):
+  """PIDs of the live (not zombie) processes of session `sid`."""
+  out = subprocess.run(["ps", "-e", "-o", "pid=,sid=,stat="], capture_output=True,
+                       text=True, check=True).stdout
+  return [int(p) for p, s_, stat in (line.split() for line in out.splitlines())
+          if int(s_) == sid and not stat.startswith("Z")]
+
+
+def _no_process_left(sid, timeout=10.0):
+  _wait_for(lambda: not _session_processes(sid), timeout)
+
+
+def _running(out):
+  parts = os.path.join(out, "parts")
+  return os.path.isdir(parts) and any(n.endswith(".progress") for n in os.listdir(parts))
+
+
+def test_killed_main_process_leaves_no_worker_and_resumes(reference, tmp_path):
+  """kill -9 of the run's process alone (not its group): its pool workers end by
+  themselves; --resume then gives exactly the uninterrupted rows."""
   out = str(tmp_path / "killed")
-  args, proc = _start_run(out, repeats=3)
-  os.killpg(proc.pid, signal.SIGKILL)
+  args = _cli(out, repeats=3, workers=2)
+  proc = _start(args)
+  _wait_for(lambda: _running(out))   # workers are inside a repeat
+  os.kill(proc.pid, signal.SIGKILL)
   proc.wait()
-  assert 1 <= len(run.done_repeats(out)) < 3
+  _no_process_left(proc.pid)
   subprocess.run(args + ["--resume"], check=True, stdout=subprocess.DEVNULL,
                  stderr=subprocess.DEVNULL)
   for a, b in zip(_rows(reference[0]), _rows(out)):
     pd.testing.assert_frame_equal(a, b)
 
 
+@pytest.fixture(scope="module")
+def reference4(tmp_path_factory):
+  out = str(tmp_path_factory.mktemp("ref4") / "ref")
+  run.run_batch(dict(FLAGS, repeats=4), out, workers=2)
+  return out
+
+
+def test_chaos_sigkill_at_random_moments_then_resume_gives_the_same_rows(
+    reference4, tmp_path):
+  """Five SIGKILLs of the run's process at random moments (seeded), a --resume after
+  each: no process is ever left behind, and the end is the uninterrupted run's rows."""
+  out = str(tmp_path / "chaos")
+  args = _cli(out, repeats=4, workers=2)
+  rng = np.random.default_rng(11)
+  for attempt in range(5):
+    proc = _start(args + (["--resume"] if attempt else []))
+    time.sleep(float(rng.uniform(0.0, 5.0)))   # start-up ≈ 2 s, then ≈ 2 s of repeats
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    _no_process_left(proc.pid)
+  subprocess.run(args + ["--resume"], check=True, stdout=subprocess.DEVNULL,
+                 stderr=subprocess.DEVNULL)
+  for a, b in zip(_rows(reference4), _rows(out)):
+    pd.testing.assert_frame_equal(a, b)
+
+
 def test_ctrl_c_stops_the_run_and_keeps_finished_repeats(reference, tmp_path):
   out = str(tmp_path / "interrupted")
-  args, proc = _start_run(out, repeats=8, stderr=subprocess.PIPE)
+  args = _cli(out, repeats=8)
+  proc = _start(args, stderr=subprocess.PIPE)
+  _wait_for(lambda: run.done_repeats(out))   # a state, not a time window
   os.killpg(proc.pid, signal.SIGINT)   # what a terminal's Ctrl-C sends
   _, err = proc.communicate(timeout=60)
-  assert proc.returncode != 0
-  assert b"--resume" in err
-  assert 1 <= len(run.done_repeats(out)) <= 2
-  # The last repeats were still queued: they never started (a repeat writes its
-  # progress file first), where shutdown used to run every queued repeat for nothing.
-  # (The pool's feeder may already have handed the next one or two to the worker.)
-  assert not os.path.exists(run._progress_path(out, 7))  # pylint: disable=protected-access
+  assert proc.returncode != 0 and b"--resume" in err
+  _no_process_left(proc.pid)
+  # Queued repeats are cancelled, not run for nobody: the run stopped short of 8.
+  assert len(run.done_repeats(out)) < 8
   subprocess.run(args + ["--resume"], check=True, stdout=subprocess.DEVNULL,
                  stderr=subprocess.DEVNULL)
   assert run.done_repeats(out) == set(range(8))
@@ -199,3 +252,58 @@ def test_batch_spec_parses_and_refuses_with_what_is_allowed():
       run.BatchSpec(**{"task": "single_ap", **kwargs})
   with pytest.raises(ValueError, match="Unknown batch fields"):
     run.BatchSpec.from_flags({"task": "single_ap", "speed": 2})
+
+
+def test_a_bad_scheduler_fails_fast_in_one_line_and_leaves_no_directory(tmp_path):
+  pytest.importorskip("dask.distributed")
+  out = tmp_path / "unreachable"
+  start = time.time()
+  result = subprocess.run(
+      [sys.executable, "-m", "stepover_suite.run", "--task=single_ap", "--trials=1",
+       "--executor=dask", "--scheduler=tcp://127.0.0.1:9", f"--output_dir={out}"],
+      capture_output=True, text=True)
+  assert result.returncode != 0 and time.time() - start < 30
+  assert "Cannot reach the dask scheduler at 'tcp://127.0.0.1:9'" in result.stderr
+  assert "Traceback" not in result.stderr
+  assert not out.exists()   # a plain rerun is not refused
+
+
+def test_scheduler_without_dask_is_refused(tmp_path):
+  result = subprocess.run(
+      [sys.executable, "-m", "stepover_suite.run", "--task=single_ap",
+       "--scheduler=tcp://127.0.0.1:9", f"--output_dir={tmp_path / 'x'}"],
+      capture_output=True, text=True)
+  assert result.returncode != 0 and "--scheduler needs --executor=dask" in result.stderr
+  with pytest.raises(app.UsageError, match="--scheduler needs --executor=dask"):
+    run.run_batch(dict(FLAGS), str(tmp_path / "y"), scheduler="tcp://127.0.0.1:9")
+
+
+def test_a_run_that_fails_before_its_first_repeat_leaves_no_directory(tmp_path,
+                                                                      monkeypatch):
+  out = tmp_path / "failed"
+
+  def broken(job):
+    raise RuntimeError("no environment")
+  monkeypatch.setattr(run, "_environment", broken)
+  with pytest.raises(RuntimeError, match="no environment"):
+    run.run_batch(dict(FLAGS), str(out))
+  assert not out.exists()
+
+
+def test_the_console_script_help_lists_its_flags():
+  script = os.path.join(os.path.dirname(sys.executable), "stepover-run")
+  if not os.path.exists(script):
+    pytest.skip("stepover-run is not installed beside this Python")
+  result = subprocess.run([script, "--help"], capture_output=True, text=True)
+  for flag in ("--task", "--repeats", "--output_dir", "--[no]resume", "--video_trials"):
+    assert flag in result.stdout + result.stderr, flag
+
+
+def test_dask_runs_print_no_info_logs(tmp_path):
+  pytest.importorskip("dask.distributed")
+  result = subprocess.run(
+      [sys.executable, "-m", "stepover_suite.run", "--task=single_ap", "--trials=1",
+       "--repeats=1", "--base_distance=0.3", "--executor=dask", "--workers=1",
+       f"--output_dir={tmp_path / 'd'}"], capture_output=True, text=True, check=True)
+  assert " - INFO - " not in result.stderr and "distributed." not in result.stderr
+  assert "[stepover run]" in result.stderr

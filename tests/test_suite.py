@@ -48,3 +48,14 @@ def test_environment_kwargs_reach_the_environment():
     ts = env.step(env.physics.data.ctrl.copy())
     steps += 1
   assert steps == 10
+
+
+@pytest.mark.parametrize("task", ["walk", "single_ap"])
+def test_bad_seeds_and_time_limits_are_value_errors_naming_the_field(task):
+  for random in ("abc", -1, 1.5, True):
+    with pytest.raises(ValueError, match="random must be a seed"):
+      suite.load("stepover", task, task_kwargs={"random": random})
+  for limit in (float("nan"), -1.0, 0.0, "10"):
+    with pytest.raises(ValueError, match="time_limit must be a positive number"):
+      suite.load("stepover", task, task_kwargs={"time_limit": limit})
+  assert suite.load("stepover", task, task_kwargs={"time_limit": float("inf")})

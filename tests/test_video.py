@@ -11,9 +11,10 @@ from stepover_suite import video
 
 imageio = pytest.importorskip("imageio")
 
-_ENV = dict(os.environ, MUJOCO_GL="egl")
-_PROBE = ("from stepover_suite import suite; env = suite.load('stepover', 'walk', "
-          "task_kwargs={'distance': 0.1}); env.reset(); env.physics.render(16, 16)")
+_ENV = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "MUJOCO_GL")}
+_PROBE = ("from stepover_suite import rendering, suite; rendering.quiet_default(); "
+          "env = suite.load('stepover', 'walk', task_kwargs={'distance': 0.1}); "
+          "env.reset(); rendering.ensure_offscreen(); env.physics.render(16, 16)")
 
 
 @pytest.fixture(scope="module")
@@ -51,4 +52,8 @@ def test_video_of_a_trial_is_written_and_changes_nothing(egl, tmp_path):
   assert abs(len(frames) - 31.25 * sim_time) <= 2
   assert frames[0].shape[:2] == video.DEFAULT_SIZE
   assert frames[-1].std() > 5
+  # The tracking camera looks down at the robot: the top third of a frame is floor
+  # and robot, not the black beyond the floor.
+  top = frames[len(frames) // 2][:frames[0].shape[0] // 3]
+  assert (top.max(axis=2) < 10).mean() < 0.5
   assert not (tmp_path / "filmed" / "videos" / "repeat00000_trial00000.mp4").exists()

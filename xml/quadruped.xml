@@ -77,7 +77,7 @@
 
   <worldbody>
     <body name="trunk" childclass="quadruped">
-      <camera name="side" pos="0 -0.9 0.15" xyaxes="1 0 0 0 0 1" mode="trackcom"/>
+      <camera name="side" pos="0.12 -0.5 0.42" xyaxes="1 0 0 0 0.643 0.766" mode="trackcom"/>
       <geom name="trunk" type="box" size="0.1 0.06 0.025" mass="1.2" contype="2" conaffinity="1"
             group="1" rgba="0.3 0.35 0.5 1"/>
       <site name="imu" pos="0 0 0"/>

@@ -248,6 +248,9 @@ class LearningPolicy(policy.CPGPolicy):
     """
     if not os.path.exists(path):
       raise FileNotFoundError(f"No saved learner state at {path!r}.")
+    if not zipfile.is_zipfile(path):
+      raise ValueError(f"{path!r} is not a learner state: not an .npz archive (a state "
+                       "is written by LearningPolicy.save).")
     try:
       with np.load(path, allow_pickle=False) as data:
         state = {k: data[k] for k in data.files}
