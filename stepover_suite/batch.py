@@ -23,7 +23,7 @@ from absl import app
 from stepover_suite import controllers
 from stepover_suite import executors
 from stepover_suite import experiment
-from stepover_suite import records
+from stepover_suite import progress as progress_lib
 from stepover_suite import rendering
 from stepover_suite import suite
 from stepover_suite import video
@@ -151,36 +151,6 @@ def repeat_seeds(seed, repeats):
   return [int(c.generate_state(1, dtype=np.uint32)[0]) for c in children]
 
 
-def _note_progress(path, record=None):
-  """Appends a record (a dict) as a JSON line to a repeat's progress file, or empties
-  it (`record` None) when the repeat starts. Best effort: a cluster worker may not see
-  the run's directory; progress is then reported per repeat only."""
-  if not path:
-    return
-  try:
-    with open(path, "w" if record is None else "a") as f:
-      if record is not None:
-        f.write(json.dumps(record) + "\n")
-  except OSError:
-    pass
-
-
-def read_progress(path):
-  """The complete records of a progress file (a partial last line is skipped)."""
-  try:
-    with open(path) as f:
-      lines = f.read().split("\n")
-  except OSError:
-    return []
-  out = []
-  for line in lines:
-    try:
-      out.append(json.loads(line))
-    except ValueError:
-      continue
-  return out
-
-
 def _environment(job):
   kwargs = {"random": job.seed}
   if job.num_trials is not None:
@@ -197,10 +167,11 @@ def run_repeat(job):
   trace = job.trace_cell is not None and job.controller == "learning"
   ctrl = controllers.make(job.controller, env, **({"trace": True} if trace else {}))
   traces, patterns = [], []
-  _note_progress(job.progress_path)   # a fresh start, also on --resume
+  progress_lib.note(job.progress_path)   # a fresh start, also on --resume
 
   def collect(row):
-    _note_progress(job.progress_path, {"trial": row["trial"], "outcome": row["outcome"]})
+    progress_lib.note(job.progress_path, {"trial": row["trial"], "outcome": row["outcome"],
+                                          "wall_s": row["wall_time_s"]})
     if trace:
       for t in ctrl.trace_records():
         traces.append({"trial": row["trial"], **t})
@@ -369,62 +340,6 @@ def _discard_if_empty(output_dir):
     os.rmdir(output_dir)
 
 
-class _Progress:
-  """Trials done, clean rate so far and time left, on stderr.
-
-  Finished repeats count from their tables; running ones from the progress files their
-  workers append to after every trial (`poll`), so a 500-trial repeat reports as it goes.
-  """
-
-  def __init__(self, repeats, interval=10.0):
-    """`repeats`: {(output_dir, repeat): its number of trials} of this session."""
-    self._repeats, self._interval = dict(repeats), interval
-    self._start = time.time()
-    self._finished = {}   # (output_dir, repeat) -> (trials, obstacle trials, clean)
-    self._last_print = 0.0
-    self._last_done = -1
-
-  def finish(self, repeat, trials):
-    obstacle = trials[trials["obstacle_height_m"] > 0]
-    self._finished[repeat] = (len(trials), len(obstacle),
-                              int((obstacle["outcome"] == "clean").sum()))
-    self.poll(force=True)
-
-  def _running(self, repeat):
-    """(done, obstacle trials, clean) of a running repeat's progress file."""
-    lines = read_progress(_progress_path(*repeat))
-    done = obstacle = clean = 0
-    for record in lines:
-      outcome = record.get("outcome") if isinstance(record, dict) else None
-      if outcome is None:
-        continue
-      done += 1
-      obstacle += outcome != records.Outcome.NONE.value
-      clean += outcome == records.Outcome.CLEAN.value
-    return done, obstacle, clean
-
-  def poll(self, force=False):
-    now = time.time()
-    if not force and now - self._last_print < self._interval:
-      return
-    done = obstacle = clean = 0
-    for r in self._repeats:
-      n, o, c = self._finished[r] if r in self._finished else self._running(r)
-      done, obstacle, clean = done + n, obstacle + o, clean + c
-    if done == self._last_done and not force:
-      return
-    self._last_print, self._last_done = now, done
-    total = sum(self._repeats.values())
-    elapsed = now - self._start
-    left = (f"~{elapsed / done * max(total - done, 0) / 60:.1f} min left" if done
-            else "time left: after the first trials")
-    rate = (f"clean {100.0 * clean / obstacle:.1f}% of {obstacle} obstacle trials"
-            if obstacle else "no obstacle trials yet")
-    print(f"[stepover run] {done}/{total} trials this session "
-          f"({len(self._finished)}/{len(self._repeats)} repeats written), {rate}, {left}",
-          file=sys.stderr, flush=True)
-
-
 def _jobs(spec, output_dir):
   seeds = repeat_seeds(spec.seed, spec.repeats)
   finished = done_repeats(output_dir)
@@ -445,8 +360,9 @@ def _run_jobs(batches, pool):
   for output_dir, job in jobs:
     if output_dir not in lengths:
       lengths[output_dir] = _environment(job).task.num_trials
-  progress = _Progress({(output_dir, job.repeat): lengths[output_dir]
-                        for output_dir, job in jobs})
+  progress = progress_lib.Progress(
+      {(output_dir, job.repeat): (lengths[output_dir], job.video_trials)
+       for output_dir, job in jobs}, progress_path=lambda key: _progress_path(*key))
   pending = {}
   try:
     pending = {pool.submit(run_repeat, job): (output_dir, job) for output_dir, job in jobs}

@@ -209,21 +209,6 @@ def test_dask_executor_gives_the_rows_of_the_process_executor(reference, tmp_pat
     pd.testing.assert_frame_equal(a, b)
 
 
-def test_progress_counts_trials_of_running_and_finished_repeats(tmp_path, capsys):
-  os.makedirs(tmp_path / "parts")
-  with open(run._progress_path(str(tmp_path), 1), "w") as f:
-    f.write('{"trial": 0, "outcome": "none"}\n{"trial": 1, "outcome": "clean"}\n'
-            '{"trial": 2, "outcome": "collision"}\n{"trial": 3, "outc')   # cut mid-line
-  progress = run._Progress({(str(tmp_path), 0): 4, (str(tmp_path), 1): 4})
-  finished = pd.DataFrame({"obstacle_height_m": [0.0, 0.0085, 0.0085, 0.0085],
-                           "outcome": ["none", "clean", "clean", "short"]})
-  progress.finish((str(tmp_path), 0), finished)
-  line = capsys.readouterr().err.strip().splitlines()[-1]
-  # 4 finished + 3 running of 8; 3 clean of 5 obstacle trials.
-  assert "7/8 trials" in line and "1/2 repeats written" in line
-  assert "clean 60.0% of 5 obstacle trials" in line and "min left" in line
-
-
 def test_batches_on_one_pool_give_each_batch_its_own_rows(reference, tmp_path):
   other = dict(FLAGS, task="paired_disjoint", repeats=1)
   tables = run.run_batches([(FLAGS, str(tmp_path / "a")), (other, str(tmp_path / "b"))],

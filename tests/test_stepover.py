@@ -78,6 +78,13 @@ def test_short_schedule_runs_end_to_end_with_the_spec_columns(short_table):
   assert set(obstacle["contact"]) <= {"none", "fore", "back", "sole"}
   assert all(type(v) is str for v in trials["outcome"])   # plain strings, not enums
   assert all(type(v) is float for v in trials["sim_time_s"])
+  env = suite.load("stepover", "single_ap", task_kwargs={"random": 0, "num_trials": 1,
+                                                          "base_distance": 0.3})
+  ctrl = controllers.make("learning", env)
+  rows, _ = experiment.run_trials(env, ctrl)
+  for row in rows:   # plain Python values, times on the physics step
+    assert all(type(v) in (str, int, float, bool, type(None)) for v in row.values()), row
+    assert row["sim_time_s"] == round(row["sim_time_s"], 3)
   assert np.all(np.isfinite(obstacle["gap_at_reflex_m"]))
   assert np.all((obstacle["approach_stride_m"] > 0.05) & (obstacle["approach_stride_m"] < 0.1))
   assert set(trials["delta"]) <= {-1, 0, 1}

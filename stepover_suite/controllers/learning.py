@@ -20,6 +20,7 @@ import zipfile
 import numpy as np
 
 from stepover_suite import constants as names
+from stepover_suite import records
 from stepover_suite.controllers import adaptation
 from stepover_suite.controllers import attention
 from stepover_suite.controllers import cpg as cpg_lib
@@ -197,10 +198,10 @@ class LearningPolicy(policy.CPGPolicy):
   def trial_record(self):
     """The controller's record of the trial (SPEC "Interfaces")."""
     n, mu, bl = self._approach_sum
-    return {"delta": int(self.signal.delta),
-            "n_detections": int(self._n_detections),
-            "approach_mu": mu / n if n else float(self.burst.params.a_k ** 2),
-            "approach_bl": bl / n if n else 0.0}
+    return records.ControllerRecord(
+        delta=self.signal.delta, n_detections=self._n_detections,
+        approach_mu=mu / n if n else self.burst.params.a_k ** 2,
+        approach_bl=bl / n if n else 0.0).as_row()
 
   def stride_records(self):
     """One row per completed stride: stride, mu (deg²), bl, n_detections, delta."""

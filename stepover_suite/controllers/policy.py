@@ -8,6 +8,7 @@ is explicit and reset by `begin_trial()`.
 import numpy as np
 
 from stepover_suite import constants as names
+from stepover_suite import records
 from stepover_suite.controllers import cpg as cpg_lib
 from stepover_suite import gaits as gaits_lib
 
@@ -97,5 +98,4 @@ class CPGPolicy:
     return [dict(r) for r in self._strides]
 
   def trial_record(self):
-    return {"delta": 0, "n_detections": 0, "approach_mu": float(self.cpg.mu),
-            "approach_bl": 0.0}
+    return records.ControllerRecord(approach_mu=self.cpg.mu).as_row()
