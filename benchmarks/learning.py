@@ -43,6 +43,9 @@ _OUT = flags.DEFINE_string("output_dir", "results/learning", "Where the CSVs go.
 _TASKS = flags.DEFINE_list("tasks", ["single_ap", "psl_sweep", "paired_disjoint"],
                            "Which experiments.")
 
+_TRIALS = flags.DEFINE_integer("num_trials", None, "The tasks' num_trials option "
+                               "(default: 20 for single_ap, the task's own otherwise).",
+                               lower_bound=1)
 _NUM_TRIALS = {"single_ap": 20}
 
 
@@ -72,7 +75,8 @@ def _run(job):
   task, controller, seed, params, noise = job
   kwargs = {"params": params} if controller == "learning" else {}
   return experiment.run(task, controller=controller, seed=seed,
-                        num_trials=_NUM_TRIALS.get(task), controller_kwargs=kwargs,
+                        num_trials=_TRIALS.value or _NUM_TRIALS.get(task),
+                        controller_kwargs=kwargs,
                         task_kwargs={"noise": noise})
 
 

@@ -42,12 +42,14 @@ class Environment(composer.Environment):
     """As `composer.Environment`; `fuse_substeps=False` always steps as composer."""
     self._allow_fusing = bool(fuse_substeps)
     self._fuse_substeps = False
+    self._direct_hooks = False
     self._fast_observations = None
     super().__init__(task, *args, **kwargs)
 
   def reset(self):
     timestep = super().reset()
     self._fuse_substeps = self._allow_fusing and self._substeps_unobserved()
+    self._direct_hooks = self._only_task_step_hooks()
     self._fast_observations = (self._fast_observation_list() if self._fuse_substeps
                                else None)   # (dict type, [(name, callable)]) or None
     model = self._physics.model.ptr
@@ -61,8 +63,17 @@ class Environment(composer.Environment):
 
   def add_extra_hook(self, hook_name, hook_callable):
     super().add_extra_hook(hook_name, hook_callable)
+    self._direct_hooks = False
     if hook_name in _SUBSTEP_HOOKS:
       self._fuse_substeps = False   # from now on, every substep runs on its own
+
+  def _only_task_step_hooks(self):
+    """Whether no entity or extra hook runs before or after a step (composer's hook
+    object then only calls the task)."""
+    hooks = self._hooks
+    return all(not getattr(hooks, "_" + name).entity_hooks
+               and not getattr(hooks, "_" + name).extra_hooks
+               for name in ("before_step", "after_step"))
 
   @property
   def fuses_substeps(self):
@@ -142,7 +153,12 @@ class Environment(composer.Environment):
     """As `composer.Environment.step`, with the substeps in one call when possible."""
     if self._reset_next_step or not self.fuses_substeps or self._n_sub_steps == 1:
       return super().step(action)
-    self._hooks.before_step(self._physics_proxy, action, self._random_state)
+    hooks = self._hooks
+    if self._direct_hooks:   # only the task has step hooks: call it directly
+      hooks._episode_step_count += 1  # pylint: disable=protected-access
+      self._task.before_step(self._physics_proxy, action, self._random_state)
+    else:
+      hooks.before_step(self._physics_proxy, action, self._random_state)
     updater = self._observation_updater
     fast = self._fast_observations
     if fast is None:
@@ -156,7 +172,10 @@ class Environment(composer.Environment):
         physics_is_divergent = True
       else:
         raise
-    self._hooks.after_step(self._physics_proxy, self._random_state)
+    if self._direct_hooks:
+      self._task.after_step(self._physics_proxy, self._random_state)
+    else:
+      hooks.after_step(self._physics_proxy, self._random_state)
     if fast is None:
       # The skipped intermediate updates would have sampled nothing (see above).
       updater._step_counter += self._n_sub_steps - 1  # pylint: disable=protected-access
@@ -169,7 +188,7 @@ class Environment(composer.Environment):
       reward = self._task.get_reward(self._physics_proxy)
       discount = self._task.get_discount(self._physics_proxy)
       terminating = (self._task.should_terminate_episode(self._physics_proxy)
-                     or self._physics.time() >= self._time_limit)
+                     or self._raw[1].time >= self._time_limit)
     else:
       reward, discount, terminating = 0.0, 0.0, True
     if fast is None:

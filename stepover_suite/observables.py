@@ -16,3 +16,13 @@ class FreshGeneric(observable.Generic):
 
   def _callable(self, physics):
     return functools.partial(self._raw_callable, physics)
+
+  def observation_callable(self, physics, random_state=None):
+    """As composer's, with the corruptor called in one closure (no keyword call)."""
+    raw, corrupt = self._raw_callable, self._corruptor
+    if not corrupt:
+      return functools.partial(raw, physics)
+
+    def corrupted():
+      return corrupt(raw(physics), random_state)
+    return corrupted

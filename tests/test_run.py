@@ -78,10 +78,16 @@ def _cli(out, repeats, workers=1):
           "--base_distance=0.3", f"--workers={workers}", f"--output_dir={out}"]
 
 
+def _default_sigint():
+  # A shell without job control starts background commands with SIGINT ignored, and
+  # Python then never raises KeyboardInterrupt: give the CLI a terminal's default.
+  signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start(args, stderr=subprocess.DEVNULL):
   """The CLI in its own session (so that its process group can be found)."""
   return subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=stderr,
-                          start_new_session=True)
+                          start_new_session=True, preexec_fn=_default_sigint)
 
 
 def _wait_for(condition, timeout=120.0):

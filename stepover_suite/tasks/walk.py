@@ -49,7 +49,7 @@ class Walk(base.StepOverTask):
   def after_step(self, physics, random_state):
     super().after_step(physics, random_state)
     self._sim_time = self._mjdata.time   # rounded in the record
-    if self._walker.trunk_position(physics)[0] - self._start_x >= self._distance:
+    if self._xpos[self._trunk_body, 0] - self._start_x >= self._distance:
       self._done = True
 
   def should_terminate_episode(self, physics):

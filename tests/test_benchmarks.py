@@ -1,0 +1,29 @@
+"""The benchmark scripts of the checkout run on every task they accept."""
+
+import os
+import subprocess
+import sys
+
+import pytest
+
+_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+_LEARNING = os.path.join(_ROOT, "benchmarks", "learning.py")
+
+pytestmark = pytest.mark.skipif(not os.path.exists(_LEARNING),
+                                reason="needs the checkout's benchmarks/")
+
+
+def test_learning_benchmark_summarises_a_random_psl_task(tmp_path):
+  result = subprocess.run(
+      [sys.executable, _LEARNING, "--tasks=random_psl_n6", "--seeds=1", "--workers=1",
+       "--num_trials=3", f"--output_dir={tmp_path}"], capture_output=True, text=True,
+      timeout=300)
+  assert result.returncode == 0, result.stderr[-2000:]
+  assert "random_psl_n6 (learning)" in result.stdout and "seed 0:" in result.stdout
+  assert (tmp_path / "random_psl_n6.csv").exists()
+
+
+def test_learning_benchmark_refuses_an_unknown_task(tmp_path):
+  result = subprocess.run([sys.executable, _LEARNING, "--tasks=hop",
+                           f"--output_dir={tmp_path}"], capture_output=True, text=True)
+  assert result.returncode != 0 and "--tasks must name tasks" in result.stderr
