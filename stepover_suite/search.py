@@ -149,7 +149,11 @@ class Search:
 
   def __init__(self, output_dir, dimensions, weights, evaluations, seeds,
                sampler="cmaes", seed=0, scale=tuning.FULL):
-    import optuna  # pylint: disable=g-import-not-at-top
+    try:
+      import optuna  # pylint: disable=g-import-not-at-top
+    except ImportError:
+      raise ValueError("The search needs optuna and cmaes: pip install "
+                       "'stepover_suite[search]'") from None
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     self.output_dir, self.dimensions = output_dir, tuple(dimensions)
     self.weights, self.evaluations = dict(weights), int(evaluations)
@@ -300,6 +304,42 @@ def run_search(output_dir, spaces, weights, evaluations, seeds, sampler="cmaes",
   return search.table()
 
 
+def report(output_dir, seeds, workers=1, executor="process", scheduler=None,
+           quick=False):
+  """The best set and the defaults on held-out `seeds`, on every metric (those the
+  search tuned on and the others: other conditions). Writes report.json."""
+  with open(os.path.join(output_dir, "best.json")) as f:
+    best = json.load(f)
+  tuned = best["seeds"]
+  if set(seeds) & set(tuned):
+    raise ValueError(f"Report seeds {sorted(set(seeds) & set(tuned))} were tuning "
+                     "seeds; report on others.")
+  scale = tuning.QUICK if quick else tuning.FULL
+  metrics = tuple(tuning.METRICS)
+  sets = {"best": best["params"], "defaults": {}}
+  pool, client = executors.make(executor, workers, scheduler)
+  try:
+    futures = {(name, seed): pool.submit(_job, (0, values, metrics, seed, scale))
+               for name, values in sets.items() for seed in seeds}
+    rows = {key: f.result()[2] for key, f in futures.items()}
+  finally:
+    pool.shutdown(wait=True)
+    if client is not None:
+      client.close()
+  out = {"report_seeds": list(seeds), "tuning_seeds": tuned, "params": sets,
+         "metrics": {name: {m: {"mean": float(np.mean([rows[(name, s)][m] for s in seeds])),
+                                "per_seed": [rows[(name, s)][m] for s in seeds]}
+                            for m in metrics} for name in sets}}
+  weights = {m: w for m, w in json.load(open(os.path.join(output_dir, "search.json")))[
+      "flags"]["weights"].items()}
+  for name in sets:
+    out["metrics"][name]["objective"] = tuning.objective(
+        {m: out["metrics"][name][m]["mean"] for m in weights}, weights)
+  with open(os.path.join(output_dir, "report.json"), "w") as f:
+    json.dump(out, f, indent=2)
+  return out
+
+
 FLAGS = flags.FLAGS
 flags.DEFINE_multi_string("space", [], "A searched parameter: name:low:high[:log] or "
                           "name:a|b.")
@@ -314,6 +354,8 @@ flags.DEFINE_enum("executor", "process", ["process", "dask"], "Where jobs run.")
 flags.DEFINE_string("scheduler", None, "dask scheduler address (with --executor=dask).")
 flags.DEFINE_string("output_dir", None, "Directory of the search.")
 flags.DEFINE_bool("resume", False, "Continue the search in --output_dir.")
+flags.DEFINE_list("report_seeds", ["30", "31", "32"], "Held-out seeds on which the "
+                  "best set and the defaults are reported (report.json); empty: none.")
 flags.DEFINE_bool("quick", False, "Smoke-test scale (tuning.QUICK: a few short "
                   "trials per experiment); not for results.")
 
@@ -333,6 +375,14 @@ def main(argv):
   best = table.loc[table["objective"].idxmin()]
   print(f"{len(table)} evaluations in {FLAGS.output_dir}; best #{int(best['number'])}: "
         f"objective {best['objective']:.4g}")
+  if FLAGS.report_seeds:
+    out = report(FLAGS.output_dir, [int(s) for s in FLAGS.report_seeds], FLAGS.workers,
+                 FLAGS.executor, FLAGS.scheduler, FLAGS.quick)
+    for name in ("best", "defaults"):
+      m = out["metrics"][name]
+      print(f"held-out seeds {out['report_seeds']}, {name}: objective "
+            f"{m['objective']:.4g}; " + ", ".join(
+                f"{k} {v['mean']:.3g}" for k, v in m.items() if k != "objective"))
 
 
 def console_main():

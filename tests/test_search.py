@@ -102,3 +102,12 @@ def test_the_command_line_refuses_a_bad_space_in_one_line(tmp_path):
                           capture_output=True, text=True)
   assert result.returncode != 0 and "Unknown parameter 'speed'" in result.stderr
   assert "Traceback" not in result.stderr
+
+
+def test_the_report_is_on_held_out_seeds_only(uninterrupted):
+  with pytest.raises(ValueError, match="were tuning seeds"):
+    search.report(uninterrupted, [1], quick=True)
+  out = search.report(uninterrupted, [5], quick=True)
+  assert out["report_seeds"] == [5] and out["tuning_seeds"] == [1]
+  assert set(out["metrics"]) == {"best", "defaults"}
+  assert "random_unclean_last" in out["metrics"]["best"]   # a condition not tuned on
