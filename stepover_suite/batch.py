@@ -20,6 +20,7 @@ import numpy as np
 import pandas as pd
 from absl import app
 
+from stepover_suite import cli
 from stepover_suite import controllers
 from stepover_suite import executors
 from stepover_suite import experiment
@@ -294,20 +295,7 @@ def prepare_output(output_dir, run_flags, resume, create=True):
     Whether the directory holds a new run (False: a resumed one).
   """
   meta_path = os.path.join(output_dir, "run.json")
-  if os.path.exists(output_dir) and os.listdir(output_dir):
-    if not resume:
-      raise app.UsageError(f"--output_dir {output_dir!r} exists and is not empty; pass "
-                           "--resume to continue that run, or choose a new directory.")
-    if not os.path.exists(meta_path):
-      raise app.UsageError(f"--resume: {output_dir!r} has no run.json; it is not a run "
-                           "directory.")
-    with open(meta_path) as f:
-      saved = json.load(f)["flags"]
-    differ = {k: (saved.get(k), v) for k, v in run_flags.items() if saved.get(k) != v}
-    if differ:
-      raise app.UsageError(f"--resume with other flags than the run in {output_dir!r}: "
-                           + ", ".join(f"{k}: was {a!r}, now {b!r}"
-                                       for k, (a, b) in differ.items()))
+  if not cli.check_resume(output_dir, "run.json", run_flags, resume):
     return False
   if not create:
     return True

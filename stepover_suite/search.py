@@ -260,17 +260,7 @@ def _print_progress(search, elapsed, batch_size):
 def prepare(output_dir, search_flags, resume):
   """Creates or checks OUTPUT_DIR/search.json (as a batch run's run.json)."""
   meta = os.path.join(output_dir, "search.json")
-  if os.path.exists(output_dir) and os.listdir(output_dir):
-    if not resume:
-      raise app.UsageError(f"--output_dir {output_dir!r} exists and is not empty; pass "
-                           "--resume to continue that search, or choose a new one.")
-    with open(meta) as f:
-      saved = json.load(f)["flags"]
-    differ = {k: (saved.get(k), v) for k, v in search_flags.items() if saved.get(k) != v}
-    if differ:
-      raise app.UsageError("--resume with other flags than the search in "
-                           f"{output_dir!r}: " + ", ".join(
-                               f"{k}: was {a!r}, now {b!r}" for k, (a, b) in differ.items()))
+  if not cli.check_resume(output_dir, "search.json", search_flags, resume, "search"):
     return
   os.makedirs(output_dir, exist_ok=True)
   with open(meta, "w") as f:

@@ -111,3 +111,11 @@ def test_the_report_is_on_held_out_seeds_only(uninterrupted):
   assert out["report_seeds"] == [5] and out["tuning_seeds"] == [1]
   assert set(out["metrics"]) == {"best", "defaults"}
   assert "random_unclean_last" in out["metrics"]["best"]   # a condition not tuned on
+
+
+def test_an_existing_search_is_resumed_only_with_its_own_flags(uninterrupted):
+  from absl import app  # pylint: disable=g-import-not-at-top
+  with pytest.raises(app.UsageError, match="exists and is not empty.*--resume"):
+    search.run_search(uninterrupted, SPACE, WEIGHTS, 4, [1], quick=True)
+  with pytest.raises(app.UsageError, match="other flags.*evaluations"):
+    search.run_search(uninterrupted, SPACE, WEIGHTS, 6, [1], quick=True, resume=True)
