@@ -154,6 +154,40 @@ def figure(table, path, metrics):
   return figures._save(fig, path)  # pylint: disable=protected-access
 
 
+def summary(table, metrics):
+  """Per parameter and metric: the mean at the default, the range of the means over
+  the sweep, the seed spread (mean sd), and a verdict: `steep` when the means span
+  more than twice the seed spread and more than 10% of the metric's largest value in
+  any sweep, else `flat`. Returns a DataFrame."""
+  rows = []
+  for name in dict.fromkeys(table["param"]):
+    t = table[table["param"] == name]
+    p = tuning.parameter(name)
+    default = str(getattr(p.default, "value", p.default))
+    for m in metrics:
+      g = t.groupby("value", sort=False)[m]
+      means, sds = g.mean(), g.std(ddof=0).fillna(0.0)
+      at_default = means.get(default, np.nan)
+      if np.isnan(at_default):   # the default as the grid has it (a float's repr)
+        close = [v for v in means.index if _same(v, p.default)]
+        at_default = means[close[0]] if close else np.nan
+      span = float(means.max() - means.min())
+      scale = max(float(table[m].abs().max()), 1e-12)   # over every sweep
+      steep = span > 2 * float(sds.mean()) and span > 0.1 * scale
+      rows.append({"param": name, "metric": m, "at_default": float(at_default),
+                   "min": float(means.min()), "max": float(means.max()),
+                   "best_value": means.idxmin(), "seed_sd": float(sds.mean()),
+                   "verdict": "steep" if steep else "flat"})
+  return pd.DataFrame(rows)
+
+
+def _same(text, default):
+  try:
+    return math.isclose(float(text), float(default), rel_tol=1e-9)
+  except (TypeError, ValueError):
+    return False
+
+
 FLAGS = flags.FLAGS
 flags.DEFINE_list("params", list(RANGES), "Parameters to sweep.")
 flags.DEFINE_integer("values", 7, "Values per numeric parameter.", lower_bound=2)
@@ -177,6 +211,8 @@ def main(argv):
                        FLAGS.executor, FLAGS.scheduler, FLAGS.quick)
   except ValueError as e:
     raise app.UsageError(str(e)) from None
+  with pd.option_context("display.width", 200, "display.max_rows", 200):
+    print(summary(table, FLAGS.metrics).to_string(index=False))
   try:
     path = figure(table, os.path.join(FLAGS.output_dir, "sensitivity.png"),
                   FLAGS.metrics)

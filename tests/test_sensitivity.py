@@ -45,3 +45,17 @@ def test_the_figure_has_a_panel_per_parameter_and_metric(tmp_path):
           for s in (1, 2)]
   path = sensitivity.figure(pd.DataFrame(rows), str(tmp_path / "f.png"), ["m"])
   assert os.path.getsize(path) > 1000
+
+
+def test_the_summary_calls_a_parameter_steep_only_beyond_the_seed_spread():
+  rows = []
+  for v, level in ((0.005, 0.0), (0.01, 0.0), (0.02, 10.0)):   # th: steep
+    rows += [{"param": "th", "value": str(v), "seed": s, "m": level + 0.1 * s}
+             for s in (1, 2)]
+  for v in (0.4, 0.8, 1.6):                                      # sigma_f_ratio: flat
+    rows += [{"param": "sigma_f_ratio", "value": str(v), "seed": s, "m": 0.1 * s}
+             for s in (1, 2)]
+  out = sensitivity.summary(pd.DataFrame(rows), ["m"]).set_index("param")
+  assert out.loc["th", "verdict"] == "steep"
+  assert out.loc["th", "at_default"] == pytest.approx(0.15)
+  assert out.loc["sigma_f_ratio", "verdict"] == "flat"
