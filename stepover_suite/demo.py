@@ -35,12 +35,19 @@ from stepover_suite import controllers
 from stepover_suite import experiment
 from stepover_suite import suite
 
-_TRIALS = flags.DEFINE_integer("trials", 20, "Obstacle trials after the opening walk.",
-                               lower_bound=1)
-_SEED = flags.DEFINE_integer("seed", 0, "Seed of the task (noise).", lower_bound=0)
-_OUT = flags.DEFINE_string("output_dir", "stepover_demo", "Where the tables and the "
-                           "figure go (a directory of an earlier demo is replaced).")
 _MARK = "stepover_suite.demo"
+FLAGS = flags.FLAGS
+
+
+def define_flags():
+  """Defines the command line's flags (only when it runs: importing the module defines
+  none, so that modules with flags of the same names can be imported together)."""
+  flags.DEFINE_integer("trials", 20, "Obstacle trials after the opening walk.",
+                       lower_bound=1)
+  flags.DEFINE_integer("seed", 0, "Seed of the task (noise).", lower_bound=0)
+  flags.DEFINE_string("output_dir", "stepover_demo", "Where the tables and the figure "
+                      "go (a directory of an earlier demo is replaced).")
+
 
 
 def _check_output(path):
@@ -72,10 +79,10 @@ def _line(row):
 def main(argv):
   if len(argv) > 1:
     raise app.UsageError(f"Unexpected arguments: {argv[1:]}")
-  out = _OUT.value
+  out = FLAGS.output_dir
   _check_output(out)
-  spec = batch.BatchSpec("single_ap", "learning", repeats=1, trials=_TRIALS.value,
-                         seed=_SEED.value)
+  spec = batch.BatchSpec("single_ap", "learning", repeats=1, trials=FLAGS.trials,
+                         seed=FLAGS.seed)
   env = suite.load(suite.DOMAIN, spec.task, task_kwargs={"random": spec.seed,
                                                         "num_trials": spec.trials})
   ctrl = controllers.make(spec.controller, env)
@@ -110,9 +117,10 @@ def main(argv):
 
 
 def console_main():
+  define_flags()
   cli.adopt_flags_for_help(__name__)
   app.run(main)
 
 
 if __name__ == "__main__":
-  sys.exit(app.run(main))
+  console_main()

@@ -331,23 +331,27 @@ def report(output_dir, seeds, workers=1, executor="process", scheduler=None,
 
 
 FLAGS = flags.FLAGS
-flags.DEFINE_multi_string("space", [], "A searched parameter: name:low:high[:log] or "
-                          "name:a|b.")
-flags.DEFINE_string("weights", "single_ap_failed=1,single_ap_unclean_after=10",
-                    f"Objective: metric=weight,...; metrics: {', '.join(tuning.METRICS)}.")
-flags.DEFINE_integer("evaluations", 50, "Evaluations in all.", lower_bound=1)
-flags.DEFINE_list("seeds", ["20", "21", "22"], "Tuning seeds of every evaluation.")
-flags.DEFINE_enum("sampler", "cmaes", ["cmaes", "tpe"], "optuna sampler.")
-flags.DEFINE_integer("seed", 0, "Seed of the sampler.", lower_bound=0)
-flags.DEFINE_integer("workers", os.cpu_count() or 1, "Parallel evaluations.", lower_bound=1)
-flags.DEFINE_enum("executor", "process", ["process", "dask"], "Where jobs run.")
-flags.DEFINE_string("scheduler", None, "dask scheduler address (with --executor=dask).")
-flags.DEFINE_string("output_dir", None, "Directory of the search.")
-flags.DEFINE_bool("resume", False, "Continue the search in --output_dir.")
-flags.DEFINE_list("report_seeds", ["30", "31", "32"], "Held-out seeds on which the "
-                  "best set and the defaults are reported (report.json); empty: none.")
-flags.DEFINE_bool("quick", False, "Smoke-test scale (tuning.QUICK: a few short "
-                  "trials per experiment); not for results.")
+def define_flags():
+  """Defines the command line's flags (only when it runs: importing the module defines
+  none, so that modules with flags of the same names can be imported together)."""
+  flags.DEFINE_multi_string("space", [], "A searched parameter: name:low:high[:log] or "
+                            "name:a|b.")
+  flags.DEFINE_string("weights", "single_ap_failed=1,single_ap_unclean_after=10",
+                      f"Objective: metric=weight,...; metrics: {', '.join(tuning.METRICS)}.")
+  flags.DEFINE_integer("evaluations", 50, "Evaluations in all.", lower_bound=1)
+  flags.DEFINE_list("seeds", ["20", "21", "22"], "Tuning seeds of every evaluation.")
+  flags.DEFINE_enum("sampler", "cmaes", ["cmaes", "tpe"], "optuna sampler.")
+  flags.DEFINE_integer("seed", 0, "Seed of the sampler.", lower_bound=0)
+  flags.DEFINE_integer("workers", os.cpu_count() or 1, "Parallel evaluations.", lower_bound=1)
+  flags.DEFINE_enum("executor", "process", ["process", "dask"], "Where jobs run.")
+  flags.DEFINE_string("scheduler", None, "dask scheduler address (with --executor=dask).")
+  flags.DEFINE_string("output_dir", None, "Directory of the search.")
+  flags.DEFINE_bool("resume", False, "Continue the search in --output_dir.")
+  flags.DEFINE_list("report_seeds", ["30", "31", "32"], "Held-out seeds on which the "
+                    "best set and the defaults are reported (report.json); empty: none.")
+  flags.DEFINE_bool("quick", False, "Smoke-test scale (tuning.QUICK: a few short "
+                    "trials per experiment); not for results.")
+
 
 
 def main(argv):
@@ -376,6 +380,7 @@ def main(argv):
 
 
 def console_main():
+  define_flags()
   cli.adopt_flags_for_help(__name__)
   app.run(main)
 

@@ -189,15 +189,19 @@ def _same(text, default):
 
 
 FLAGS = flags.FLAGS
-flags.DEFINE_list("params", list(RANGES), "Parameters to sweep.")
-flags.DEFINE_integer("values", 7, "Values per numeric parameter.", lower_bound=2)
-flags.DEFINE_list("seeds", ["40", "41"], "Seeds of every value.")
-flags.DEFINE_list("metrics", list(DEFAULT_METRICS), "Metrics (tuning.METRICS).")
-flags.DEFINE_integer("workers", os.cpu_count() or 1, "Parallel jobs.", lower_bound=1)
-flags.DEFINE_enum("executor", "process", ["process", "dask"], "Where jobs run.")
-flags.DEFINE_string("scheduler", None, "dask scheduler address (with --executor=dask).")
-flags.DEFINE_string("output_dir", None, "Directory of the sweeps.")
-flags.DEFINE_bool("quick", False, "Smoke-test scale (tuning.QUICK); not for results.")
+def define_flags():
+  """Defines the command line's flags (only when it runs: importing the module defines
+  none, so that modules with flags of the same names can be imported together)."""
+  flags.DEFINE_list("params", list(RANGES), "Parameters to sweep.")
+  flags.DEFINE_integer("values", 7, "Values per numeric parameter.", lower_bound=2)
+  flags.DEFINE_list("seeds", ["40", "41"], "Seeds of every value.")
+  flags.DEFINE_list("metrics", list(DEFAULT_METRICS), "Metrics (tuning.METRICS).")
+  flags.DEFINE_integer("workers", os.cpu_count() or 1, "Parallel jobs.", lower_bound=1)
+  flags.DEFINE_enum("executor", "process", ["process", "dask"], "Where jobs run.")
+  flags.DEFINE_string("scheduler", None, "dask scheduler address (with --executor=dask).")
+  flags.DEFINE_string("output_dir", None, "Directory of the sweeps.")
+  flags.DEFINE_bool("quick", False, "Smoke-test scale (tuning.QUICK); not for results.")
+
 
 
 def main(argv):
@@ -222,6 +226,7 @@ def main(argv):
 
 
 def console_main():
+  define_flags()
   cli.adopt_flags_for_help(__name__)
   app.run(main)
 

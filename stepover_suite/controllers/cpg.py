@@ -398,6 +398,11 @@ class CPG:
     """Current stride phase bin, 0-based in [0, n_phases)."""
     return int(self._s[_S_PHASE])
 
+  def phase_and_stride(self):
+    """(`phase`, `stride`) in one call (the learner reads both every control step)."""
+    s = self._s
+    return int(s[_S_PHASE]), int(s[_S_STRIDE])
+
   @property
   def time_in_stride(self):
     """Time since LF's last swing onset, s."""

@@ -103,18 +103,20 @@ class LearningPolicy(policy.CPGPolicy):
     obs = timestep.observation
     self._follow_gait(obs)
     self._reflex_inputs(obs)
-    if self.cpg.reflex_state in _STEPPING_OVER:   # this sample's phase state
+    state = self.cpg.reflex_state
+    if state in _STEPPING_OVER:   # this sample's phase state
       self._phase_stepping_over = True
     self.attention.add_sample(obs[names.OBS_IR_RANGES], obs[names.OBS_HIP_ANGLES],
                               obs[names.OBS_SOLE_TOUCH])
-    self._observe_touch(obs)
+    if state != cpg_lib.REFLEX_IDLE and state != cpg_lib.REFLEX_ARMED:
+      self._observe_touch(obs, state)   # before the reflex swing no touch means δ
     events = self.cpg.step(self._substeps)
     self.last_events = events
     if events & cpg_lib.EVENT_REFLEX_START:
       self._approach = False
     if events & cpg_lib.EVENT_REFLEX_END:
       self._since_placed = 0.0
-    phase, stride = self.cpg.phase, self.cpg.stride
+    phase, stride = self.cpg.phase_and_stride()
     if phase != self._phase or stride != self._stride:
       self._end_phase(self._phase)
       if stride != self._stride:
@@ -122,8 +124,7 @@ class LearningPolicy(policy.CPGPolicy):
       self._phase, self._stride = phase, stride
     return self._action.copy()
 
-  def _observe_touch(self, obs):
-    state = self.cpg.reflex_state
+  def _observe_touch(self, obs, state):
     # After the split (the end of the reflex swing): held for landing, or placed.
     placed = state in (cpg_lib.REFLEX_LANDING, cpg_lib.REFLEX_DONE)
     if placed:
