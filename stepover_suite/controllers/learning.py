@@ -90,9 +90,9 @@ class LearningPolicy(policy.CPGPolicy):
     self._n_detections = 0
     self._activation = np.zeros((self.params.n_sensors, self.params.n_phases), int)
     self._approach = False
-    self._approach_sum = np.zeros(3)   # phases, Σμ, Σbl
+    self._approach_sum = [0.0, 0.0, 0.0]   # phases, Σμ, Σbl (floats: per phase)
     self._stride_rows = []
-    self._stride_acc = np.zeros(4)     # phases, Σμ, Σbl, detections
+    self._stride_acc = [0.0, 0.0, 0.0, 0.0]   # phases, Σμ, Σbl, detections
     self._trace_rows = []
     self._trace_stride = self._new_trace_stride() if self._trace else None
 
@@ -165,8 +165,15 @@ class LearningPolicy(policy.CPGPolicy):
     mu = self.burst.mu
     self.cpg.set_mu(mu)
     if self._approach:
-      self._approach_sum += (1.0, mu, bl)
-    self._stride_acc += (1.0, mu, bl, n_fired)
+      a = self._approach_sum
+      a[0] += 1.0
+      a[1] += mu
+      a[2] += bl
+    acc = self._stride_acc
+    acc[0] += 1.0
+    acc[1] += mu
+    acc[2] += bl
+    acc[3] += n_fired
     if self._trace:
       t = self._trace_stride
       for key, value in (("r", r), ("h", h), ("d", d), ("o", o)):
@@ -181,7 +188,7 @@ class LearningPolicy(policy.CPGPolicy):
            "n_detections": int(det),
            "delta": int(self.signal.delta)}
     self._stride_rows.append(row)
-    self._stride_acc[:] = 0.0
+    self._stride_acc = [0.0, 0.0, 0.0, 0.0]
     if self._trace:
       t = self._trace_stride
       t.update(stride=self._stride, x=self.stm.x.copy(), w=self.w.copy(),
