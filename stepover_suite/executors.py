@@ -89,7 +89,7 @@ def make(kind, workers, scheduler=None):
     return client.get_executor(), client
   cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1,
                                      processes=True, silence_logs=logging.WARNING,
-                                     dashboard_address=None)
+                                     dashboard_address=":0")   # any free port
   client = distributed.Client(cluster)
   run_pid = os.getpid()
   client.run(watch_run, run_pid)                 # the workers
