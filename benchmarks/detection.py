@@ -16,6 +16,11 @@ controller (no cue, so no reflex, no δ and W = 0: attention only, μ stays nomi
   python benchmarks/detection.py [--th=0.01] [--lms_step=0.1] [--seed=0]
 """
 
+from stepover_suite import rendering
+
+rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
+
+# pylint: disable=g-import-not-at-top,wrong-import-position
 import numpy as np
 from absl import app
 from absl import flags

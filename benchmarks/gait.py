@@ -12,6 +12,11 @@ factor, and each leg's swing-onset lag behind LF. Then it checks the issue's tar
   python benchmarks/gait.py --compare_timesteps     # 1 ms and 4 ms, and the differences
 """
 
+from stepover_suite import rendering
+
+rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
+
+# pylint: disable=g-import-not-at-top,wrong-import-position
 import sys
 
 import numpy as np

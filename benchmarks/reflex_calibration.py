@@ -13,6 +13,11 @@ no side touch reports), and whether any run ended `short`.
   python benchmarks/reflex_calibration.py [--d_trig=0.095] [--step=0.003] [--noise]
 """
 
+from stepover_suite import rendering
+
+rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
+
+# pylint: disable=g-import-not-at-top,wrong-import-position
 import numpy as np
 from absl import app
 from absl import flags

@@ -18,6 +18,11 @@ For reference also (b0): (b) with composer's own one-substep-at-a-time stepping
   python benchmarks/throughput.py [--physics_timestep=0.004] [--repeats=3]
 """
 
+from stepover_suite import rendering
+
+rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
+
+# pylint: disable=g-import-not-at-top,wrong-import-position
 import os
 import tempfile
 

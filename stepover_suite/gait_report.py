@@ -14,6 +14,11 @@ fraction of the stride, measured the same way (and, for reference, from the CPG'
 swing onsets).
 """
 
+from stepover_suite import rendering
+
+rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
+
+# pylint: disable=g-import-not-at-top,wrong-import-position
 import time
 
 import numpy as np

@@ -11,6 +11,11 @@ the paper's 500 trials in the long experiments (Figs. 11-12; the report says so)
 short ones (Figs. 5-10) always run in full.
 """
 
+from stepover_suite import rendering
+
+rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
+
+# pylint: disable=g-import-not-at-top,wrong-import-position
 import json
 import os
 import sys
