@@ -14,7 +14,6 @@ import json
 import os
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pandas as pd
@@ -25,7 +24,6 @@ from stepover_suite import controllers
 from stepover_suite import executors
 from stepover_suite import experiment
 from stepover_suite import progress as progress_lib
-from stepover_suite import rendering
 from stepover_suite import suite
 from stepover_suite import video
 from stepover_suite.controllers import learning
@@ -310,8 +308,8 @@ def prepare_output(output_dir, run_flags, resume, create=True):
 
 
 def _discard_if_empty(output_dir):
-  """Removes a run directory this session created if no repeat was written to it,
-  so that a plain rerun is not refused."""
+  """Removes a run directory this call created if no repeat was written to it, so
+  that a plain rerun is not refused."""
   if done_repeats(output_dir):
     return
   parts = os.path.join(output_dir, "parts")

@@ -2,6 +2,7 @@
 
 import sys
 
+from absl import app
 from absl import flags
 
 
@@ -12,13 +13,21 @@ def adopt_flags_for_help(module_name):
     flags.FLAGS.register_key_flag_for_module(sys.argv[0], flag)
 
 
+def console_main(main, module_name, define_flags=None):
+  """Runs `main` with absl: defines the module's flags first (if it defines them only
+  when run) and lists them under --help."""
+  if define_flags is not None:
+    define_flags()
+  adopt_flags_for_help(module_name)
+  app.run(main)
+
+
 def check_resume(output_dir, meta_name, run_flags, resume, what="run"):
   """Whether `output_dir` is new (True) or holds a run to resume with the same flags
   (False); `app.UsageError` for a non-empty directory without `resume`, one that is
   not a `what` directory, or one made with other flags."""
   import json  # pylint: disable=g-import-not-at-top
   import os  # pylint: disable=g-import-not-at-top
-  from absl import app  # pylint: disable=g-import-not-at-top
   if not (os.path.exists(output_dir) and os.listdir(output_dir)):
     return True
   if not resume:

@@ -17,7 +17,6 @@ writes: trials.parquet, strides.parquet, run.json), and with matplotlib installe
 
 import json
 import os
-import sys
 import time
 
 from stepover_suite import rendering
@@ -117,9 +116,7 @@ def main(argv):
 
 
 def console_main():
-  define_flags()
-  cli.adopt_flags_for_help(__name__)
-  app.run(main)
+  cli.console_main(main, __name__, define_flags)
 
 
 if __name__ == "__main__":

@@ -17,6 +17,8 @@ a seeded reset is deterministic. Options of `make`: `task_kwargs` (the task's, a
 vector, gymnasium's `FlattenObservation`), `render_mode` and `render_kwargs` (shimmy's).
 """
 
+import functools
+
 import gymnasium
 
 from stepover_suite import suite
@@ -54,13 +56,9 @@ def StepOverGymEnv(task_name, task_kwargs=None, environment_kwargs=None,  # pyli
                       render_kwargs)
 
 
-_ENV_CLASS = []
-
-
+@functools.lru_cache(maxsize=None)
 def _env_class():
   """The env class, defined on first use (shimmy is an optional dependency)."""
-  if _ENV_CLASS:
-    return _ENV_CLASS[0]
   base = _compat_base()
 
   class _StepOverGymEnv(base):
@@ -83,7 +81,6 @@ def _env_class():
         self._env = _load(*self._spec_args, seed=int(seed))
       return super().reset(seed=seed, options=options)
 
-  _ENV_CLASS.append(_StepOverGymEnv)
   return _StepOverGymEnv
 
 

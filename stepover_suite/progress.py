@@ -52,7 +52,8 @@ class Progress:
 
   def __init__(self, repeats, progress_path, interval=10.0, stream=sys.stderr):
     """Args:
-      repeats: {key: (number of trials, set of filmed trial indices)} of this session.
+      repeats: {key: (number of trials, set of filmed trial indices)} of the repeats
+        this invocation runs (on --resume, the missing ones).
       progress_path: key -> the repeat's progress file.
       interval: s between lines.
       stream: where the lines go.
@@ -95,7 +96,7 @@ class Progress:
     clean = sum(o == records.Outcome.CLEAN.value for o in outcomes)
     rate = (f"clean {100.0 * clean / obstacle:.1f}% of {obstacle} obstacle trials"
             if obstacle else "no obstacle trials yet")
-    return (f"[stepover run] {n_done}/{total} trials this session "
+    return (f"[stepover run] {n_done}/{total} trials of this start "
             f"({len(self._finished)}/{len(self._repeats)} repeats written), {rate}, "
             f"{self._time_left(done, now - self._start)}")
 

@@ -186,13 +186,11 @@ class Quadruped(composer.Entity):
     `side` is a `constants.PawSide` or its name (`sole`, `fore` or `back`); the
     back-side sensor sums the back face and the underside sites (xml/quadruped.xml).
     """
-    v = self.indices(physics)
-    side = getattr(side, "value", side)
-    if side == "back":
-      return v.sensordata[v.touch["back"]] + v.sensordata[v.touch["under"]]
-    if side not in ("sole", "fore"):
+    reader = {"sole": self._sole_touch, "fore": self._fore_touch,
+              "back": self._back_touch}.get(getattr(side, "value", side))
+    if reader is None:
       raise ValueError(f"Unknown paw side {side!r}; allowed: {names.PAW_TOUCH_SIDES}.")
-    return v.sensordata[v.touch[side]].copy()
+    return reader(physics)
 
   def _sole_touch(self, physics):
     v = self.indices(physics)

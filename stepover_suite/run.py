@@ -13,7 +13,7 @@ also `traces.parquet` (one cell through the layers, per stride) and `patterns.pa
 (each trial's activation pattern: the cells that fired, and how often), and `run.json`
 (flags, versions, git revision, per-repeat seeds); with `--video_trials=3,10` an mp4
 of trials 3 and 10 of every repeat in `videos/` (offscreen: EGL, or else OSMesa, loaded
-when a repeat starts filming; needs `pip install "stepover_suite[video]"`).
+when a repeat films its first trial; needs `pip install "stepover_suite[video]"`).
 Progress (trials done, clean rate so far, time left) goes to stderr every few seconds.
 An existing output directory is never overwritten: use `--resume` or a new directory.
 """
@@ -108,8 +108,7 @@ def main(argv):
 
 
 def console_main():
-  cli.adopt_flags_for_help(__name__)
-  app.run(main)
+  cli.console_main(main, __name__)
 
 
 if __name__ == "__main__":

@@ -136,9 +136,7 @@ def _job(args):
 def _sampler(kind, seed, number, n_dims):
   import optuna  # pylint: disable=g-import-not-at-top
   trial_seed = int(np.random.SeedSequence([seed, number]).generate_state(1)[0])
-  if kind == "tpe":
-    return optuna.samplers.TPESampler(seed=trial_seed, n_startup_trials=8)
-  if n_dims < 2:   # CMA-ES needs two or more dimensions
+  if kind == "tpe" or n_dims < 2:   # CMA-ES needs two or more dimensions
     return optuna.samplers.TPESampler(seed=trial_seed, n_startup_trials=8)
   return optuna.samplers.CmaEsSampler(seed=trial_seed, n_startup_trials=4,
                                       warn_independent_sampling=False)
@@ -159,6 +157,7 @@ class Search:
     self.weights, self.evaluations = dict(weights), int(evaluations)
     self.seeds, self.sampler, self.seed = tuple(seeds), sampler, int(seed)
     self.scale = scale
+    self.resumed_at = None   # evaluations done when `run` started
     storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(
         os.path.join(output_dir, "study.journal")))
     self.study = optuna.create_study(study_name="search", storage=storage,
@@ -180,6 +179,7 @@ class Search:
     """Runs the evaluations still to do, `batch` at a time, on `pool`."""
     running = self._optuna.trial.TrialState.RUNNING
     start = time.time()
+    self.resumed_at = len(self.table())
     while True:
       trials = self._states()
       done = [t for t in trials if t.state != running]
@@ -209,7 +209,7 @@ class Search:
         self.study.tell(t.number, tuning.objective(losses, self.weights))
       self.write()
       if progress is not None:
-        progress(self, time.time() - start, len(todo))
+        progress(self, time.time() - start)
 
   def table(self):
     """evaluations.parquet's rows: number, the parameters, metrics, objective, seeds."""
@@ -246,15 +246,14 @@ def _plain(value):
   return value.item() if hasattr(value, "item") else value
 
 
-def _print_progress(search, elapsed, batch_size):
+def _print_progress(search, elapsed):
   table = search.table()
   n = len(table)
-  left = search.evaluations - n
-  per = elapsed / max(n - search._resumed_at, 1)  # pylint: disable=protected-access
+  per = elapsed / max(n - search.resumed_at, 1)
   best = table["objective"].min() if n else float("nan")
   print(f"[stepover search] {n}/{search.evaluations} evaluations, best objective "
-        f"{best:.4g}, ~{per * left / 60:.1f} min left", file=sys.stderr, flush=True)
-  del batch_size
+        f"{best:.4g}, ~{per * (search.evaluations - n) / 60:.1f} min left",
+        file=sys.stderr, flush=True)
 
 
 def prepare(output_dir, search_flags, resume):
@@ -282,7 +281,6 @@ def run_search(output_dir, spaces, weights, evaluations, seeds, sampler="cmaes",
   prepare(output_dir, search_flags, resume)
   search = Search(output_dir, dimensions, weights, evaluations, seeds, sampler, seed,
                   scale)
-  search._resumed_at = len(search.table())  # pylint: disable=protected-access
   pool, client = executors.make(executor, workers, scheduler)
   try:
     search.run(pool, batch=max(1, workers), progress=_print_progress)
@@ -320,8 +318,8 @@ def report(output_dir, seeds, workers=1, executor="process", scheduler=None,
          "metrics": {name: {m: {"mean": float(np.mean([rows[(name, s)][m] for s in seeds])),
                                 "per_seed": [rows[(name, s)][m] for s in seeds]}
                             for m in metrics} for name in sets}}
-  weights = {m: w for m, w in json.load(open(os.path.join(output_dir, "search.json")))[
-      "flags"]["weights"].items()}
+  with open(os.path.join(output_dir, "search.json")) as f:
+    weights = json.load(f)["flags"]["weights"]
   for name in sets:
     out["metrics"][name]["objective"] = tuning.objective(
         {m: out["metrics"][name][m]["mean"] for m in weights}, weights)
@@ -380,9 +378,7 @@ def main(argv):
 
 
 def console_main():
-  define_flags()
-  cli.adopt_flags_for_help(__name__)
-  app.run(main)
+  cli.console_main(main, __name__, define_flags)
 
 
 if __name__ == "__main__":

@@ -226,9 +226,7 @@ def main(argv):
 
 
 def console_main():
-  define_flags()
-  cli.adopt_flags_for_help(__name__)
-  app.run(main)
+  cli.console_main(main, __name__, define_flags)
 
 
 if __name__ == "__main__":

@@ -65,8 +65,7 @@ def _parameters():
       if f.name in _SKIP.get(group, ()):
         continue
       value = getattr(defaults, f.name)
-      kind = type(value) if not isinstance(value, enum.Enum) else type(value)
-      out[f.name] = Parameter(group, f.name, value, kind)
+      out[f.name] = Parameter(group, f.name, value, type(value))
   out["d_trig"] = Parameter("task", "d_trig", stepover.DEFAULT_D_TRIG, float)
   for name, value in _IR_DEFAULTS.items():
     out[name] = Parameter("ir", name, value, float)

@@ -37,13 +37,13 @@ def _floor_liftoffs(env, actions):
   """Replays `actions`; returns the task's stride starts and, from the contact list,
   the times at which the LF paw left the floor for a swing (a stretch without
   LF-floor contact in which it rises above 3 mm)."""
-  ts = env.reset()
+  env.reset()
   physics, walker = env.physics, env.task.walker
   paw = int(walker.indices(physics).paw_geoms[LF])
   floor = int(physics.bind(env.task.arena.floor).element_id)
   left, liftoffs = None, []
   for action in actions:
-    ts = env.step(action)
+    env.step(action)
     g = physics.data.contact.geom
     touching = bool(np.any(((g[:, 0] == paw) & (g[:, 1] == floor))
                            | ((g[:, 1] == paw) & (g[:, 0] == floor))))

@@ -73,7 +73,8 @@ class PawTracker:
   A standing paw lifts off when it leaves the floor (no sole load, its lowest corner
   above `AIR_HEIGHT`) and then, before touching down again, rises above
   `LIFT_HEIGHT` or travels `SWING_TRAVEL` forward: the rigid trunk rocks standing paws
-  off the floor for up to ≈ 0.1 s and 2.5 mm (docs/decisions.md, "Strides"). The
+  off the floor by up to 2.4 mm and 0.7 cm, for up to 0.22 s (docs/decisions.md,
+  "Strides and the reflex swing"; benchmarks/paw_clearance.py). The
   lift-off's time and place are those of the moment the paw left the floor
   (`air_start`). It touches down at its next sole load; leaving the floor again
   within `MIN_STANCE` is a bounce, not a new lift-off.
