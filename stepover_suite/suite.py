@@ -108,7 +108,8 @@ def stepover_environment(schedule, random=None, base_distance=2.0, noise=True,
                          control_timestep=base.DEFAULT_CONTROL_TIMESTEP,
                          time_limit=_TRIAL_TIME_LIMIT,
                          environment_kwargs=None, ir_hit_distances=None,
-                         nominal_stride=None):
+                         nominal_stride=None,
+                         start_jitter=stepover_lib.DEFAULT_START_JITTER):
   """An environment running a custom schedule (a sequence of `schedules.Trial`).
 
   The registered tasks are this with the paper's schedules; see their arguments.
@@ -120,7 +121,7 @@ def stepover_environment(schedule, random=None, base_distance=2.0, noise=True,
       arena_lib.StepOverArena(),
       schedule=schedule, base_distance=base_distance, d_trig=d_trig, noise=noise,
       physics_timestep=physics_timestep, control_timestep=control_timestep,
-      nominal_stride=nominal_stride)
+      nominal_stride=nominal_stride, start_jitter=start_jitter)
   return _environment(task, random, time_limit, environment_kwargs)
 
 
@@ -148,6 +149,7 @@ _COMMON_DOC = """
     d_trig: trigger distance of the step-over cue, m.
     nominal_stride: psl's unit, m: one number, a dict by gait, or None for the
       shipped calibration table (`calibration.nominal_stride`).
+    start_jitter: half-width of the seeded start placement error, m (0: none).
     physics_timestep, control_timestep: s.
     time_limit: per trial, s.
     environment_kwargs: extra keyword arguments of `composer.Environment`.
@@ -161,12 +163,14 @@ def _register(name, tags, build, num_trials_doc, fixed_height=True):
               d_trig=stepover_lib.DEFAULT_D_TRIG,
               physics_timestep=base.DEFAULT_PHYSICS_TIMESTEP,
               control_timestep=base.DEFAULT_CONTROL_TIMESTEP, time_limit=_TRIAL_TIME_LIMIT,
-              environment_kwargs=None, nominal_stride=None):
+              environment_kwargs=None, nominal_stride=None,
+              start_jitter=stepover_lib.DEFAULT_START_JITTER):
     height = _check_height(obstacle_height)
     schedule = build(num_trials, height, _schedule_rng(random))
     return stepover_environment(schedule, random, base_distance, noise, d_trig,
                                 physics_timestep, control_timestep, time_limit,
-                                environment_kwargs, nominal_stride=nominal_stride)
+                                environment_kwargs, nominal_stride=nominal_stride,
+                                start_jitter=start_jitter)
   factory.__name__ = name
   factory.__doc__ = (build.__doc__ or "") + _COMMON_DOC.format(num_trials=num_trials_doc)
   TASKS.add(*tags)(factory)

@@ -141,6 +141,9 @@ METRICS = {m.name: m for m in (
            "(1 if none)"),
     Metric("paired_replay_signals", "paired_disjoint",
            "paired_disjoint: learning signals in the replay blocks a' and b'"),
+    Metric("interfering_no_relearn", "paired_interfering",
+           "paired_interfering: 1 if the replay a' had no learning signal (a, unlearned "
+           "by b, should be re-learned), else 0"),
     Metric("random_unclean_last", "random_psl_n6",
            "random_psl_n6: share of the last 50 obstacle trials not clean"),
     Metric("false_per_100", "flat",
@@ -153,7 +156,7 @@ class Scale:
 
   Attributes:
     single_ap_trials: obstacle trials of single_ap.
-    paired_trials: trials per block of paired_disjoint.
+    paired_trials: trials per block of paired_disjoint and paired_interfering.
     random_trials: obstacle trials of random_psl_n6 (the task's: 500).
     flat_walks: 2 m walks after the opening one, for false detections.
     base_distance: toe-to-bar distance at psl 0, m (the paper's 2 m).
@@ -176,6 +179,8 @@ def _schedule(name, seed, scale):
     return schedules.single_ap(scale.single_ap_trials)
   if name == "paired_disjoint":
     return schedules.paired(0.0, 0.7, n=scale.paired_trials)
+  if name == "paired_interfering":
+    return schedules.paired(0.0, 0.4, n=scale.paired_trials)
   if name == "random_psl_n6":
     return schedules.random_psl_block(6, scale.random_trials,
                                       np.random.default_rng(seed))
@@ -212,6 +217,10 @@ def _losses(name, trials, strides, scale):
     n = scale.paired_trials
     deltas = np.array([t["delta"] for t in trials[1:]])   # a, b, 5 walks, a', b'
     return {"paired_replay_signals": float(np.count_nonzero(deltas[2 * n + 5:]))}
+  if name == "paired_interfering":
+    n = scale.paired_trials
+    deltas = np.array([t["delta"] for t in trials[1:]])   # a, b, 5 walks, a', b'
+    return {"interfering_no_relearn": float(not np.any(deltas[2 * n + 5:3 * n + 5]))}
   if name == "random_psl_n6":
     return {"random_unclean_last": float(np.mean(outcomes[-50:] != "clean"))}
   flagged = sum(1 for s in strides if s["n_detections"] > 0)

@@ -86,7 +86,7 @@ class LearningParams:
   """
   n_sensors: int = 10
   n_phases: int = 16
-  th: float = 0.01
+  th: float = 0.005
   sigma_f_ratio: float = 0.8
   alpha_g: float = 1.0
   g_min: float = 1.0

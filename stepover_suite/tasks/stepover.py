@@ -4,7 +4,7 @@ One episode is one trial of the task's schedule. The robot starts in the same po
 phase every trial, with the right fore toe at base_distance + psl · sl from the
 obstacle's near face (sl: the nominal stride of the trial's gait, from the shipped
 calibration table, `calibration.nominal_stride`, or the task's `nominal_stride`
-option). The task raises `stepover_cue` once the right fore paw stands (its sole
+option), give or take a seeded placement error of up to `start_jitter` (3 mm). The task raises `stepover_cue` once the right fore paw stands (its sole
 loaded) with its toe within the constant trigger distance `d_trig` of the obstacle.
 The reflex swing is the task's view of what follows, from physics only: it begins
 when the RF paw lifts off after the cue (the gap at the reflex: where it stood) and
@@ -38,6 +38,9 @@ from stepover_suite.tasks import schedules as schedules_lib
 # ends short (docs/decisions.md, "Trigger distance").
 DEFAULT_D_TRIG = 0.093
 DEFAULT_SETTLE = 0.4         # s after the reflex paw's touchdown
+# m: half-width of the uniform error of the start placement (docs/decisions.md,
+# "Repeats that vary").
+DEFAULT_START_JITTER = 0.003
 APPROACH_DISTANCE = 0.40     # m: strides that begin this close are the approach
 WALK_DISTANCE = 2.0          # m: trials without obstacle
 LIFT_HEIGHT = base.LIFT_HEIGHT
@@ -76,7 +79,7 @@ class StepOver(base.StepOverTask):
 
   def __init__(self, walker, ir_array, arena, schedule, base_distance=2.0,
                d_trig=DEFAULT_D_TRIG, settle_time=DEFAULT_SETTLE, nominal_stride=None,
-               **kwargs):
+               start_jitter=DEFAULT_START_JITTER, **kwargs):
     """Builds the task.
 
     Args:
@@ -87,6 +90,8 @@ class StepOver(base.StepOverTask):
       settle_time: how long after the reflex paw's touchdown the episode goes on, s.
       nominal_stride: psl's unit, m: None (the shipped calibration table, per gait
         and physics step), one number for every gait, or a dict {gait name: m}.
+      start_jitter: the start gap is off by U(−start_jitter, start_jitter), m, drawn
+        from the environment's random state (a hand-placed robot); 0 for none.
       **kwargs: `noise`, `physics_timestep`, `control_timestep`, `start_x`.
     """
     for key, value in (("base_distance", base_distance), ("d_trig", d_trig),
@@ -94,6 +99,10 @@ class StepOver(base.StepOverTask):
       if isinstance(value, bool) or not (isinstance(value, (int, float))
                                          and math.isfinite(value) and value > 0):
         raise ValueError(f"{key} must be a positive number, got {value!r}.")
+    if isinstance(start_jitter, bool) or not (
+        isinstance(start_jitter, (int, float)) and 0 <= start_jitter < 0.05):
+      raise ValueError(f"start_jitter must be a number of metres in [0, 0.05), got "
+                       f"{start_jitter!r}.")
     schedule = tuple(schedule)
     if not schedule or not all(isinstance(t, schedules_lib.Trial) for t in schedule):
       raise ValueError("schedule must be a non-empty sequence of schedules.Trial.")
@@ -102,6 +111,7 @@ class StepOver(base.StepOverTask):
     self._base_distance = float(base_distance)
     self._d_trig = float(d_trig)
     self._settle = float(settle_time)
+    self._start_jitter = float(start_jitter)
     self._nominal = _nominal_strides(nominal_stride)
     for gait in {t.gait for t in schedule if t.has_obstacle}:
       self.nominal_stride(gait)   # a missing calibration fails here, not mid-run
@@ -166,6 +176,8 @@ class StepOver(base.StepOverTask):
     if trial.has_obstacle:
       self._sl = self.nominal_stride(trial.gait)
       start_gap = self._base_distance + trial.psl * self._sl
+      if self._start_jitter:
+        start_gap += random_state.uniform(-self._start_jitter, self._start_jitter)
       self._arena.place_obstacle(physics, random_state, x=toe + start_gap,
                                  height=trial.obstacle_height)
     else:
