@@ -8,7 +8,7 @@ DIR is either
   if the run traced a cell, cell_trace.png and activation_patterns.png; or
 - a reproduce directory of `python -m stepover_suite.reproduce` (one run directory per
   task): writes the paper's figures that its tasks support to DIR/figures/ and
-  DIR/REPORT.md, whose header (repeats, trials) is read from the tables.
+  DIR/REPORT.md (`stepover_suite.report`), all read from the tables.
 Anything else is refused with what it needs. Needs `pip install ".[figures]"`.
 """
 
@@ -22,7 +22,8 @@ import sys
 
 from absl import app
 
-from stepover_suite import reproduce
+from stepover_suite import report
+from stepover_suite import tables
 
 
 def main(argv):
@@ -31,9 +32,9 @@ def main(argv):
                          "reproduce directory)")
   path = argv[1]
   try:
-    made = reproduce.make_figures(path)
-    if not reproduce.is_run_dir(path):
-      made.append(reproduce.write_report(path))
+    made = report.make_figures(path)
+    if not tables.is_run_dir(path):
+      made.append(report.write_report(path))
   except (FileNotFoundError, ValueError) as e:
     sys.exit(f"make_figures: {e}")
   print("\n".join(os.path.relpath(p) for p in made))

@@ -24,8 +24,6 @@ rendering.quiet_default()   # before dm_control is imported: no display, no GL w
 
 # pylint: disable=g-import-not-at-top,wrong-import-position
 import concurrent.futures
-import dataclasses
-import enum
 import os
 
 import numpy as np
@@ -35,6 +33,7 @@ from absl import flags
 
 from stepover_suite import experiment
 from stepover_suite import suite
+from stepover_suite import overrides
 from stepover_suite.controllers import params as params_lib
 from stepover_suite.tasks import base
 
@@ -52,28 +51,6 @@ _TRIALS = flags.DEFINE_integer("num_trials", None, "The tasks' num_trials option
                                "(default: 20 for single_ap, the task's own otherwise).",
                                lower_bound=1)
 _NUM_TRIALS = {"single_ap": 20}
-
-
-def parse_fields(items, cls, flag):
-  """A `cls` dataclass from `name=value` strings (the field's type decides the parsing;
-  defaults for the fields not given)."""
-  types = {f.name: f.type for f in dataclasses.fields(cls)}
-  values = {}
-  for item in items:
-    name, sep, text = item.partition("=")
-    if not sep or name not in types:
-      raise ValueError(f"{flag} wants name=value with a {cls.__name__} field, got "
-                       f"{item!r}; fields: {', '.join(sorted(types))}.")
-    kind = types[name] if isinstance(types[name], str) else types[name].__name__
-    if isinstance(types[name], type) and issubclass(types[name], enum.Enum):
-      values[name] = text   # the dataclass checks it against the enum's values
-    elif kind == "bool":
-      if text.lower() not in ("true", "false"):
-        raise ValueError(f"{flag} {name} wants true or false, got {text!r}.")
-      values[name] = text.lower() == "true"
-    else:
-      values[name] = {"int": int, "float": float, "str": str}[kind](text)
-  return cls(**values)
 
 
 def _run(job):
@@ -169,8 +146,9 @@ def _check_tasks(values):
 
 def main(argv):
   del argv
-  params = parse_fields(_PARAM.value, params_lib.LearningParams, "--param")
-  noise = parse_fields(_NOISE.value, base.Noise, "--noise")
+  params = overrides.dataclass_from_text(params_lib.LearningParams, _PARAM.value,
+                                          "--param")
+  noise = overrides.dataclass_from_text(base.Noise, _NOISE.value, "--noise")
   os.makedirs(_OUT.value, exist_ok=True)
   seeds = range(_FIRST.value, _FIRST.value + _SEEDS.value)
   print(f"seeds {seeds.start}..{seeds.stop - 1}; LearningParams overrides: "

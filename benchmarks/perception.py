@@ -17,7 +17,7 @@ false-detection stride per 100 flat strides. With `--diagnose` it also prints, p
 sensor, the flat-ground |g d| (99th percentile) against the bar's peak |g d| per
 approach (median): the margin each beam has over th.
 
-  python benchmarks/perception.py [--seed=100] [--approaches=20] [--th=...]
+  python benchmarks/perception.py [--seed=60] [--approaches=20] [--th=...]
       [--sigma_f_ratio=...] [--lms_step=...] [--far_hit=0.30] [--diagnose]
 """
 
@@ -61,7 +61,8 @@ _NEAR = flags.DEFINE_float("near_hit", None, "Nearest beam's floor hit, m ahead 
                            "bracket (default: the MJCF's beams).")
 _FAR = flags.DEFINE_float("far_hit", None, "Farthest beam's floor hit, m (default: the "
                           "MJCF's beams).")
-_SEED = flags.DEFINE_integer("seed", 100, "First environment seed; gait k uses seed + k.")
+_SEED = flags.DEFINE_integer("seed", 60, "First environment seed; gait k uses seed + k "
+                            "(60: the report seeds; 50: the tuning seeds).")
 _WARMUP = flags.DEFINE_integer("warmup_walks", 2, "Flat 2 m walks of learning.")
 _FLAT = flags.DEFINE_integer("flat_walks", 4, "Flat 2 m walks counted.")
 _APPROACHES = flags.DEFINE_integer("approaches", 20, "Approaches per bar height.")
@@ -134,7 +135,7 @@ def measure(setup):
   flat_strides = flat_false = 0
   flat_gd = []
   for _ in range(setup.flat_walks):
-    for _, row in _walk(env, ctrl)[1:-1]:   # complete strides after the first
+    for _, row in _walk(env, ctrl)[:-1]:   # every complete stride
       flat_strides += 1
       flat_false += bool(np.any(np.nan_to_num(row["o"]) != 0))
       flat_gd.append(_gd(row))

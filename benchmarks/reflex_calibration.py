@@ -11,6 +11,7 @@ gave δ = −1 and every one from farther δ = +1 (0 for a sole landing on the b
 no side touch reports), and whether any run ended `short`.
 
   python benchmarks/reflex_calibration.py [--d_trig=0.095] [--step=0.003] [--noise]
+      [--write]
 """
 
 from stepover_suite import rendering
@@ -18,6 +19,8 @@ from stepover_suite import rendering
 rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
 
 # pylint: disable=g-import-not-at-top,wrong-import-position
+import json
+
 import numpy as np
 from absl import app
 from absl import flags
@@ -38,6 +41,9 @@ _HEIGHT = flags.DEFINE_float("height", schedules.PAPER_HEIGHT, "Obstacle height,
 _KNEE = flags.DEFINE_float("reflex_knee_factor", None,
                            "Knee flexion of the reflex swing in units of theta_sw.")
 _MU_REFLEX = flags.DEFINE_float("mu_reflex", None, "RF mu during the reflex swing.")
+_WRITE = flags.DEFINE_bool("write", False, "Write the clean window into the calibration "
+                           "table (the report shades it in its Fig. 5); only with the "
+                           "defaults.")
 
 
 def sweep(d_trig, step, base, noise, height, cpg_params=None):
@@ -46,7 +52,7 @@ def sweep(d_trig, step, base, noise, height, cpg_params=None):
   for offset in np.arange(0.0, sl + 1e-9, step):
     env = suite.stepover_environment(
         (schedules.Trial(0.0, height),), random=0, base_distance=base + offset,
-        noise=noise, d_trig=d_trig)
+        noise=noise, d_trig=d_trig, start_jitter=0.0)
     ctrl = controllers.make("learning", env, cpg_params=cpg_params)
     ts = env.reset()
     ctrl.begin_trial()
@@ -94,6 +100,18 @@ def main(argv):
         f"{'yes' if close_minus else 'NO'}; farther, +1 (or 0 for a sole landing on the "
         f"bar, {far_zero} such): {'yes' if far_plus else 'NO'}")
   print(f"'short' outcomes: {shorts} (target 0)")
+  if _WRITE.value:
+    if overrides or _NOISE.value or _HEIGHT.value != schedules.PAPER_HEIGHT or (
+        _D_TRIG.value != stepover.DEFAULT_D_TRIG) or not clean.size:
+      raise app.UsageError("--write records the defaults' window: drop the overrides.")
+    key = calibration.timestep_key(task_base.DEFAULT_PHYSICS_TIMESTEP)
+    table = json.loads(json.dumps(calibration.load_table()))
+    table.setdefault("reflex_clean_window_m", {})[key] = [round(float(low), 5),
+                                                          round(float(high), 5)]
+    with open(calibration.TABLE_PATH, "w") as f:
+      json.dump(table, f, indent=2, sort_keys=True)
+      f.write("\n")
+    print(f"wrote the clean window into {calibration.TABLE_PATH}")
 
 
 if __name__ == "__main__":

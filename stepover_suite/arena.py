@@ -7,7 +7,7 @@ resizing the obstacle writes `body_pos`, `geom_size`, `geom_aabb` and `geom_rbou
 the compiled model: no recompilation (≈ 0.2 ms against ≈ 70 ms).
 
 The paper's obstacle is 0.85 cm tall and 0.3 cm deep ("0.3 cm wide" in the paper: the
-depth along the walking direction, SPEC "Choices the paper leaves open"); it is 8 cm
+depth along the walking direction, docs/decisions.md "The bar: 0.3 cm deep"); it is 8 cm
 wide, centred on the right legs' track (y = −7.5 cm), so it blocks the right foreleg
 only. A trial without obstacle (`height` 0) moves the box far off the floor and turns
 its collisions off.
@@ -81,6 +81,14 @@ class StepOverArena(composer.Arena):
     """(x_min, x_max) of the floor plane, m."""
     x0, half = float(self._floor.pos[0]), float(self._floor.size[0])
     return x0 - half, x0 + half
+
+  def obstacle_box(self):
+    """(lower, upper) corners of the obstacle as last placed, m; None if absent."""
+    v = self._current
+    if not v or v["height"] <= 0:
+      return None
+    return (np.array([v["x"], v["y"] - v["width"] / 2, 0.0]),
+            np.array([v["x"] + v["depth"], v["y"] + v["width"] / 2, v["height"]]))
 
   def place_obstacle(self, physics, random_state, **overrides):
     """Evaluates the obstacle's variations and writes them to the compiled model.

@@ -22,14 +22,18 @@ from absl import app
 from stepover_suite import cli
 from stepover_suite import controllers
 from stepover_suite import executors
+from stepover_suite import overrides
 from stepover_suite import experiment
 from stepover_suite import progress as progress_lib
 from stepover_suite import suite
 from stepover_suite import video
 from stepover_suite.controllers import learning
+from stepover_suite.controllers import params as params_lib
 
 RUN_FLAGS = ("task", "controller", "repeats", "trials", "seed", "trace_cell",
-             "base_distance", "video_trials")
+             "base_distance", "video_trials", "params", "task_options")
+# Task options a batch sets through its own fields, not `task_options`.
+_OWN_TASK_OPTIONS = ("random", "num_trials", "base_distance", "environment_kwargs")
 AUTO_CELL = "auto"
 
 
@@ -72,6 +76,10 @@ class BatchSpec:
     trace_cell: None, `"auto"` or a 1-based (i, j) cell to trace (`traces.parquet`).
     base_distance: the task's `base_distance` option, m (None: its default).
     video_trials: trial indices of every repeat to film (0 is the opening walk).
+    params: `LearningParams` overrides of the learning controller, 'name=value,...'
+      (None: the defaults), e.g. 'gate_reflex=false' for an ablation.
+    task_options: the task's other options, 'name=value,...' (None: its defaults),
+      e.g. 'oracle=true' or 'start_jitter=0'.
   """
   task: str
   controller: str = "learning"
@@ -81,6 +89,8 @@ class BatchSpec:
   trace_cell: object = None
   base_distance: float = None
   video_trials: frozenset = frozenset()
+  params: str = None
+  task_options: str = None
 
   def __post_init__(self):
     tasks = suite.TASKS_BY_DOMAIN[suite.DOMAIN]
@@ -104,6 +114,27 @@ class BatchSpec:
     trials = self.video_trials
     set_("video_trials", video.parse_trials(trials) if trials is None
          or isinstance(trials, str) else frozenset(int(t) for t in trials))
+    set_("params", overrides.as_text(self.params))
+    set_("task_options", overrides.as_text(self.task_options))
+    if self.params is not None and self.controller != "learning":
+      raise ValueError(f"params override the learning controller's LearningParams; "
+                       f"the {self.controller!r} controller has none.")
+    self.learning_params()      # refusals now, not in a worker
+    if self.task_options is not None:   # the task checks its options' values
+      suite.load(suite.DOMAIN, self.task, task_kwargs={"num_trials": 1,
+                                                       **self.task_kwargs()}).close()
+
+  def learning_params(self):
+    """The `LearningParams` of the run (None: the controller's defaults)."""
+    if self.params is None:
+      return None
+    return overrides.dataclass_from_text(params_lib.LearningParams, self.params, "params")
+
+  def task_kwargs(self):
+    """{option: value} of `task_options`."""
+    factory = suite.TASKS[self.task]
+    return overrides.options_from_text(factory, self.task_options, "task_options",
+                                       exclude=_OWN_TASK_OPTIONS)
 
   def as_flags(self):
     """The spec as the run's flags (run.json; text as on the command line)."""
@@ -113,7 +144,8 @@ class BatchSpec:
             "trace_cell": cell if cell is None or cell == AUTO_CELL
                           else f"{cell[0]},{cell[1]}",
             "base_distance": self.base_distance,
-            "video_trials": ",".join(str(t) for t in sorted(self.video_trials)) or None}
+            "video_trials": ",".join(str(t) for t in sorted(self.video_trials)) or None,
+            "params": self.params, "task_options": self.task_options}
 
   @classmethod
   def from_flags(cls, run_flags):
@@ -142,6 +174,8 @@ class RepeatJob:
   video_trials: frozenset = frozenset()
   video_dir: str = None
   progress_path: str = None
+  params: str = None
+  task_options: str = None
 
 
 def repeat_seeds(seed, repeats):
@@ -156,6 +190,9 @@ def _environment(job):
     kwargs["num_trials"] = job.num_trials
   if job.base_distance is not None:
     kwargs["base_distance"] = job.base_distance
+  factory = suite.TASKS[job.task]
+  kwargs.update(overrides.options_from_text(factory, job.task_options, "task_options",
+                                            exclude=_OWN_TASK_OPTIONS))
   return suite.load(suite.DOMAIN, job.task, task_kwargs=kwargs)
 
 
@@ -164,7 +201,11 @@ def run_repeat(job):
   None without --trace_cell)."""
   env = _environment(job)
   trace = job.trace_cell is not None and job.controller == "learning"
-  ctrl = controllers.make(job.controller, env, **({"trace": True} if trace else {}))
+  options = {"trace": True} if trace else {}
+  if job.params is not None:
+    options["params"] = overrides.dataclass_from_text(params_lib.LearningParams,
+                                                      job.params, "params")
+  ctrl = controllers.make(job.controller, env, **options)
   traces, patterns = [], []
   progress_lib.note(job.progress_path)   # a fresh start, also on --resume
 
@@ -332,7 +373,8 @@ def _jobs(spec, output_dir):
   os.makedirs(os.path.join(output_dir, "parts"), exist_ok=True)
   return [RepeatJob(spec.task, spec.controller, r, seeds[r], spec.trials,
                     spec.base_distance, spec.trace_cell, spec.video_trials,
-                    os.path.join(output_dir, "videos"), _progress_path(output_dir, r))
+                    os.path.join(output_dir, "videos"), _progress_path(output_dir, r),
+                    spec.params, spec.task_options)
           for r in range(spec.repeats) if r not in finished]
 
 

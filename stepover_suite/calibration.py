@@ -1,7 +1,8 @@
 """Calibration tables shipped with the suite (`calibration.json` beside this module).
 
-Shared below tasks and controllers. The one table so far is psl's unit: the nominal
-stride of each gait, the trunk's mean advance per stride of the `cpg` controller at
+Shared below tasks and controllers. Two tables: the reflex's clean window (the gaps
+at the reflex swing that end clean, at the defaults; `benchmarks/reflex_calibration.py
+--write`; the report shades it), and psl's unit: the nominal stride of each gait, the trunk's mean advance per stride of the `cpg` controller at
 μ = 100 on flat ground without noise, per physics timestep. It is written by
 `benchmarks/nominal_stride.py --write`, which re-measures it
 (`gait_report.nominal_stride`); `tests/test_calibration.py` checks that the shipped
@@ -43,3 +44,10 @@ def nominal_stride(gait, physics_timestep):
         f"the table has {have}. Pass the task option nominal_stride=<m>, or measure "
         "it: python benchmarks/nominal_stride.py --physics_timesteps=... --write.")
   return float(table[key][gait])
+
+
+def reflex_clean_window(physics_timestep):
+  """(lowest, highest) gap at the reflex swing that ended clean at the defaults, m;
+  None if the table has no entry for this timestep."""
+  window = load_table().get("reflex_clean_window_m", {}).get(timestep_key(physics_timestep))
+  return None if window is None else (float(window[0]), float(window[1]))

@@ -97,7 +97,7 @@ FLOOR_GEOM = "floor"
 OBSTACLE_BODY = "obstacle"
 OBSTACLE_GEOM = "obstacle"
 
-# Observation keys of a stepover environment (SPEC "Observables"; names fixed).
+# Observation keys of a stepover environment (names fixed: part of the public interface).
 OBS_IR_RANGES = "ir_ranges"
 OBS_HIP_ANGLES = "hip_angles"
 OBS_SOLE_TOUCH = "sole_touch"
@@ -105,3 +105,5 @@ OBS_PAW_FORE_TOUCH = "paw_fore_touch"
 OBS_PAW_BACK_TOUCH = "paw_back_touch"
 OBS_STEPOVER_CUE = "stepover_cue"
 OBS_GAIT = "gait"
+# Only with the task option `oracle`: how much the bar shortens each beam, m.
+OBS_ORACLE_BAR = "oracle_bar_shortening"

@@ -5,7 +5,7 @@ from stepover_suite import experiment
 trials = experiment.run("single_ap", controller="learning", seed=0)   # DataFrame
 ```
 
-The loop is SPEC's: one episode per trial; the runner starts a fresh learner where the
+The loop: one episode per trial; the runner starts a fresh learner where the
 schedule says so (`Trial.reset_learner`) and joins the task's record (the simulator's
 view) with the controller's (what it did and learned). Bookkeeping is the runner's:
 the controller only ever sees observations.

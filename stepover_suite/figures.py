@@ -211,6 +211,25 @@ def fig12_changes(gait_trials, size_trials, path):
   return _save(fig, path)
 
 
+def fig12b_orders(trials_by_task, path):
+  """Fig. 12b in several orders of the bar heights: the moving count of signals per
+  task (mean ± sd over repeats), each height change marked."""
+  plt = _plt()
+  fig, axes = plt.subplots(len(trials_by_task), 1, figsize=(8, 2.4 * len(trials_by_task)),
+                           squeeze=False)
+  for ax, (task, trials) in zip(axes[:, 0], trials_by_task.items()):
+    _band(ax, trials, "all repeats")
+    first = trials[(trials["repeat"] == trials["repeat"].min())
+                   & (trials["obstacle_height_m"] > 0)].sort_values("trial")
+    order = first["obstacle_height_m"].drop_duplicates().tolist()
+    for trial in _changes(trials, "obstacle_height_m"):
+      ax.axvline(trial, color="grey", lw=0.8)
+    ax.set_title(f"{task}: " + " → ".join(f"{100 * h:g} cm" for h in order), fontsize=9)
+    ax.set_ylabel(f"signals / {WINDOW} trials")
+  axes[-1, 0].set_xlabel("trial")
+  return _save(fig, path)
+
+
 _OUTCOME_STYLE = {"clean": ("tab:green", "o"), "collision": ("tab:red", "x"),
                   "short": ("tab:orange", "v"), "fall": ("black", "s"),
                   "timeout": ("gray", "d")}

@@ -25,6 +25,8 @@ KNEE_FLEX_SIGN = (1.0, 1.0, -1.0, -1.0)        # knee flexion direction, fore / 
 THETA_SWING_DEG = 10.0                          # knee flexion during swing
 THETA_STANCE_DEG = 0.0                          # knee stance reference
 MU_NOMINAL = 100.0                              # deg²: 10° hip amplitude
+# The first strides of an episode, the start from rest: not yet the steady gait.
+START_STRIDES = 2
 
 
 @dataclasses.dataclass(frozen=True)
@@ -97,7 +99,7 @@ GAITS = {
     # Swing 0.28 s, stance 0.84 s.
     "fast": Gait("fast", omega_swing=-11.22, omega_stance=-3.74),
     # Swing 0.32 s, stance 0.96 s (the paper calls its duty factor 0.8; these
-    # frequencies give 0.75, SPEC "Choices the paper leaves open").
+    # frequencies give 0.75, docs/decisions.md "Slow gait duty factor").
     "slow": Gait("slow", omega_swing=-9.82, omega_stance=-3.27),
 }
 

@@ -54,6 +54,35 @@ def beam_axes(hit_distances, mount_height=STANDING_MOUNT_HEIGHT):
   return np.stack([np.cos(pitch), np.zeros_like(pitch), -np.sin(pitch)], axis=1)
 
 
+def bar_shortening(origins, directions, lo, hi):
+  """How much a box shortens each beam against the floor z = 0, m (0 where it does not).
+
+  The geometry behind the oracle detector (`StepOver(oracle=True)`): noise-free and
+  exact, for an axis-aligned box.
+
+  Args:
+    origins: (n, 3) beam origins, m.
+    directions: (n, 3) unit beam directions.
+    lo, hi: the box's lower and upper corners, m.
+
+  Returns:
+    (n,) floor distance minus box distance along each beam where the beam enters the box
+    before it meets the floor, else 0.
+  """
+  o = np.asarray(origins, dtype=float)
+  d = np.asarray(directions, dtype=float)
+  with np.errstate(divide="ignore", invalid="ignore"):
+    inv = 1.0 / d
+    t1, t2 = (np.asarray(lo) - o) * inv, (np.asarray(hi) - o) * inv
+  t1, t2 = np.nan_to_num(t1, nan=-np.inf), np.nan_to_num(t2, nan=np.inf)
+  t_near = np.max(np.minimum(t1, t2), axis=1)
+  t_far = np.min(np.maximum(t1, t2), axis=1)
+  down = d[:, 2] < 0
+  t_floor = np.where(down, -o[:, 2] / np.where(down, d[:, 2], -1.0), np.inf)
+  hit = (t_far >= np.maximum(t_near, 0.0)) & (t_near < t_floor) & down
+  return np.where(hit, t_floor - np.maximum(t_near, 0.0), 0.0)
+
+
 class IRArray(composer.Entity):
   """Ten downward-pitched rangefinders on a bracket."""
 
@@ -124,6 +153,11 @@ class IRArray(composer.Entity):
     if self._slice is None:   # `after_compile` sets it in an environment
       self._slice = self._resolve_slice(physics)
     return self._slice
+
+  def beams(self, physics):
+    """(origins (10, 3) m, unit directions (10, 3)) of the beams in the world frame."""
+    sites = physics.bind(self._sites)
+    return np.array(sites.xpos), np.array(sites.xmat)[:, [2, 5, 8]]
 
   def ranges(self, physics):
     """The 10 mapped readings, m (see `map_ranges`)."""

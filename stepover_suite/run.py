@@ -58,6 +58,10 @@ flags.DEFINE_float("base_distance", None, "The task's base_distance option, m.",
                    lower_bound=0.05)
 flags.DEFINE_string("video_trials", None, "Trials of every repeat to film, e.g. '1,5' "
                     "(0 = the opening walk): mp4s in <output_dir>/videos.")
+flags.DEFINE_string("params", None, "LearningParams overrides of the learning "
+                    "controller, 'name=value,...', e.g. 'gate_reflex=false'.")
+flags.DEFINE_string("task_options", None, "Other options of the task, 'name=value,...', "
+                    "e.g. 'start_jitter=0' or 'oracle=true'.")
 
 
 @flags.validator("video_trials", message="--video_trials must be comma-separated trial "

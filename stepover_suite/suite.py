@@ -109,7 +109,7 @@ def stepover_environment(schedule, random=None, base_distance=2.0, noise=True,
                          time_limit=_TRIAL_TIME_LIMIT,
                          environment_kwargs=None, ir_hit_distances=None,
                          nominal_stride=None,
-                         start_jitter=stepover_lib.DEFAULT_START_JITTER):
+                         start_jitter=stepover_lib.DEFAULT_START_JITTER, oracle=False):
   """An environment running a custom schedule (a sequence of `schedules.Trial`).
 
   The registered tasks are this with the paper's schedules; see their arguments.
@@ -121,7 +121,7 @@ def stepover_environment(schedule, random=None, base_distance=2.0, noise=True,
       arena_lib.StepOverArena(),
       schedule=schedule, base_distance=base_distance, d_trig=d_trig, noise=noise,
       physics_timestep=physics_timestep, control_timestep=control_timestep,
-      nominal_stride=nominal_stride, start_jitter=start_jitter)
+      nominal_stride=nominal_stride, start_jitter=start_jitter, oracle=oracle)
   return _environment(task, random, time_limit, environment_kwargs)
 
 
@@ -150,6 +150,7 @@ _COMMON_DOC = """
     nominal_stride: psl's unit, m: one number, a dict by gait, or None for the
       shipped calibration table (`calibration.nominal_stride`).
     start_jitter: half-width of the seeded start placement error, m (0: none).
+    oracle: also observe `oracle_bar_shortening` (the oracle-detector ablation).
     physics_timestep, control_timestep: s.
     time_limit: per trial, s.
     environment_kwargs: extra keyword arguments of `composer.Environment`.
@@ -164,13 +165,13 @@ def _register(name, tags, build, num_trials_doc, fixed_height=True):
               physics_timestep=base.DEFAULT_PHYSICS_TIMESTEP,
               control_timestep=base.DEFAULT_CONTROL_TIMESTEP, time_limit=_TRIAL_TIME_LIMIT,
               environment_kwargs=None, nominal_stride=None,
-              start_jitter=stepover_lib.DEFAULT_START_JITTER):
+              start_jitter=stepover_lib.DEFAULT_START_JITTER, oracle=False):
     height = _check_height(obstacle_height)
     schedule = build(num_trials, height, _schedule_rng(random))
     return stepover_environment(schedule, random, base_distance, noise, d_trig,
                                 physics_timestep, control_timestep, time_limit,
                                 environment_kwargs, nominal_stride=nominal_stride,
-                                start_jitter=start_jitter)
+                                start_jitter=start_jitter, oracle=oracle)
   factory.__name__ = name
   factory.__doc__ = (build.__doc__ or "") + _COMMON_DOC.format(num_trials=num_trials_doc)
   TASKS.add(*tags)(factory)
@@ -221,6 +222,17 @@ def _size_change(n, h, rng):
   return schedules.size_change(rng, _scaled_counts(n))
 
 
+def _size_order(order):
+  heights = schedules.SIZE_ORDERS[order]
+  def build(n, h, rng):
+    del h
+    return schedules.size_change(rng, _scaled_counts(n), heights=heights)
+  build.__doc__ = (f"Fig. 12b in another order: N = 10000; "
+                   + ", ".join(f"{x * 100:g} cm {c}" for x, c in zip(heights, (100, 200, 200)))
+                   + " trials.")
+  return build
+
+
 _register("single_ap", ("paper", "fig5", "fig6", "fig7", "short"), _single_ap,
           "obstacle trials after the opening walk (10).")
 _register("paired_equivalent", ("paper", "fig8", "fig9"), _paired(0.0, 1.0),
@@ -238,6 +250,10 @@ _register("gait_change", ("paper", "fig12"), _gait_change,
 _register("size_change", ("paper", "fig12"), _size_change,
           "obstacle trials, split 1:2:2 over the sizes (500); obstacle_height is "
           "ignored.")
+for _order in ("rising", "falling"):
+  _register(f"size_change_{_order}", ("fig12", "orders"), _size_order(_order),
+            "obstacle trials, split 1:2:2 over the sizes (500); obstacle_height is "
+            "ignored.")
 
 _DOMAINS = {DOMAIN: TASKS}
 

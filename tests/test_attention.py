@@ -39,9 +39,9 @@ def test_lms_learns_a_periodic_stride_pattern_within_a_walk():
       d_stride[:, j] = d
     errors.append(np.abs(d_stride))
   assert np.max(errors[0]) > 0.1                     # weights 0: it knows nothing
-  # After ~50 strides it predicts well under th (what is left is the stride-to-stride
-  # jitter of the inputs times the not-yet-learned weights, and the noise).
-  assert np.percentile(errors[-10:], 99) < 0.3 * P.th
+  # After ~50 strides it predicts under 3 mm, below th (what is left is the stride-to-
+  # stride jitter of the inputs times the not-yet-learned weights, and the noise).
+  assert np.percentile(errors[-10:], 99) < min(0.003, P.th)
   assert np.median(errors[-10:]) < 0.001
 
 

@@ -27,3 +27,14 @@ def test_learning_benchmark_refuses_an_unknown_task(tmp_path):
   result = subprocess.run([sys.executable, _LEARNING, "--tasks=hop",
                            f"--output_dir={tmp_path}"], capture_output=True, text=True)
   assert result.returncode != 0 and "--tasks must name tasks" in result.stderr
+
+
+def test_perception_benchmark_sees_the_bar_after_one_walk():
+  script = os.path.join(_ROOT, "benchmarks", "perception.py")
+  result = subprocess.run(
+      [sys.executable, script, "--gaits=default", "--heights=0.0085", "--approaches=2",
+       "--warmup_walks=1", "--flat_walks=1", "--workers=1"], capture_output=True,
+      text=True, timeout=300)
+  assert result.returncode == 0, result.stdout + result.stderr[-2000:]
+  row = [l for l in result.stdout.splitlines() if l.startswith("default")][0]
+  assert row.endswith("ok") and "PASS" in result.stdout

@@ -27,7 +27,8 @@ def test_the_task_option_overrides_the_table_per_gait_or_for_all():
   start = {}
   for option in (None, 0.08, {"default": 0.06}):
     env = suite.stepover_environment(schedules.repeat_psl(1.0, 1), random=0,
-                                     base_distance=0.3, nominal_stride=option)
+                                     base_distance=0.3, nominal_stride=option,
+                                     start_jitter=0.0)
     env.reset()
     start[str(option)] = env.task.gap(env.physics)
   table = calibration.nominal_stride("default", 0.004)

@@ -11,7 +11,6 @@ import pytest
 pytest.importorskip("matplotlib")
 
 from stepover_suite import figures  # pylint: disable=g-import-not-at-top
-from stepover_suite import reproduce  # pylint: disable=g-import-not-at-top
 
 RNG = np.random.default_rng(0)
 
@@ -65,6 +64,10 @@ def test_each_figure_makes_a_png(tmp_path):
   _png(figures.fig12_changes(_trials(gaits=("default", "fast", "slow")),
                              _trials(heights=(0.0085, 0.005, 0.01)),
                              str(tmp_path / "12.png")))
+  _png(figures.fig12b_orders({"size_change": _trials(heights=(0.0085, 0.005, 0.01)),
+                              "size_change_rising": _trials(heights=(0.005, 0.0085, 0.01))},
+                             str(tmp_path / "12b.png")))
+  _png(figures.trial_curve(_trials(11), str(tmp_path / "5.png"), (0.05, 0.066)))
 
 
 def test_moving_count_and_jaccard():
@@ -75,46 +78,3 @@ def test_moving_count_and_jaccard():
   a = np.zeros((2, 2)); a[0, 0] = a[0, 1] = 1
   b = np.zeros((2, 2)); b[0, 1] = b[1, 1] = 1
   assert figures.jaccard(a, b) == pytest.approx(1 / 3)
-
-
-def test_report_and_figures_from_a_run_directory(tmp_path):
-  for task, table in (("single_ap", _trials(11)), ("psl_sweep", _trials(psls=(0.1, 0.85))),
-                      ("random_psl_n6", _trials()),
-                      ("paired_disjoint", _trials(46, psls=(0.0, 0.7)))):
-    os.makedirs(tmp_path / task)
-    table.to_parquet(tmp_path / task / "trials.parquet")
-  _traces().to_parquet(tmp_path / "single_ap" / "traces.parquet")
-  made = reproduce.make_figures(str(tmp_path))
-  # Fig. 8 needs all three pairs: with one of them it is skipped, not drawn half.
-  assert sorted(os.path.basename(p) for p in made) == [
-      "fig10_signals_per_psl.png", "fig11_random_psl.png", "fig6_cell_trace.png"]
-  assert all(os.path.getsize(p) > 1000 for p in made)
-  report = open(reproduce.write_report(str(tmp_path))).read()
-  assert "| Fig. 5 |" in report and "| Fig. 10 |" in report and "N = 6" in report
-  # The header is the tables': their repeats and obstacle trials per repeat.
-  repeats = _trials(11)["repeat"].nunique()
-  assert f"Repeats per task: {repeats}." in report and "single_ap 10" in report
-
-
-def test_a_single_run_directory_gets_its_own_figures(tmp_path):
-  _trials(11).assign(task="single_ap").to_parquet(tmp_path / "trials.parquet")
-  (tmp_path / "run.json").write_text('{"flags": {}}')
-  _traces().to_parquet(tmp_path / "traces.parquet")
-  made = reproduce.make_figures(str(tmp_path))
-  assert sorted(os.path.basename(p) for p in made) == ["cell_trace.png", "trials.png"]
-  assert all(os.path.getsize(p) > 1000 for p in made)
-
-
-def test_make_figures_says_what_it_needs(tmp_path):
-  with pytest.raises(FileNotFoundError, match="not a directory"):
-    reproduce.make_figures(str(tmp_path / "missing"))
-  with pytest.raises(ValueError, match="expected a run directory"):
-    reproduce.make_figures(str(tmp_path))
-  script = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
-                        "analysis", "make_figures.py")
-  if os.path.exists(script):   # the checkout's script (CI tests the installed package)
-    result = subprocess.run([sys.executable, script, str(tmp_path)], capture_output=True,
-                            text=True)
-    assert result.returncode != 0
-    assert result.stderr.strip().splitlines()[-1].startswith("make_figures: ")
-    assert "Traceback" not in result.stderr

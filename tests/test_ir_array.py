@@ -49,3 +49,17 @@ def test_hit_distances_reaim_the_beams():
     ir_array.IRArray(hit_distances=d[:5])
   with pytest.raises(ValueError, match="positive"):
     ir_array.beam_axes([0.1, -0.2])
+
+
+def test_bar_shortening_is_the_floor_distance_minus_the_box_distance():
+  down45 = np.array([[np.sqrt(0.5), 0.0, -np.sqrt(0.5)]])
+  origin = np.array([[0.0, 0.0, 0.1]])   # floor hit 0.1 m ahead, 0.1414 m along
+  lo, hi = np.array([0.09, -0.04, 0.0]), np.array([0.093, 0.04, 0.0085])
+  got = ir_array.bar_shortening(origin, down45, lo, hi)
+  # The beam enters the box's near face (x = 0.09) at z = 0.01 > 0.0085: it misses;
+  # it meets the top (z = 0.0085) at x = 0.0915, inside the box.
+  np.testing.assert_allclose(got, [0.1 * np.sqrt(2) - 0.0915 * np.sqrt(2)], atol=1e-12)
+  beyond = ir_array.bar_shortening(origin, down45, lo + [0.02, 0, 0], hi + [0.02, 0, 0])
+  aside = ir_array.bar_shortening(origin, down45, lo + [0, 0.1, 0], hi + [0, 0.1, 0])
+  np.testing.assert_array_equal(beyond, [0.0])   # behind the floor hit
+  np.testing.assert_array_equal(aside, [0.0])    # off the beam's line

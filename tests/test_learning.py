@@ -181,7 +181,8 @@ def test_readings_of_the_reflex_teach_nothing_when_gated(env, gate):
   """From the reflex swing on, the FIM, g, traces and activation pattern stay put."""
   from stepover_suite.controllers import params as params_lib  # pylint: disable=g-import-not-at-top
   ctrl = controllers.make("learning", env,
-                          params=params_lib.LearningParams(gate_reflex=gate))
+                          params=params_lib.LearningParams(gate_reflex=gate,
+                                                           start_strides=0))
   for _ in range(int(30.0 / 0.008)):   # flat "ground"
     ctrl.step(_ts(_obs()))
   ctrl.begin_trial()
@@ -201,3 +202,23 @@ def test_readings_of_the_reflex_teach_nothing_when_gated(env, gate):
   else:
     assert not np.array_equal(ctrl.attention.fim.weights, fim)
     assert n > 0 and np.any(ctrl.stm.x > x_before)
+
+
+def test_the_start_from_rest_detects_nothing_but_the_fim_learns_it(env):
+  from stepover_suite.controllers import params as params_lib  # pylint: disable=g-import-not-at-top
+  ctrl = controllers.make("learning", env, params=params_lib.LearningParams(
+      start_strides=1))
+  fim = ctrl.attention.fim.weights.copy()
+  while ctrl.cpg.stride < 1:   # a fresh FIM: every cell of stride 0 is novel
+    ctrl.step(_ts(_obs(ranges=0.3)))
+  assert ctrl.trial_record()["n_detections"] == 0
+  assert not np.array_equal(ctrl.attention.fim.weights, fim)
+  while ctrl.cpg.stride < 2:
+    ctrl.step(_ts(_obs(ranges=0.3)))
+  assert ctrl.trial_record()["n_detections"] > 0   # stride 1 detects again
+
+
+def test_the_oracle_detector_needs_the_oracle_observation(env):
+  from stepover_suite.controllers import params as params_lib  # pylint: disable=g-import-not-at-top
+  with pytest.raises(ValueError, match="oracle=True"):
+    controllers.make("learning", env, params=params_lib.LearningParams(detector="oracle"))

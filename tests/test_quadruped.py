@@ -21,7 +21,7 @@ def test_walker_mass_and_shape():
   walker = quadruped.Quadruped()
   physics = mjcf.Physics.from_mjcf_model(walker.mjcf_model)
   total = float(np.sum(physics.model.body_mass))
-  assert 1.5 <= total <= 2.0   # SPEC: 1.5-2 kg
+  assert 1.5 <= total <= 2.0   # a small quadruped: 1.5-2 kg
   assert len(walker.actuators) == 12 and len(walker.joints) == 12
   # Force limit near a Dynamixel AX-12's.
   assert np.allclose(physics.bind(walker.actuators).forcerange, [[-1.5, 1.5]] * 12)

@@ -49,7 +49,8 @@ def test_tables_have_the_spec_columns_and_types(reference):
   assert pd.api.types.is_string_dtype(trials["outcome"]) and trials["delta"].dtype.kind == "i"
   assert strides["in_approach"].dtype == bool
   meta = json.load(open(os.path.join(out, "run.json")))
-  assert meta["flags"] == dict(FLAGS, video_trials=None) and len(meta["repeat_seeds"]) == 3
+  assert meta["flags"] == dict(FLAGS, video_trials=None, params=None, task_options=None)
+  assert len(meta["repeat_seeds"]) == 3
   assert list(trials.groupby("repeat")["seed"].first()) == meta["repeat_seeds"]
   assert {"mujoco", "dm_control", "numpy", "pandas"} <= set(meta["versions"])
 
@@ -243,6 +244,22 @@ def test_batch_spec_parses_and_refuses_with_what_is_allowed():
       run.BatchSpec(**{"task": "single_ap", **kwargs})
   with pytest.raises(ValueError, match="Unknown batch fields"):
     run.BatchSpec.from_flags({"task": "single_ap", "speed": 2})
+  for kwargs, message in (({"params": "gate=1"}, "allowed: a_k"),
+                          ({"controller": "cpg", "params": "th=0.01"}, "has none"),
+                          ({"task_options": "random=3"}, "allowed: .*start_jitter"),
+                          ({"task_options": "start_jitter=1"}, r"in \[0, 0.05\)")):
+    with pytest.raises(ValueError, match=message):
+      run.BatchSpec(**{"task": "single_ap", **kwargs})
+
+
+def test_params_and_task_options_reach_the_controller_and_the_task(tmp_path):
+  out, trials = _batch(tmp_path, "ablation", repeats=1, params="th=0.04",
+                       task_options="start_jitter=0")
+  meta = json.load(open(os.path.join(out, "run.json")))
+  assert meta["flags"]["params"] == "th=0.04"
+  assert meta["flags"]["task_options"] == "start_jitter=0"
+  # th 4 cm: the 0.85 cm bar is never seen.
+  assert trials.loc[trials["trial"] > 0, "n_detections"].sum() == 0
 
 
 def test_a_bad_scheduler_fails_fast_in_one_line_and_leaves_no_directory(tmp_path):

@@ -205,3 +205,44 @@ def test_the_reflex_swing_ends_at_rf_touchdown_whoever_commands_it(policy):
   assert record["outcome"] != "timeout" and ts.discount == 0.0   # terminal, not cut
   assert record["sim_time_s"] == pytest.approx(touchdown_at + stepover.DEFAULT_SETTLE,
                                                abs=0.0081)
+
+
+def _start_gaps(seed, **options):
+  env = suite.load("stepover", "single_ap", task_kwargs={"random": seed, "num_trials": 3,
+                                                          **options})
+  gaps = []
+  for _ in range(4):
+    env.reset()
+    if env.task.current_trial.has_obstacle:
+      gaps.append(env.task.gap(env.physics))
+  return np.array(gaps)
+
+
+def test_the_start_placement_error_is_seeded_and_within_its_bound():
+  nominal = 2.0 + 0.57 * calibration.nominal_stride("default", 0.004)
+  a, b = _start_gaps(1), _start_gaps(2)
+  np.testing.assert_array_equal(a, _start_gaps(1))          # same seed, same gaps
+  assert not np.allclose(a, b)                               # seeds differ
+  assert np.all(np.abs(np.concatenate([a, b]) - nominal) <= stepover.DEFAULT_START_JITTER)
+  assert len(set(np.round(a, 6))) == len(a)                  # trials differ
+  np.testing.assert_allclose(_start_gaps(1, start_jitter=0.0), nominal, atol=1e-9)
+  with pytest.raises(ValueError, match="start_jitter"):
+    suite.load("stepover", "single_ap", task_kwargs={"start_jitter": 0.1})
+
+
+def test_the_oracle_observation_sees_the_bar_only_in_the_beams_that_hit_it():
+  env = suite.load("stepover", "single_ap", task_kwargs={"random": 0, "num_trials": 1,
+                                                          "oracle": True,
+                                                          "base_distance": 0.3})
+  assert names.OBS_ORACLE_BAR not in suite.load(
+      "stepover", "single_ap", task_kwargs={"num_trials": 1}).observation_spec()
+  env.reset()
+  ts = env.reset()   # trial 1: the bar 0.3 m + psl · sl ahead of the toe
+  seen = np.zeros(10)
+  policy = controllers.make("cpg", env)
+  policy.begin_trial()
+  while not ts.observation[names.OBS_STEPOVER_CUE][0]:   # walk up to the bar
+    ts = env.step(policy.step(ts))
+    seen = np.maximum(seen, ts.observation[names.OBS_ORACLE_BAR])
+  # Every beam passes over the 0.85 cm bar; no beam is shortened by more than h/sin θ.
+  assert np.all(seen > 0.005) and np.all(seen < 0.0085 / np.sin(np.radians(25)))

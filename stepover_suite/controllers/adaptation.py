@@ -1,4 +1,4 @@
-"""Adaptation mechanism (paper §4.2, SPEC "Adaptation mechanism"): changing the stride.
+"""Adaptation mechanism (paper §4.2; docs/model.md): changing the stride.
 
 Updated once per stride phase, with dt the phase's duration in seconds:
 
@@ -101,7 +101,8 @@ class BurstLength:
 
 
 class LearningSignal:
-  """δ from the right fore paw's touches around the reflex swing (SPEC item 5).
+  """δ from the right fore paw's touches around the reflex swing (docs/decisions.md,
+  "The learning signal from touches").
 
   Call `observe` at every control step with RF's three touch readings and whether the
   reflex swing is under way (`in_air`) or done (`placed`, with the time since the paw

@@ -1,4 +1,4 @@
-"""Attention mechanism (paper §4.1, SPEC "Attention mechanism"): seeing the obstacle.
+"""Attention mechanism (paper §4.1; docs/model.md): seeing the obstacle.
 
 Three layers over the (n_s sensors × n_p phases) cells, each a vectorised numpy update of
 one phase column at a time:

@@ -1,4 +1,4 @@
-"""Coupled Hopf-oscillator CPG on the hip swing joints (paper §4.3, SPEC "Locomotion").
+"""Coupled Hopf-oscillator CPG on the hip swing joints (paper §4.3; docs/model.md).
 
 Hip swing joint i in (LF, RF, LH, RH) follows x_i, in degrees, of a Hopf oscillator
 integrated by Euler at `dt` (1 ms):
@@ -22,7 +22,7 @@ motor act from every gap.
 
 The stride phase: a stride starts at LF's swing onset (LF's z crossing 0 upwards); the
 phase is the time since then over the stride period, cut into `n_phases` bins of
-equal time (SPEC "Attention mechanism"): 75 ms each at the default gait. The period is
+equal time: 75 ms each at the default gait. The period is
 the duration of the previous stride as the CPG itself timed it (the commanded
 π/|ω_sw| + π/|ω_st| until one stride has passed, and after a gait change): the coupling
 and the smooth frequency switch make the real period ≈ 1% shorter than the commanded
@@ -91,7 +91,7 @@ _NOMINAL_FROM = {NominalMuFrom.CUE: REFLEX_ARMED, NominalMuFrom.REFLEX: REFLEX_A
 
 @dataclasses.dataclass(frozen=True)
 class CPGParams:
-  """Parameters of the CPG (SPEC "Parameters").
+  """Parameters of the CPG (docs/model.md; departures: docs/decisions.md).
 
   Attributes:
     alpha: Hopf relaxation gain, 1/deg² /s.
@@ -104,23 +104,14 @@ class CPGParams:
     theta_stance_deg: θ_st, the knees' stance reference, deg.
     mu_nominal: μ = a_k² of an unadapted stride, deg² (100: 10° amplitude, ≈ 7 cm).
     mu_reflex: μ of RF during the reflex swing, deg² ((2 a_k)² = 400).
-    reflex_knee_factor: knee flexion of the reflex swing in units of θ_sw. The paper
-      doubles it (2); on this robot 2 θ_sw clears the bar from half a stride of gaps
-      (where the paper's Fig. 10 implies under a fifth), so the suite uses 1.25: a
-      clean window about a fifth of a stride wide (benchmarks/reflex_calibration.py).
-    reflex_hold_max: after the reflex swing RF's oscillator is held (its hip at the
-      swing's end, knee extended) until the policy reports the paw placed
-      (`place_reflex`, on a sole load) or this long has passed, s; 0: no hold. Without
-      the hold the hip retracts while the lifted paw is still coming down, and the paw
-      lands ≈ 2.5 cm behind where the swing carried it: the reflex then reaches no
-      further than an ordinary step, and a trigger distance beyond that leaves gaps
-      from which the paw lands short of the bar untouched.
+    reflex_knee_factor: knee flexion of the reflex swing in units of θ_sw (paper 2;
+      docs/decisions.md "Reflex knee 1.25 θ_sw").
+    reflex_hold_max: after the reflex swing RF's hip is held until the policy reports
+      the paw placed (`place_reflex`, on a sole load) or this long has passed, s; 0:
+      no hold (docs/decisions.md "Reflex hold").
     nominal_mu_from: when the other hips leave the adapted μ for the nominal one:
-      "reflex", at the reflex swing's onset (SPEC: the adapted μ applies outside the
-      reflex swing), or "cue", when the reflex is armed. From the cue the adapted μ
-      still moves the paw by up to a stride before the swing; the detections that
-      come last before the cue (the freshest traces when δ comes, so the cells Eq. 7
-      changes most) act only there.
+      "reflex", at the reflex swing's onset (the adapted μ applies outside the reflex
+      swing), or "cue", when the reflex is armed.
     n_phases: number of equal-time stride phases n_p.
   """
   alpha: float = 0.05

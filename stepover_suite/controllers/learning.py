@@ -32,6 +32,8 @@ REQUIRED_OBSERVATIONS = policy.REQUIRED_OBSERVATIONS + (
     names.OBS_PAW_FORE_TOUCH, names.OBS_PAW_BACK_TOUCH)
 _FORMAT_VERSION = 3   # 2: the CPG state gained the reflex hold timer; 3: reflex gating
 _RF = names.RIGHT_FORE_INDEX
+# State keys newer than the format version: a state without them loads with zeros.
+_OPTIONAL_KEYS = ("oracle_sum", "oracle_count")
 _STEPPING_OVER = (cpg_lib.REFLEX_ACTIVE, cpg_lib.REFLEX_LANDING, cpg_lib.REFLEX_DONE)
 
 
@@ -40,7 +42,7 @@ class LearningPolicy(policy.CPGPolicy):
 
   def __init__(self, observation_spec, action_spec, control_timestep, params=None,
                cpg_params=None, trace=False):
-    """Builds a fresh learner (SPEC initial state).
+    """Builds a fresh learner (W = 0, g = 1, FIM weights 0, traces 0, bl = 0).
 
     Args:
       observation_spec, action_spec, control_timestep: the environment's specs.
@@ -48,8 +50,12 @@ class LearningPolicy(policy.CPGPolicy):
       cpg_params: `CPGParams` of the locomotion.
       trace: record per-stride traces of every cell for the paper's Figs. 6-7.
     """
-    policy.check_specs(observation_spec, action_spec, REQUIRED_OBSERVATIONS)
     self.params = params or params_lib.LearningParams()
+    self._oracle = self.params.detector == params_lib.Detector.ORACLE
+    if self._oracle and names.OBS_ORACLE_BAR not in observation_spec:
+      raise ValueError(f"detector='oracle' needs the {names.OBS_ORACLE_BAR!r} "
+                       "observation: make the task with oracle=True.")
+    policy.check_specs(observation_spec, action_spec, REQUIRED_OBSERVATIONS)
     n_s = observation_spec[names.OBS_IR_RANGES].shape[0]
     if n_s != self.params.n_sensors:
       raise ValueError(f"The environment has {n_s} IR sensors, the params "
@@ -62,6 +68,8 @@ class LearningPolicy(policy.CPGPolicy):
     self.burst = adaptation.BurstLength(self.params)
     self.signal = adaptation.LearningSignal(self.params)
     self._trace = bool(trace)
+    self._oracle_sum = np.zeros(self.params.n_sensors)
+    self._oracle_count = 0
     super().__init__(observation_spec, action_spec, control_timestep, cpg_params)
     if self.cpg.params.n_phases != self.params.n_phases:
       raise ValueError("CPGParams.n_phases and LearningParams.n_phases differ.")
@@ -78,6 +86,8 @@ class LearningPolicy(policy.CPGPolicy):
     """Resets the per-trial state (CPG, traces, bl, reflex, δ); keeps FIM, g, W."""
     super().begin_trial()
     self.attention.begin_trial()
+    self._oracle_sum[:] = 0.0
+    self._oracle_count = 0
     self.stm.reset()
     self.burst.reset()
     self.signal.reset()
@@ -108,6 +118,9 @@ class LearningPolicy(policy.CPGPolicy):
       self._phase_stepping_over = True
     self.attention.add_sample(obs[names.OBS_IR_RANGES], obs[names.OBS_HIP_ANGLES],
                               obs[names.OBS_SOLE_TOUCH])
+    if self._oracle:
+      self._oracle_sum += obs[names.OBS_ORACLE_BAR]
+      self._oracle_count += 1
     if state != cpg_lib.REFLEX_IDLE and state != cpg_lib.REFLEX_ARMED:
       self._observe_touch(obs, state)   # before the reflex swing no touch means δ
     events = self.cpg.step(self._substeps)
@@ -145,13 +158,20 @@ class LearningPolicy(policy.CPGPolicy):
   def _end_phase(self, j):
     dt = self.attention.averager.count * self._dt
     # Part of the phase just ended was stepping over, not walking (`gate_reflex`).
+    # Stepping over, not walking (`gate_reflex`): nothing learns, nothing detects.
+    # The start from rest (`start_strides`): the layers learn, nothing detects.
     gated = self._phase_stepping_over and self.params.gate_reflex
+    silent = gated or self._stride < self.params.start_strides
     self._phase_stepping_over = False
     result = self.attention.end_phase(j, learn=not gated)
     if result is None:
       return
     r, h, d, o = result
-    if gated:
+    if self._oracle:   # the bar's exact shortening, signed like d
+      o = -self._oracle_sum / max(self._oracle_count, 1)
+    self._oracle_sum[:] = 0.0
+    self._oracle_count = 0
+    if silent:
       o = np.zeros_like(o)
     fired = o != 0.0
     n_fired = int(np.count_nonzero(fired))
@@ -204,7 +224,7 @@ class LearningPolicy(policy.CPGPolicy):
   # -- Records -----------------------------------------------------------------------
 
   def trial_record(self):
-    """The controller's record of the trial (SPEC "Interfaces")."""
+    """The controller's record of the trial (`records.ControllerRecord` as a row)."""
     n, mu, bl = self._approach_sum
     return records.ControllerRecord(
         delta=self.signal.delta, n_detections=self._n_detections,
@@ -237,7 +257,9 @@ class LearningPolicy(policy.CPGPolicy):
              "delta": np.array(self.signal.delta),
              "since_placed": np.array(self._since_placed),
              "phase_stepping_over": np.array(self._phase_stepping_over),
-             "phase_stride": np.array([self._phase, self._stride])}
+             "phase_stride": np.array([self._phase, self._stride]),
+             "oracle_sum": self._oracle_sum.copy(),
+             "oracle_count": np.array(self._oracle_count)}
     state.update(self.attention.state_dict())
     state.update(self.stm.state_dict())
     state.update(self.cpg.state_dict())
@@ -266,6 +288,8 @@ class LearningPolicy(policy.CPGPolicy):
     except (OSError, ValueError, zipfile.BadZipFile, EOFError) as e:
       raise ValueError(f"{path!r} is not a readable .npz learner state: {e}") from e
     expected = self.state_dict()
+    for key in _OPTIONAL_KEYS:   # absent from states saved before they existed
+      state.setdefault(key, np.zeros_like(expected[key]))
     missing = sorted(set(expected) - set(state))
     if missing:
       raise ValueError(f"{path!r} is not a learner state: missing {missing}.")
@@ -273,8 +297,10 @@ class LearningPolicy(policy.CPGPolicy):
       raise ValueError(f"{path!r} has format version {int(state['format_version'])}, "
                        f"expected {_FORMAT_VERSION}.")
     saved = json.loads(str(state["params_json"]))
-    ours = dataclasses.asdict(self.params)
-    differ = sorted(k for k in set(saved) | set(ours) if saved.get(k) != ours.get(k))
+    ours = json.loads(json.dumps(dataclasses.asdict(self.params)))
+    defaults = json.loads(json.dumps(dataclasses.asdict(params_lib.LearningParams())))
+    differ = sorted(k for k in set(saved) | set(ours)
+                    if saved.get(k, defaults.get(k)) != ours.get(k))
     if differ:
       raise ValueError(f"{path!r} was saved with other LearningParams: {differ}.")
     for key, value in expected.items():
@@ -292,6 +318,8 @@ class LearningPolicy(policy.CPGPolicy):
     self._since_placed = float(state["since_placed"])
     self._phase_stepping_over = bool(state["phase_stepping_over"])
     self._phase, self._stride = (int(v) for v in state["phase_stride"])
+    self._oracle_sum[:] = state["oracle_sum"]
+    self._oracle_count = int(state["oracle_count"])
     self.attention.load_state_dict(state)
     self.stm.load_state_dict(state)
     self.cpg.load_state_dict(state)

@@ -39,7 +39,7 @@ FALL_MIN_UPRIGHT = 0.5
 # (`gaits.start_posture`), the trunk high enough that the paws just touch the floor.
 STAND_HEIGHT = 0.1555
 # Strides at the start of a walk left out of its mean stride (the CPG starts from rest).
-TRANSIENT_STRIDES = 2
+TRANSIENT_STRIDES = gaits_lib.START_STRIDES
 # A paw is off the floor when its sole reads no load and its lowest corner is above
 # this height, m (0: no contact with the floor).
 AIR_HEIGHT = 0.0

@@ -1,4 +1,4 @@
-"""Trial schedules of the paper's experiments (SPEC "Experiments").
+"""Trial schedules of the paper's experiments (paper §5).
 
 A schedule is a tuple of `Trial`s: each trial's psl (start position as a fraction of a
 stride), obstacle height (0: a 2 m walk without obstacle) and gait, and whether the
@@ -89,10 +89,16 @@ def gait_change(rng, counts=(100, 200, 200), n_positions=10000):
   return _fresh(trials)
 
 
-def size_change(rng, counts=(100, 200, 200), n_positions=10000):
-  """Fig. 12b: 0.85 cm, then 0.5 cm, then 1 cm; N = 10000 positions."""
+SIZE_ORDERS = {"paper": (0.0085, 0.005, 0.01), "rising": (0.005, 0.0085, 0.01),
+               "falling": (0.01, 0.0085, 0.005)}
+
+
+def size_change(rng, counts=(100, 200, 200), n_positions=10000,
+                heights=SIZE_ORDERS["paper"]):
+  """Fig. 12b: blocks of `heights` (the paper: 0.85 cm, then 0.5 cm, then 1 cm);
+  N = 10000 positions."""
   trials = ()
-  for height, n in zip((0.0085, 0.005, 0.01), counts):
+  for height, n in zip(heights, counts):
     trials += random_psl(n_positions, n, rng, height=height)
   return _fresh(trials)
 

@@ -29,13 +29,15 @@ import numpy as np
 
 from stepover_suite import calibration
 from stepover_suite import constants as names
+from stepover_suite import ir_array as ir_array_lib
+from stepover_suite import observables as observables_lib
 from stepover_suite import records
 from stepover_suite.tasks import base
 from stepover_suite.tasks import schedules as schedules_lib
 
 # m: at least the longest adapted stride (9.27 cm at μ = 144), so that no ordinary
 # swing reaches the bar, and within the held reflex swing's reach, so that no gap
-# ends short (docs/decisions.md, "Trigger distance").
+# ends short (docs/decisions.md, "Trigger distance 9.3 cm").
 DEFAULT_D_TRIG = 0.093
 DEFAULT_SETTLE = 0.4         # s after the reflex paw's touchdown
 # m: half-width of the uniform error of the start placement (docs/decisions.md,
@@ -79,7 +81,7 @@ class StepOver(base.StepOverTask):
 
   def __init__(self, walker, ir_array, arena, schedule, base_distance=2.0,
                d_trig=DEFAULT_D_TRIG, settle_time=DEFAULT_SETTLE, nominal_stride=None,
-               start_jitter=DEFAULT_START_JITTER, **kwargs):
+               start_jitter=DEFAULT_START_JITTER, oracle=False, **kwargs):
     """Builds the task.
 
     Args:
@@ -92,6 +94,8 @@ class StepOver(base.StepOverTask):
         and physics step), one number for every gait, or a dict {gait name: m}.
       start_jitter: the start gap is off by U(−start_jitter, start_jitter), m, drawn
         from the environment's random state (a hand-placed robot); 0 for none.
+      oracle: also observe `oracle_bar_shortening`, how much the bar shortens each
+        beam (exact, noise-free; for the oracle-detector ablation).
       **kwargs: `noise`, `physics_timestep`, `control_timestep`, `start_x`.
     """
     for key, value in (("base_distance", base_distance), ("d_trig", d_trig),
@@ -117,6 +121,12 @@ class StepOver(base.StepOverTask):
       self.nominal_stride(gait)   # a missing calibration fails here, not mid-run
     self._index = -1
     self._rf = base.PawTracker(walker, names.RIGHT_FORE_INDEX)
+    if not isinstance(oracle, bool):
+      raise ValueError(f"oracle must be True or False, got {oracle!r}.")
+    if oracle:
+      reading = observables_lib.FreshGeneric(self._oracle_reading)
+      reading.enabled = True
+      self._task_observables[names.OBS_ORACLE_BAR] = reading
 
   # -- Schedule --------------------------------------------------------------------
 
@@ -203,6 +213,12 @@ class StepOver(base.StepOverTask):
 
   def _toe_x(self, physics):
     return self._walker.toe_x(physics, names.RIGHT_FORE_INDEX)
+
+  def _oracle_reading(self, physics):
+    box = self._arena.obstacle_box()
+    if box is None:
+      return np.zeros(len(self._ir_array.sensors))
+    return ir_array_lib.bar_shortening(*self._ir_array.beams(physics), *box)
 
   def gap(self, physics):
     """Distance from the right fore toe to the obstacle's near face, m."""

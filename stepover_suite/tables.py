@@ -1,0 +1,195 @@
+"""Per-repeat figures of result tables, and where a reproduce directory keeps them.
+
+A reproduce directory (`stepover_suite.reproduce`) holds one run directory
+(`stepover_suite.run`: run.json, trials.parquet, …) per experiment:
+
+  <task>/                   the learning controller, every repeat
+  baseline/<task>/          the `cpg` controller (no learning) on the same schedule
+  ablation_<name>/<task>/   the learning controller with one mechanism changed
+
+Per-repeat figures are summarised by their mean and a bootstrap 95% interval over
+repeats (`bootstrap_ci`, seeded: the same tables give the same numbers).
+"""
+
+import json
+import os
+
+import numpy as np
+import pandas as pd
+
+from stepover_suite import figures
+
+TASKS = ("single_ap", "paired_equivalent", "paired_disjoint", "paired_interfering",
+         "psl_sweep", "random_psl_n6", "random_psl_n8", "random_psl_n10",
+         "random_psl_n15", "random_psl_n20", "random_psl_n10000", "gait_change",
+         "size_change", "size_change_rising", "size_change_falling")
+BASELINE_DIR = "baseline"
+ABLATION_PREFIX = "ablation_"
+BLOCK = 50   # trials: the first and last of each block of Figs. 11-12
+
+
+# -- Reading --------------------------------------------------------------------------
+
+def read(output_dir, task, kind="trials"):
+  """A table (`kind`.parquet) of `output_dir`/`task`, or None if it is not there."""
+  path = os.path.join(output_dir, task, f"{kind}.parquet")
+  return pd.read_parquet(path) if os.path.exists(path) else None
+
+
+def is_run_dir(path):
+  """A `stepover_suite.run` directory: its run.json and trials table at the top."""
+  return (os.path.exists(os.path.join(path, "run.json"))
+          and os.path.exists(os.path.join(path, "trials.parquet")))
+
+
+def run_dirs(output_dir):
+  """The tasks with a trials table under `output_dir` (a reproduce directory)."""
+  return [t for t in TASKS if os.path.exists(os.path.join(output_dir, t, "trials.parquet"))]
+
+
+def ablation_names(output_dir):
+  """The ablations under `output_dir` (directories `ablation_<name>`), sorted."""
+  if not os.path.isdir(output_dir):
+    return []
+  return sorted(d[len(ABLATION_PREFIX):] for d in os.listdir(output_dir)
+                if d.startswith(ABLATION_PREFIX)
+                and os.path.isdir(os.path.join(output_dir, d)))
+
+
+def run_flags(output_dir, task):
+  path = os.path.join(output_dir, task, "run.json")
+  if not os.path.exists(path):
+    return {}
+  with open(path) as f:
+    return json.load(f)["flags"]
+
+
+# -- Statistics -----------------------------------------------------------------------
+
+def bootstrap_ci(values, level=0.95, resamples=2000, seed=0):
+  """(mean, low, high): the mean of the finite `values` and its bootstrap interval
+  (percentiles of `resamples` resampled means); (nan, nan, nan) if there are none."""
+  v = np.asarray(list(values), dtype=float)
+  v = v[np.isfinite(v)]
+  if not v.size:
+    return float("nan"), float("nan"), float("nan")
+  if v.size == 1:
+    return float(v[0]), float(v[0]), float(v[0])
+  rng = np.random.default_rng(seed)
+  means = v[rng.integers(0, v.size, size=(resamples, v.size))].mean(axis=1)
+  tail = 100 * (1 - level) / 2
+  return float(v.mean()), float(np.percentile(means, tail)), float(np.percentile(
+      means, 100 - tail))
+
+
+def ci(values, fmt=".2f"):
+  """'mean [low, high]' of `bootstrap_ci`; 'n/a' without finite values."""
+  m, lo, hi = bootstrap_ci(values)
+  if not np.isfinite(m):
+    return "n/a"
+  if lo == hi:
+    return f"{m:{fmt}}"
+  return f"{m:{fmt}} [{lo:{fmt}}, {hi:{fmt}}]"
+
+
+def obstacle_trials(trials):
+  return trials[trials["obstacle_height_m"] > 0].sort_values(["repeat", "trial"])
+
+
+def failed_before_clean(trials):
+  """Per repeat: obstacle trials before the first clean one (nan if none is clean)."""
+  out = []
+  for _, t in obstacle_trials(trials).groupby("repeat"):
+    clean = np.flatnonzero(t["outcome"].to_numpy() == "clean")
+    out.append(clean[0] if clean.size else np.nan)
+  return out
+
+
+def clean_after_first(trials):
+  """Per repeat: the share of obstacle trials after the first clean one that are clean."""
+  out = []
+  for _, t in obstacle_trials(trials).groupby("repeat"):
+    outcomes = t["outcome"].to_numpy()
+    clean = np.flatnonzero(outcomes == "clean")
+    after = outcomes[clean[0] + 1:] if clean.size else np.array([])
+    out.append(np.mean(after == "clean") if after.size else np.nan)
+  return out
+
+
+def clean_share(trials):
+  """Per repeat: the share of obstacle trials that are clean."""
+  return [np.mean(t["outcome"] == "clean")
+          for _, t in obstacle_trials(trials).groupby("repeat")]
+
+
+def delta_sequences(trials):
+  """Per repeat: the tuple of δ over its obstacle trials."""
+  return [tuple(t["delta"].astype(int)) for _, t in obstacle_trials(trials).groupby("repeat")]
+
+
+def block_edges(trials):
+  """(start, stop) trial numbers of a paired schedule's blocks a, b, walk, a', b'."""
+  t = trials[trials["repeat"] == trials["repeat"].min()].sort_values("trial")
+  n = (len(t) - 1 - 5) // 4
+  edges = 1 + np.cumsum([0, n, n, 5, n, n])
+  return list(zip(edges[:-1], edges[1:]))
+
+
+def block_signals(trials):
+  """(repeats, 5) learning signals per block (a, b, walk, a′, b′) of a paired schedule."""
+  rows = []
+  for _, t in trials.groupby("repeat"):
+    d = t.set_index("trial")["delta"]
+    rows.append([int((d.loc[a:b - 1] != 0).sum()) for a, b in block_edges(trials)])
+  return np.array(rows)
+
+
+def block_clean(trials):
+  """(repeats, 4) clean shares of the obstacle blocks a, b, a′, b′ of a paired schedule."""
+  rows = []
+  for _, t in trials.groupby("repeat"):
+    o = t.set_index("trial")["outcome"]
+    rows.append([np.mean(o.loc[a:b - 1] == "clean") for k, (a, b) in
+                 enumerate(block_edges(trials)) if k != 2])
+  return np.array(rows)
+
+
+def change_blocks(trials, key):
+  """[(value, obstacle trials of that block)] in schedule order, per the first repeat's
+  order of `key` (gait or obstacle height), all repeats together."""
+  obstacle = obstacle_trials(trials)
+  first = obstacle[obstacle["repeat"] == obstacle["repeat"].min()]
+  change = (first[key] != first[key].shift()).cumsum().to_numpy()
+  starts = first["trial"].to_numpy()[np.r_[0, np.flatnonzero(np.diff(change)) + 1]]
+  stops = list(starts[1:]) + [first["trial"].max() + 1]
+  return [(first.loc[first["trial"] == a, key].iloc[0],
+           obstacle[(obstacle["trial"] >= a) & (obstacle["trial"] < b)])
+          for a, b in zip(starts, stops)]
+
+
+def _per_repeat(block, fn):
+  return [fn(t) for _, t in block.groupby("repeat")]
+
+
+def block_rates(block):
+  """Per repeat, for one block: signal share of its first and last `BLOCK` trials,
+  clean share of its last `BLOCK`, and mean detections per trial of its first `BLOCK`."""
+  first = lambda t: t.sort_values("trial").head(BLOCK)
+  last = lambda t: t.sort_values("trial").tail(BLOCK)
+  return {"signals_first": _per_repeat(block, lambda t: np.mean(first(t)["delta"] != 0)),
+          "signals_last": _per_repeat(block, lambda t: np.mean(last(t)["delta"] != 0)),
+          "clean_last": _per_repeat(block, lambda t: np.mean(last(t)["outcome"] == "clean")),
+          "detections_first": _per_repeat(block, lambda t: first(t)["n_detections"].mean()),
+          "detections_all": _per_repeat(block, lambda t: t["n_detections"].mean())}
+
+
+def first_peak(trials, within=150):
+  """Per repeat: the largest moving count of signals in the first `within` trials."""
+  counts = figures.moving_signal_count(trials)
+  early = counts[counts["trial"] <= within]
+  return list(early.groupby("repeat")["count"].max())
+
+
+def final_count(trials):
+  counts = figures.moving_signal_count(trials)
+  return list(counts.groupby("repeat")["count"].last())
