@@ -13,9 +13,11 @@ only, μ nominal):
    cells fired in the strides that begin with the toe within 40 cm of the bar.
 
 Targets (at every height and gait): ≥ 95% of approaches with ≥ 3 cells, and ≤ 1
-false-detection stride per 100 flat strides. With `--diagnose` it also prints, per
-sensor, the flat-ground |g d| (99th percentile) against the bar's peak |g d| per
-approach (median): the margin each beam has over th.
+false-detection stride per 100 flat strides (every stride counts; the controller's
+first stride detects nothing, `LearningParams.start_strides`). With `--diagnose` it
+also prints, per sensor, the flat-ground |g d| of the strides that detect (99th
+percentile) against the bar's peak |g d| per approach (median): the margin each beam
+has over th.
 
   python benchmarks/perception.py [--seed=60] [--approaches=20] [--th=...]
       [--sigma_f_ratio=...] [--lms_step=...] [--far_hit=0.30] [--diagnose]
@@ -135,10 +137,11 @@ def measure(setup):
   flat_strides = flat_false = 0
   flat_gd = []
   for _ in range(setup.flat_walks):
-    for _, row in _walk(env, ctrl)[:-1]:   # every complete stride
+    for k, (_, row) in enumerate(_walk(env, ctrl)[:-1]):   # every complete stride
       flat_strides += 1
       flat_false += bool(np.any(np.nan_to_num(row["o"]) != 0))
-      flat_gd.append(_gd(row))
+      if k >= setup.params.start_strides:   # the margins of the strides that detect
+        flat_gd.append(_gd(row))
   out = {"gait": setup.gait, "flat_strides": flat_strides,
          "false_per_100": 100.0 * flat_false / max(flat_strides, 1),
          "flat_gd_p99": np.percentile(np.concatenate(flat_gd, axis=1), 99, axis=1),

@@ -53,7 +53,7 @@ def dataclass_from_text(cls, items, flag):
   for name, text in _pairs(items, types, flag, f"a {cls.__name__} field").items():
     kind = types[name] if isinstance(types[name], str) else types[name].__name__
     if isinstance(types[name], type) and issubclass(types[name], enum.Enum):
-      values[name] = text   # the dataclass checks it against the enum's values
+      values[name] = text  # the dataclass checks it against the enum's values
     elif kind == "bool":
       values[name] = _bool(flag, name, text)
     elif kind in _READERS:
@@ -87,11 +87,13 @@ def options_from_text(function, items, flag, exclude=()):
     ValueError: a name that is not one of `function`'s options (or is in `exclude`).
   """
   allowed = [p for p in inspect.signature(function).parameters if p not in exclude]
-  return {name: _scalar(flag, name, text)
-          for name, text in _pairs(items, allowed, flag, f"an option of {function.__name__}").items()}
+  return {
+      name: _scalar(flag, name, text) for name, text in _pairs(
+          items, allowed, flag, f"an option of {function.__name__}").items()
+  }
 
 
 def as_text(items):
-  """Canonical text of overrides ('a=1,b=x', sorted by name), or None if there are none."""
+  """Canonical text of overrides ('a=1,b=x', sorted by name); None if there are none."""
   pairs = sorted(split(items))
   return ",".join(pairs) or None

@@ -14,10 +14,10 @@ from stepover_suite import calibration
 from stepover_suite import figures
 from stepover_suite import tables
 
-_PHYSICS_TIMESTEP = 0.004   # the tasks' default, for the clean window of Fig. 5
-
+_PHYSICS_TIMESTEP = 0.004  # the tasks' default, for the clean window of Fig. 5
 
 # -- Figures --------------------------------------------------------------------------
+
 
 def make_figures(output_dir):
   """Draws what the directory's tables support; returns the PNG paths.
@@ -38,39 +38,49 @@ def make_figures(output_dir):
   made = []
   single = tables.read(output_dir, "single_ap")
   if single is not None:
-    made.append(figures.trial_curve(
-        single, os.path.join(out, "fig5_gap_at_reflex.png"),
-        calibration.reflex_clean_window(_PHYSICS_TIMESTEP) or (None, None)))
+    made.append(
+        figures.trial_curve(
+            single, os.path.join(out, "fig5_gap_at_reflex.png"),
+            calibration.reflex_clean_window(_PHYSICS_TIMESTEP) or (None, None)))
   traces = tables.read(output_dir, "single_ap", "traces")
   if traces is not None and len(traces):
-    made.append(figures.fig6_cell_trace(traces[traces["repeat"] == 0],
-                                        os.path.join(out, "fig6_cell_trace.png")))
+    made.append(
+        figures.fig6_cell_trace(traces[traces["repeat"] == 0],
+                                os.path.join(out, "fig6_cell_trace.png")))
   patterns = tables.read(output_dir, "single_ap", "patterns")
   if patterns is not None and len(patterns):
-    made.append(figures.fig7_activation_patterns(
-        patterns, os.path.join(out, "fig7_activation_patterns.png")))
+    made.append(
+        figures.fig7_activation_patterns(
+            patterns, os.path.join(out, "fig7_activation_patterns.png")))
   pairs = ("paired_equivalent", "paired_disjoint", "paired_interfering")
   paired = {t: tables.read(output_dir, t) for t in pairs}
   if all(v is not None for v in paired.values()):
-    made.append(figures.fig8_paired_signals(paired, os.path.join(
-        out, "fig8_paired_signals.png")))
+    made.append(
+        figures.fig8_paired_signals(paired, os.path.join(out, "fig8_paired_signals.png")))
     pats = {t: tables.read(output_dir, t, "patterns") for t in pairs}
     if all(v is not None and len(v) for v in pats.values()):
-      made.append(figures.fig9_paired_patterns(pats, os.path.join(
-          out, "fig9_paired_patterns.png")))
+      made.append(
+          figures.fig9_paired_patterns(pats, os.path.join(out,
+                                                          "fig9_paired_patterns.png")))
   sweep = tables.read(output_dir, "psl_sweep")
   if sweep is not None:
-    made.append(figures.fig10_signals_per_psl(sweep, os.path.join(
-        out, "fig10_signals_per_psl.png")))
-  by_n = {n: tables.read(output_dir, f"random_psl_n{n}") for n in (6, 8, 10, 15, 20, 10000)}
+    made.append(
+        figures.fig10_signals_per_psl(sweep, os.path.join(out,
+                                                          "fig10_signals_per_psl.png")))
+  by_n = {
+      n: tables.read(output_dir, f"random_psl_n{n}") for n in (6, 8, 10, 15, 20, 10000)
+  }
   by_n = {n: t for n, t in by_n.items() if t is not None}
   if by_n:
     made.append(figures.fig11_random_psl(by_n, os.path.join(out, "fig11_random_psl.png")))
-  gait, size = tables.read(output_dir, "gait_change"), tables.read(output_dir, "size_change")
+  gait, size = tables.read(output_dir,
+                           "gait_change"), tables.read(output_dir, "size_change")
   if gait is not None and size is not None:
     made.append(figures.fig12_changes(gait, size, os.path.join(out, "fig12_changes.png")))
-  orders = {t: tables.read(output_dir, t) for t in ("size_change", "size_change_rising",
-                                              "size_change_falling")}
+  orders = {
+      t: tables.read(output_dir, t)
+      for t in ("size_change", "size_change_rising", "size_change_falling")
+  }
   orders = {t: v for t, v in orders.items() if v is not None}
   if len(orders) > 1:
     made.append(figures.fig12b_orders(orders, os.path.join(out, "fig12b_orders.png")))
@@ -85,16 +95,19 @@ def _run_figures(run_dir):
   made = [figures.trial_curve(trials, os.path.join(out, "trials.png"))]
   traces = tables.read(run_dir, "", "traces")
   if traces is not None and len(traces):
-    made.append(figures.fig6_cell_trace(traces[traces["repeat"] == traces["repeat"].min()],
-                                        os.path.join(out, "cell_trace.png")))
+    made.append(
+        figures.fig6_cell_trace(traces[traces["repeat"] == traces["repeat"].min()],
+                                os.path.join(out, "cell_trace.png")))
   patterns = tables.read(run_dir, "", "patterns")
   if patterns is not None and len(patterns):
-    made.append(figures.fig7_activation_patterns(
-        patterns, os.path.join(out, "activation_patterns.png")))
+    made.append(
+        figures.fig7_activation_patterns(patterns,
+                                         os.path.join(out, "activation_patterns.png")))
   return made
 
 
 # -- REPORT.md ------------------------------------------------------------------------
+
 
 def _header(output_dir):
   """The report's first lines, from the tables: repeats and trials of each task."""
@@ -103,27 +116,33 @@ def _header(output_dir):
     t = tables.read(output_dir, task)
     per_repeat = t.groupby("repeat").size()
     repeats.add(int(per_repeat.size))
-    counts.append(f"{task} {int(len(tables.obstacle_trials(t)) / max(per_repeat.size, 1))}")
+    counts.append(
+        f"{task} {int(len(tables.obstacle_trials(t)) / max(per_repeat.size, 1))}")
   flags = next((tables.run_flags(output_dir, t) for t in tables.run_dirs(output_dir)), {})
   base_distance = flags.get("base_distance")
-  baseline = [t for t in tables.TASKS if tables.read(os.path.join(output_dir, tables.BASELINE_DIR), t) is not None]
+  baseline = [
+      t for t in tables.TASKS
+      if tables.read(os.path.join(output_dir, tables.BASELINE_DIR), t) is not None
+  ]
   n = "/".join(str(r) for r in sorted(repeats)) or "0"
-  lines = [f"Repeats per task: {n}. Obstacle trials per repeat: " + ", ".join(counts)
-           + " (the paper: 500 in Figs. 11-12). Start distance "
-           + (f"{base_distance:g} m (the paper: 2 m)" if base_distance
-              else "2 m (as the paper)")
-           + " + psl · stride. Per-repeat figures are the mean and its bootstrap 95% "
-           "interval over repeats, `m [low, high]`. Read from the tables under this "
-           "directory by `python analysis/make_figures.py`."]
+  lines = [
+      f"Repeats per task: {n}. Obstacle trials per repeat: " + ", ".join(counts) +
+      " (the paper: 500 in Figs. 11-12). Start distance " +
+      (f"{base_distance:g} m (the paper: 2 m)" if base_distance else "2 m (as the paper)")
+      + " + psl · stride. Per-repeat figures are the mean and its bootstrap 95% "
+      "interval over repeats, `m [low, high]`. Read from the tables under this "
+      "directory by `python analysis/make_figures.py`."
+  ]
   if baseline:
     longest = "random_psl_n6" if "random_psl_n6" in baseline else baseline[0]
     b = tables.read(os.path.join(output_dir, tables.BASELINE_DIR), longest)
     lines.append("")
-    lines.append(f"No learning: the `cpg` controller (the same CPG and reflex, W = 0) on "
-                 f"the same schedules, {b['repeat'].nunique()} repeat(s), under "
-                 f"`{tables.BASELINE_DIR}/`; the long experiments' first "
-                 f"{len(tables.obstacle_trials(b[b['repeat'] == b['repeat'].min()]))} obstacle "
-                 "trials (without learning, every trial is alike).")
+    lines.append(
+        f"No learning: the `cpg` controller (the same CPG and reflex, W = 0) on "
+        f"the same schedules, {b['repeat'].nunique()} repeat(s), under "
+        f"`{tables.BASELINE_DIR}/`; the long experiments' first "
+        f"{len(tables.obstacle_trials(b[b['repeat'] == b['repeat'].min()]))} obstacle "
+        "trials (without learning, every trial is alike).")
   return lines
 
 
@@ -141,16 +160,19 @@ def _paper_rows(output_dir):
   single = tables.read(output_dir, "single_ap")
   if single is not None:
     sequences = tables.delta_sequences(single)
-    rows.append(("Fig. 5", "learns after 2–3 failed trials",
-                 f"failed before the first clean trial: {tables.ci(tables.failed_before_clean(single))} "
-                 f"(median {np.nanmedian(tables.failed_before_clean(single)):g}); clean after it: "
-                 f"{tables.ci(tables.clean_after_first(single), '.0%')}; {len(set(sequences))} distinct δ "
-                 f"sequences in {len(sequences)} repeats", f"clean {base('single_ap')}"))
+    failed = tables.failed_before_clean(single)
+    after = tables.ci(tables.clean_after_first(single), ".0%")
+    rows.append((
+        "Fig. 5", "learns after 2–3 failed trials",
+        f"failed before the first clean trial: {tables.ci(failed)} (median "
+        f"{np.nanmedian(failed):g}); clean after it: {after}; {len(set(sequences))} "
+        f"distinct δ sequences in {len(sequences)} repeats", f"clean {base('single_ap')}"))
     obstacle = tables.obstacle_trials(single)
     minus = obstacle.groupby("repeat")["delta"].apply(lambda d: (d == -1).sum())
     plus = obstacle.groupby("repeat")["delta"].apply(lambda d: (d == 1).sum())
-    rows.append(("Figs. 6–7", "three δ = −1 signals at psl 0.57",
-                 f"signals per repeat: −1: {tables.ci(minus)}, +1: {tables.ci(plus)}", "–"))
+    rows.append(
+        ("Figs. 6–7", "three δ = −1 signals at psl 0.57",
+         f"signals per repeat: −1: {tables.ci(minus)}, +1: {tables.ci(plus)}", "–"))
   traces = tables.read(output_dir, "single_ap", "traces")
   if traces is not None and len(traces):
     last = traces.groupby("repeat").tail(1)
@@ -164,19 +186,22 @@ def _paper_rows(output_dir):
     if t is None:
       continue
     b = tables.block_signals(t)
-    cells = ", ".join(f"{name} {tables.ci(b[:, k])}" for k, name in
-                      enumerate(("a", "b", "walk", "a′", "b′")))
+    cells = ", ".join(
+        f"{name} {tables.ci(b[:, k])}" for k, name in enumerate(("a", "b", "walk", "a′",
+                                                                 "b′")))
     clean = tables.block_clean(t)
-    replay = (f"; repeats with a signal in a′: {int((b[:, 3] > 0).sum())} of {len(b)}, in "
-              f"the replay a′ + b′: {int((b[:, 3:].sum(axis=1) > 0).sum())} of {len(b)}")
+    replay = (
+        f"; repeats with a signal in a′: {int((b[:, 3] > 0).sum())} of {len(b)}, in "
+        f"the replay a′ + b′: {int((b[:, 3:].sum(axis=1) > 0).sum())} of {len(b)}")
     bt = tables.read(os.path.join(output_dir, tables.BASELINE_DIR), task)
     base_cells = "–" if bt is None else "clean per block: " + ", ".join(
-        f"{name} {tables.block_clean(bt)[:, k].mean():.0%}" for k, name in
-        enumerate(("a", "b", "a′", "b′")))
-    rows.append((f"Fig. 8 ({task})", claim, f"signals per block: {cells}{replay}; clean "
-                 f"per block: " + ", ".join(f"{name} {clean[:, k].mean():.0%}" for k, name
-                                            in enumerate(("a", "b", "a′", "b′"))),
-                 base_cells))
+        f"{name} {tables.block_clean(bt)[:, k].mean():.0%}"
+        for k, name in enumerate(("a", "b", "a′", "b′")))
+    rows.append(
+        (f"Fig. 8 ({task})", claim, f"signals per block: {cells}{replay}; clean "
+         f"per block: " + ", ".join(f"{name} {clean[:, k].mean():.0%}"
+                                    for k, name in enumerate(("a", "b", "a′", "b′"))),
+         base_cells))
   sweep = tables.read(output_dir, "psl_sweep")
   if sweep is not None:
     s = tables.obstacle_trials(sweep)
@@ -195,27 +220,39 @@ def _paper_rows(output_dir):
     t = tables.read(output_dir, f"random_psl_n{n}")
     if t is None:
       continue
-    last = [np.mean(g.tail(tables.BLOCK)["outcome"] == "clean")
-            for _, g in tables.obstacle_trials(t).groupby("repeat")]
-    rows.append((f"Fig. 11 (N = {n})", "rise to a maximum, then a reduced oscillation",
-                 f"first peak (trials ≤ 150) {tables.ci(tables.first_peak(t))}, final {tables.ci(tables.final_count(t))} "
-                 f"signals per {figures.WINDOW} trials; last {tables.BLOCK} trials clean "
-                 f"{tables.ci(last, '.0%')}", f"clean {base(f'random_psl_n{n}')}"))
-  for task, key, claim in (
-      ("gait_change", "gait", "fast gait harder, slow easier; recovers after each change"),
-      ("size_change", "obstacle_height_m",
-       "0.5 cm easier, 1 cm harder; recovers after each change"),
-      ("size_change_rising", "obstacle_height_m", "(not in the paper: 0.5, 0.85, 1 cm)"),
-      ("size_change_falling", "obstacle_height_m", "(not in the paper: 1, 0.85, 0.5 cm)")):
+    last = [
+        np.mean(g.tail(tables.BLOCK)["outcome"] == "clean")
+        for _, g in tables.obstacle_trials(t).groupby("repeat")
+    ]
+    rows.append((
+        f"Fig. 11 (N = {n})", "rise to a maximum, then a reduced oscillation",
+        f"first peak (trials ≤ 150) {tables.ci(tables.first_peak(t))}, final "
+        f"{tables.ci(tables.final_count(t))} signals per {figures.WINDOW} trials; last "
+        f"{tables.BLOCK} trials clean {tables.ci(last, '.0%')}", f"clean {base(f'random_psl_n{n}')}"))
+  for task, key, claim in (("gait_change", "gait",
+                            "fast gait harder, slow easier; recovers after each change"),
+                           ("size_change", "obstacle_height_m",
+                            "0.5 cm easier, 1 cm harder; recovers after each change"),
+                           ("size_change_rising", "obstacle_height_m",
+                            "(not in the paper: 0.5, 0.85, 1 cm)"),
+                           ("size_change_falling", "obstacle_height_m",
+                            "(not in the paper: 1, 0.85, 0.5 cm)")):
     t = tables.read(output_dir, task)
     if t is None:
       continue
-    per = t[t["obstacle_height_m"] > 0].groupby(key).apply(
-        lambda g: (g["delta"] != 0).mean() * 100, include_groups=False)
+    per = t[t["obstacle_height_m"] > 0].groupby(key).apply(lambda g:
+                                                           (g["delta"] != 0).mean() * 100,
+                                                           include_groups=False)
     cells = ", ".join(f"{_label(k)}: {v:.0f}%" for k, v in per.items())
     rows.append((f"Fig. 12 ({task})", claim, f"trials with a signal: {cells}",
                  f"clean {base(task)}"))
   return rows
+
+
+# Fig. 12's experiments and what changes between their blocks.
+_CHANGES = (("gait_change", "gait"), ("size_change", "obstacle_height_m"),
+            ("size_change_rising", "obstacle_height_m"),
+            ("size_change_falling", "obstacle_height_m"))
 
 
 def _label(value):
@@ -224,21 +261,21 @@ def _label(value):
 
 def _block_rows(output_dir):
   rows = []
-  for task, key in (("gait_change", "gait"), ("size_change", "obstacle_height_m"),
-                    ("size_change_rising", "obstacle_height_m"),
-                    ("size_change_falling", "obstacle_height_m")):
+  for task, key in _CHANGES:
     t = tables.read(output_dir, task)
     if t is None:
       continue
     bt = tables.read(os.path.join(output_dir, tables.BASELINE_DIR), task)
-    base_blocks = dict((v, b) for v, b in tables.change_blocks(bt, key)) if bt is not None else {}
+    base_blocks = dict(
+        (v, b) for v, b in tables.change_blocks(bt, key)) if bt is not None else {}
     for value, block in tables.change_blocks(t, key):
       r = tables.block_rates(block)
       base = base_blocks.get(value)
-      rows.append((task, _label(value), tables.ci(r["signals_first"], ".0%"),
-                   tables.ci(r["signals_last"], ".0%"), tables.ci(r["clean_last"], ".0%"),
-                   tables.ci(r["detections_all"], ".1f"),
-                   "–" if base is None else f"{np.mean(base['outcome'] == 'clean'):.0%}"))
+      rows.append(
+          (task, _label(value), tables.ci(r["signals_first"],
+                                          ".0%"), tables.ci(r["signals_last"], ".0%"),
+           tables.ci(r["clean_last"], ".0%"), tables.ci(r["detections_all"], ".1f"),
+           "–" if base is None else f"{np.mean(base['outcome'] == 'clean'):.0%}"))
   return rows
 
 
@@ -247,22 +284,29 @@ _ABLATION_TASKS = ("single_ap", "paired_interfering", "random_psl_n6")
 
 def _ablation_row(label, output_dir, window, repeats=None):
   single, inter, rnd = (tables.read(output_dir, t) for t in _ABLATION_TASKS)
-  if repeats is not None:   # the main run's repeats that the ablations also ran
-    single, inter, rnd = (None if t is None else t[t["repeat"].isin(repeats)]
-                          for t in (single, inter, rnd))
+  if repeats is not None:  # the main run's repeats that the ablations also ran
+    single, inter, rnd = (
+        None if t is None else t[t["repeat"].isin(repeats)] for t in (single, inter, rnd))
   cells = [label]
-  cells.append("–" if single is None else
-               f"{tables.ci(tables.failed_before_clean(single))} / {tables.ci(tables.clean_after_first(single), '.0%')}")
+  if single is None:
+    cells.append("–")
+  else:
+    failed = tables.ci(tables.failed_before_clean(single))
+    cells.append(f"{failed} / {tables.ci(tables.clean_after_first(single), '.0%')}")
   if inter is None:
     cells.append("–")
   else:
     b = tables.block_signals(inter)
-    cells.append(f"{int((b[:, 3] > 0).sum())} of {len(b)}; replay signals {tables.ci(b[:, 3:].sum(axis=1))}")
+    replay = tables.ci(b[:, 3:].sum(axis=1))
+    cells.append(f"{int((b[:, 3] > 0).sum())} of {len(b)}; replay signals {replay}")
   if rnd is None or window is None:
     cells.append("–")
   else:
-    shares = [np.mean(g[(g["trial"] > window[0]) & (g["trial"] <= window[1])]["outcome"]
-                      == "clean") for _, g in tables.obstacle_trials(rnd).groupby("repeat")]
+    shares = [
+        np.mean(g[(g["trial"] > window[0]) &
+                  (g["trial"] <= window[1])]["outcome"] == "clean")
+        for _, g in tables.obstacle_trials(rnd).groupby("repeat")
+    ]
     cells.append(tables.ci(shares, ".0%"))
   return cells
 
@@ -271,17 +315,21 @@ def _ablation_rows(output_dir):
   names = tables.ablation_names(output_dir)
   if not names:
     return [], None
-  rnd = tables.read(os.path.join(output_dir, tables.ABLATION_PREFIX + names[0]), "random_psl_n6")
+  rnd = tables.read(os.path.join(output_dir, tables.ABLATION_PREFIX + names[0]),
+                    "random_psl_n6")
   window = None
   if rnd is not None:
     last = int(rnd["trial"].max())
     window = (last - tables.BLOCK, last)
   repeats = sorted(rnd["repeat"].unique()) if rnd is not None else None
-  rows = [_ablation_row("defaults (the main run, the same repeats)", output_dir, window,
-                        repeats)]
+  rows = [
+      _ablation_row("defaults (the main run, the same repeats)", output_dir, window,
+                    repeats)
+  ]
   for name in names:
     directory = os.path.join(output_dir, tables.ABLATION_PREFIX + name)
-    flags = next((tables.run_flags(directory, t) for t in _ABLATION_TASKS
+    flags = next((tables.run_flags(directory, t)
+                  for t in _ABLATION_TASKS
                   if tables.run_flags(directory, t)), {})
     change = ", ".join(v for v in (flags.get("params"), flags.get("task_options")) if v)
     rows.append(_ablation_row(f"{name} (`{change}`)", directory, window))
@@ -308,14 +356,18 @@ def _target_rows(output_dir):
                  tables.ci(after, ".0%"), _yes(np.nanmean(after) >= 0.8)))
     rows.append(("single_ap: different δ sequences on different repeats",
                  f"{len(set(seqs))} distinct in {len(seqs)}", _yes(len(set(seqs)) > 1)))
-  for task, target, test in (
-      ("paired_interfering", "re-learns a after b (a signal in a′) in ≥ 3 of 5 repeats",
-       lambda b: ((b[:, 3] > 0).sum(), (b[:, 3] > 0).sum() >= 3 * len(b) / 5)),
-      ("paired_disjoint", "no signal in the replay in ≥ 4 of 5 repeats",
-       lambda b: ((b[:, 3:].sum(axis=1) == 0).sum(),
-                  (b[:, 3:].sum(axis=1) == 0).sum() >= 4 * len(b) / 5)),
-      ("paired_equivalent", "learns only in a (no signal in b, a′, b′)",
-       lambda b: ((b[:, 1:].sum(axis=1) == 0).sum(), (b[:, 1:].sum(axis=1) == 0).all()))):
+  for task, target, test in (("paired_interfering",
+                              "re-learns a after b (a signal in a′) in ≥ 3 of 5 repeats",
+                              lambda b: ((b[:, 3] > 0).sum(),
+                                         (b[:, 3] > 0).sum() >= 3 * len(b) / 5)),
+                             ("paired_disjoint",
+                              "no signal in the replay in ≥ 4 of 5 repeats", lambda b:
+                              ((b[:, 3:].sum(axis=1) == 0).sum(),
+                               (b[:, 3:].sum(axis=1) == 0).sum() >= 4 * len(b) / 5)),
+                             ("paired_equivalent",
+                              "learns only in a (no signal in b, a′, b′)", lambda b:
+                              ((b[:, 1:].sum(axis=1) == 0).sum(),
+                               (b[:, 1:].sum(axis=1) == 0).all()))):
     t = tables.read(output_dir, task)
     if t is not None:
       b = tables.block_signals(t)
@@ -344,9 +396,7 @@ def _target_rows(output_dir):
                    "of the default gait's", f"{fast:.1f} against {default:.1f} per trial",
                    _yes(fast >= 0.5 * default)))
   falls = []
-  for task, key in (("gait_change", "gait"), ("size_change", "obstacle_height_m"),
-                    ("size_change_rising", "obstacle_height_m"),
-                    ("size_change_falling", "obstacle_height_m")):
+  for task, key in _CHANGES:
     t = tables.read(output_dir, task)
     if t is None:
       continue
@@ -357,14 +407,16 @@ def _target_rows(output_dir):
   if falls:
     missed = [name for name, ok in falls if not ok]
     rows.append(("Fig. 12: every block's last 50 trials have fewer signals than its "
-                 "first 50", f"{len(falls) - len(missed)} of {len(falls)} blocks"
-                 + (f" (not: {', '.join(missed)})" if missed else ""), _yes(not missed)))
+                 "first 50", f"{len(falls) - len(missed)} of {len(falls)} blocks" +
+                 (f" (not: {', '.join(missed)})" if missed else ""), _yes(not missed)))
   for task in ("size_change", "size_change_rising", "size_change_falling"):
     t = tables.read(output_dir, task)
     if t is None:
       continue
-    rate = {h: np.mean(block["delta"] != 0)
-            for h, block in tables.change_blocks(t, "obstacle_height_m")}
+    rate = {
+        h: np.mean(block["delta"] != 0)
+        for h, block in tables.change_blocks(t, "obstacle_height_m")
+    }
     if len(rate) == 3:
       r = [rate.get(h, np.nan) for h in (0.005, 0.0085, 0.01)]
       rows.append((f"Fig. 12b ({task}): signal rates 0.5 < 0.85 < 1 cm",
@@ -388,28 +440,33 @@ def write_report(output_dir):
                   _paper_rows(output_dir))
   blocks = _block_rows(output_dir)
   if blocks:
-    lines += ["", "## Fig. 12: each block of trials", "",
-              f"Signals in the first and the last {tables.BLOCK} trials of each block (the "
-              "paper: a rise after each change, then a fall), the clean share of its "
-              "last trials, and detections per trial.", ""]
-    lines += _table(("task", "block", f"signals, first {tables.BLOCK}", f"signals, last {tables.BLOCK}",
-                     f"clean, last {tables.BLOCK}", "detections / trial", "no learning: clean"),
-                    blocks)
+    lines += [
+        "", "## Fig. 12: each block of trials", "",
+        f"Signals in the first and the last {tables.BLOCK} trials of each block (the "
+        "paper: a rise after each change, then a fall), the clean share of its "
+        "last trials, and detections per trial.", ""
+    ]
+    lines += _table(("task", "block", f"signals, first {tables.BLOCK}",
+                     f"signals, last {tables.BLOCK}", f"clean, last {tables.BLOCK}",
+                     "detections / trial", "no learning: clean"), blocks)
   ablations, window = _ablation_rows(output_dir)
   if ablations:
-    lines += ["", "## Ablations", "",
-              "What each mechanism contributes: the learning controller with one thing "
-              "changed, on the same seeds as the main run (its first repeats)."
-              + (f" random_psl_n6 is compared over trials {window[0] + 1}–{window[1]}."
-                 if window else ""), ""]
-    lines += _table(("run", "single_ap: failed before clean / clean after",
-                     "paired_interfering: repeats re-learning a′", "random_psl_n6: clean"),
-                    ablations)
+    lines += [
+        "", "## Ablations", "",
+        "What each mechanism contributes: the learning controller with one thing "
+        "changed, on the same seeds as the main run (its first repeats)." +
+        (f" random_psl_n6 is compared over trials {window[0] + 1}–{window[1]}."
+         if window else ""), ""
+    ]
+    lines += _table(
+        ("run", "single_ap: failed before clean / clean after",
+         "paired_interfering: repeats re-learning a′", "random_psl_n6: clean"), ablations)
   targets = _target_rows(output_dir)
   if targets:
-    lines += ["", "## Targets", "",
-              "The targets this reproduction is held to, computed from the tables above.",
-              ""]
+    lines += [
+        "", "## Targets", "",
+        "The targets this reproduction is held to, computed from the tables above.", ""
+    ]
     lines += _table(("target", "measured", "met"), targets)
   path = os.path.join(output_dir, "REPORT.md")
   with open(path, "w") as f:

@@ -2,7 +2,7 @@ r"""Every experiment of the paper, a no-learning baseline and ablations; then th
 figures and REPORT.md.
 
   python -m stepover_suite.reproduce --output_dir=DIR [--workers=2] [--scale=1.0] \
-      [--base_distance=1.0] [--baseline] [--ablations] [--ablation_repeats=3]
+      [--base_distance=M] [--baseline] [--ablations] [--ablation_repeats=3]
 
 Runs each task with `stepover_suite.batch` (one run directory per task, laid out as
 `stepover_suite.tables` describes; `--resume`-able: an interrupted reproduce continues
@@ -34,8 +34,10 @@ from absl import app
 from absl import flags
 
 from stepover_suite import batch as run_lib
+from stepover_suite import calibration
 from stepover_suite import report
 from stepover_suite import tables
+from stepover_suite.tasks import base as task_base
 
 # Re-exported: the figures and the report of a reproduce directory.
 make_figures = report.make_figures
@@ -52,11 +54,13 @@ _SCALE = flags.DEFINE_float("scale", 1.0, "Fraction of the paper's 500 trials in
                             "long experiments (Figs. 11-12).",
                             lower_bound=0.001, upper_bound=1.0)
 _SEED = flags.DEFINE_integer("seed", 0, "Root seed.", lower_bound=0)
-# m: docs/decisions.md, "The reproduce starts 1 m from the bar".
-DEFAULT_BASE_DISTANCE = 1.0
-_BASE = flags.DEFINE_float("base_distance", DEFAULT_BASE_DISTANCE, "Start distance at "
-                           "psl = 0, m (the tasks' default and the paper's: 2 m).",
-                           lower_bound=0.3)
+# The reproduce starts this many nominal strides closer than the paper's 2 m: the same
+# gap at the reflex for every psl, half the walk (docs/decisions.md, "The reproduce
+# starts 13 strides closer").
+STRIDES_CLOSER = 13
+_BASE = flags.DEFINE_float("base_distance", None, "Start distance at psl = 0, m "
+                           "(default: 2 m − 13 nominal strides ≈ 1.04 m; the tasks' "
+                           "default and the paper's: 2 m).", lower_bound=0.3)
 _BASELINE = flags.DEFINE_bool("baseline", True, "Also run the cpg controller (no "
                               "learning) on every schedule.")
 _ABLATIONS = flags.DEFINE_bool("ablations", True, "Also run the ablations.")
@@ -90,6 +94,12 @@ ABLATIONS = {
     "oracle_detector": Ablation("detector=oracle", "oracle=true"),   # the bar, exactly
     "start_detections": Ablation("start_strides=0"),   # the start from rest detects
 }
+
+
+def default_base_distance():
+  """2 m − `STRIDES_CLOSER` nominal strides of the default gait, m."""
+  sl = calibration.nominal_stride("default", task_base.DEFAULT_PHYSICS_TIMESTEP)
+  return round(2.0 - STRIDES_CLOSER * sl, 4)
 
 
 def _scaled(n, scale):
@@ -139,8 +149,9 @@ def main(argv):
   if _OUT.value is None:
     raise app.UsageError("--output_dir is required.")
   start = time.time()
+  base_distance = default_base_distance() if _BASE.value is None else _BASE.value
   run_all(_OUT.value, _REPEATS.value, _SCALE.value, _WORKERS.value, _SEED.value,
-          _BASE.value, _BASELINE.value, _ABLATIONS.value, _ABLATION_REPEATS.value)
+          base_distance, _BASELINE.value, _ABLATIONS.value, _ABLATION_REPEATS.value)
   made = make_figures(_OUT.value)
   path = write_report(_OUT.value)
   print(f"{len(made)} figures and {path} in {(time.time() - start) / 60:.1f} min")

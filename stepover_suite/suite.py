@@ -227,9 +227,8 @@ def _size_order(order):
   def build(n, h, rng):
     del h
     return schedules.size_change(rng, _scaled_counts(n), heights=heights)
-  build.__doc__ = (f"Fig. 12b in another order: N = 10000; "
-                   + ", ".join(f"{x * 100:g} cm {c}" for x, c in zip(heights, (100, 200, 200)))
-                   + " trials.")
+  blocks = ", ".join(f"{x * 100:g} cm {c}" for x, c in zip(heights, (100, 200, 200)))
+  build.__doc__ = f"Fig. 12b in another order: N = 10000; {blocks} trials."
   return build
 
 

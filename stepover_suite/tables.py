@@ -25,10 +25,10 @@ TASKS = ("single_ap", "paired_equivalent", "paired_disjoint", "paired_interferin
          "size_change", "size_change_rising", "size_change_falling")
 BASELINE_DIR = "baseline"
 ABLATION_PREFIX = "ablation_"
-BLOCK = 50   # trials: the first and last of each block of Figs. 11-12
-
+BLOCK = 50  # trials: the first and last of each block of Figs. 11-12
 
 # -- Reading --------------------------------------------------------------------------
+
 
 def read(output_dir, task, kind="trials"):
   """A table (`kind`.parquet) of `output_dir`/`task`, or None if it is not there."""
@@ -38,22 +38,25 @@ def read(output_dir, task, kind="trials"):
 
 def is_run_dir(path):
   """A `stepover_suite.run` directory: its run.json and trials table at the top."""
-  return (os.path.exists(os.path.join(path, "run.json"))
-          and os.path.exists(os.path.join(path, "trials.parquet")))
+  return (os.path.exists(os.path.join(path, "run.json")) and
+          os.path.exists(os.path.join(path, "trials.parquet")))
 
 
 def run_dirs(output_dir):
   """The tasks with a trials table under `output_dir` (a reproduce directory)."""
-  return [t for t in TASKS if os.path.exists(os.path.join(output_dir, t, "trials.parquet"))]
+  return [
+      t for t in TASKS if os.path.exists(os.path.join(output_dir, t, "trials.parquet"))
+  ]
 
 
 def ablation_names(output_dir):
   """The ablations under `output_dir` (directories `ablation_<name>`), sorted."""
   if not os.path.isdir(output_dir):
     return []
-  return sorted(d[len(ABLATION_PREFIX):] for d in os.listdir(output_dir)
-                if d.startswith(ABLATION_PREFIX)
-                and os.path.isdir(os.path.join(output_dir, d)))
+  return sorted(
+      d[len(ABLATION_PREFIX):]
+      for d in os.listdir(output_dir)
+      if d.startswith(ABLATION_PREFIX) and os.path.isdir(os.path.join(output_dir, d)))
 
 
 def run_flags(output_dir, task):
@@ -65,6 +68,7 @@ def run_flags(output_dir, task):
 
 
 # -- Statistics -----------------------------------------------------------------------
+
 
 def bootstrap_ci(values, level=0.95, resamples=2000, seed=0):
   """(mean, low, high): the mean of the finite `values` and its bootstrap interval
@@ -78,8 +82,8 @@ def bootstrap_ci(values, level=0.95, resamples=2000, seed=0):
   rng = np.random.default_rng(seed)
   means = v[rng.integers(0, v.size, size=(resamples, v.size))].mean(axis=1)
   tail = 100 * (1 - level) / 2
-  return float(v.mean()), float(np.percentile(means, tail)), float(np.percentile(
-      means, 100 - tail))
+  return float(v.mean()), float(np.percentile(means, tail)), float(
+      np.percentile(means, 100 - tail))
 
 
 def ci(values, fmt=".2f"):
@@ -118,13 +122,17 @@ def clean_after_first(trials):
 
 def clean_share(trials):
   """Per repeat: the share of obstacle trials that are clean."""
-  return [np.mean(t["outcome"] == "clean")
-          for _, t in obstacle_trials(trials).groupby("repeat")]
+  return [
+      np.mean(t["outcome"] == "clean")
+      for _, t in obstacle_trials(trials).groupby("repeat")
+  ]
 
 
 def delta_sequences(trials):
   """Per repeat: the tuple of δ over its obstacle trials."""
-  return [tuple(t["delta"].astype(int)) for _, t in obstacle_trials(trials).groupby("repeat")]
+  return [
+      tuple(t["delta"].astype(int)) for _, t in obstacle_trials(trials).groupby("repeat")
+  ]
 
 
 def block_edges(trials):
@@ -136,7 +144,8 @@ def block_edges(trials):
 
 
 def block_signals(trials):
-  """(repeats, 5) learning signals per block (a, b, walk, a′, b′) of a paired schedule."""
+  """(repeats, 5) learning signals per block (a, b, walk, a′, b′) of a paired
+  schedule."""
   rows = []
   for _, t in trials.groupby("repeat"):
     d = t.set_index("trial")["delta"]
@@ -145,12 +154,16 @@ def block_signals(trials):
 
 
 def block_clean(trials):
-  """(repeats, 4) clean shares of the obstacle blocks a, b, a′, b′ of a paired schedule."""
+  """(repeats, 4) clean shares of the obstacle blocks a, b, a′, b′ of a paired
+  schedule."""
   rows = []
   for _, t in trials.groupby("repeat"):
     o = t.set_index("trial")["outcome"]
-    rows.append([np.mean(o.loc[a:b - 1] == "clean") for k, (a, b) in
-                 enumerate(block_edges(trials)) if k != 2])
+    rows.append([
+        np.mean(o.loc[a:b - 1] == "clean")
+        for k, (a, b) in enumerate(block_edges(trials))
+        if k != 2
+    ])
   return np.array(rows)
 
 
@@ -176,11 +189,13 @@ def block_rates(block):
   clean share of its last `BLOCK`, and mean detections per trial of its first `BLOCK`."""
   first = lambda t: t.sort_values("trial").head(BLOCK)
   last = lambda t: t.sort_values("trial").tail(BLOCK)
-  return {"signals_first": _per_repeat(block, lambda t: np.mean(first(t)["delta"] != 0)),
-          "signals_last": _per_repeat(block, lambda t: np.mean(last(t)["delta"] != 0)),
-          "clean_last": _per_repeat(block, lambda t: np.mean(last(t)["outcome"] == "clean")),
-          "detections_first": _per_repeat(block, lambda t: first(t)["n_detections"].mean()),
-          "detections_all": _per_repeat(block, lambda t: t["n_detections"].mean())}
+  return {
+      "signals_first": _per_repeat(block, lambda t: np.mean(first(t)["delta"] != 0)),
+      "signals_last": _per_repeat(block, lambda t: np.mean(last(t)["delta"] != 0)),
+      "clean_last": _per_repeat(block, lambda t: np.mean(last(t)["outcome"] == "clean")),
+      "detections_first": _per_repeat(block, lambda t: first(t)["n_detections"].mean()),
+      "detections_all": _per_repeat(block, lambda t: t["n_detections"].mean())
+  }
 
 
 def first_peak(trials, within=150):

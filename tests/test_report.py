@@ -5,45 +5,13 @@ import os
 import subprocess
 import sys
 
-import numpy as np
-import pandas as pd
 import pytest
 
 pytest.importorskip("matplotlib")
 
+import synthetic  # pylint: disable=g-import-not-at-top
 from stepover_suite import report  # pylint: disable=g-import-not-at-top
 from stepover_suite import tables  # pylint: disable=g-import-not-at-top
-
-RNG = np.random.default_rng(0)
-
-
-def _trials(n=60, repeats=2, psls=(0.0, 0.5), gaits=("default",), heights=(0.0085,),
-            task="t"):
-  rows = []
-  for r in range(repeats):
-    for k in range(n):
-      rows.append({"task": task, "repeat": r, "seed": r, "trial": k,
-                   "psl": psls[k * len(psls) // n],
-                   "obstacle_height_m": 0.0 if k == 0 else heights[k * len(heights) // n],
-                   "gait": gaits[k * len(gaits) // n],
-                   "outcome": "none" if k == 0 else RNG.choice(["clean", "collision"]),
-                   "contact": "none", "gap_at_reflex_m": 0.04 + 0.001 * r,
-                   "approach_stride_m": 0.074, "sim_time_s": 30.0,
-                   "delta": 0 if k == 0 else int(RNG.choice([-1, 0, 0, 1])),
-                   "n_detections": 20, "approach_mu": 100.0, "approach_bl": 0.0,
-                   "wall_time_s": 1.0})
-  return pd.DataFrame(rows)
-
-
-def _traces(n=30):
-  return pd.DataFrame({"task": "t", "repeat": 0, "trial": np.arange(n) // 10,
-                       "stride": np.arange(n) % 10, "r": 0.3 + RNG.normal(0, 1e-3, n),
-                       "h": 0.3, "d": RNG.normal(0, 1e-3, n),
-                       "o": np.where(np.arange(n) % 10 == 8, -0.02, 0.0), "g": 1.2,
-                       "x": 0.001, "w": -0.1, "bl": -1e-3, "mu": 90.0,
-                       "delta": np.where(np.arange(n) >= 9, -1, 0),
-                       "reflex_state": np.where(np.arange(n) % 10 == 9, 3, 0),
-                       "cell_i": 9, "cell_j": 11})
 
 
 def _write(root, task, table, flags=None):
@@ -54,18 +22,18 @@ def _write(root, task, table, flags=None):
 
 def _reproduce_dir(root):
   sizes = {"size_change": (0.0085, 0.005, 0.01), "size_change_rising": (0.005, 0.0085, 0.01)}
-  for task, table in (("single_ap", _trials(11, repeats=5)),
-                      ("psl_sweep", _trials(psls=(0.1, 0.85))),
-                      ("random_psl_n6", _trials(201)),
-                      ("paired_disjoint", _trials(46, psls=(0.0, 0.7))),
-                      ("paired_interfering", _trials(46, psls=(0.0, 0.4))),
-                      ("gait_change", _trials(151, gaits=("default", "fast", "slow"))),
-                      *((t, _trials(151, heights=h)) for t, h in sizes.items())):
+  for task, table in (("single_ap", synthetic.trials(11, repeats=5)),
+                      ("psl_sweep", synthetic.trials(psls=(0.1, 0.85))),
+                      ("random_psl_n6", synthetic.trials(201)),
+                      ("paired_disjoint", synthetic.trials(46, psls=(0.0, 0.7))),
+                      ("paired_interfering", synthetic.trials(46, psls=(0.0, 0.4))),
+                      ("gait_change", synthetic.trials(151, gaits=("default", "fast", "slow"))),
+                      *((t, synthetic.trials(151, heights=h)) for t, h in sizes.items())):
     _write(root, task, table.assign(task=task))
     _write(root / tables.BASELINE_DIR, task, table.assign(task=task).query("repeat == 0"))
-  _traces().to_parquet(root / "single_ap" / "traces.parquet")
+  synthetic.traces().to_parquet(root / "single_ap" / "traces.parquet")
   for task in ("single_ap", "paired_interfering", "random_psl_n6"):
-    _write(root / "ablation_oracle_detector", task, _trials(201 if task == "random_psl_n6"
+    _write(root / "ablation_oracle_detector", task, synthetic.trials(201 if task == "random_psl_n6"
                                                             else 46, task=task),
            {"params": "detector=oracle", "task_options": "oracle=true"})
 
@@ -90,9 +58,9 @@ def test_report_has_every_section_with_intervals_baseline_ablations_and_targets(
 
 
 def test_a_single_run_directory_gets_its_own_figures(tmp_path):
-  _trials(11).assign(task="single_ap").to_parquet(tmp_path / "trials.parquet")
+  synthetic.trials(11).assign(task="single_ap").to_parquet(tmp_path / "trials.parquet")
   (tmp_path / "run.json").write_text('{"flags": {}}')
-  _traces().to_parquet(tmp_path / "traces.parquet")
+  synthetic.traces().to_parquet(tmp_path / "traces.parquet")
   made = report.make_figures(str(tmp_path))
   assert sorted(os.path.basename(p) for p in made) == ["cell_trace.png", "trials.png"]
   assert all(os.path.getsize(p) > 1000 for p in made)

@@ -157,9 +157,9 @@ class LearningPolicy(policy.CPGPolicy):
 
   def _end_phase(self, j):
     dt = self.attention.averager.count * self._dt
-    # Part of the phase just ended was stepping over, not walking (`gate_reflex`).
     # Stepping over, not walking (`gate_reflex`): nothing learns, nothing detects.
     # The start from rest (`start_strides`): the layers learn, nothing detects.
+    # (docs/decisions.md: "The reflex teaches nothing", "The start from rest ...")
     gated = self._phase_stepping_over and self.params.gate_reflex
     silent = gated or self._stride < self.params.start_strides
     self._phase_stepping_over = False

@@ -4,7 +4,8 @@ One episode is one trial of the task's schedule. The robot starts in the same po
 phase every trial, with the right fore toe at base_distance + psl · sl from the
 obstacle's near face (sl: the nominal stride of the trial's gait, from the shipped
 calibration table, `calibration.nominal_stride`, or the task's `nominal_stride`
-option), give or take a seeded placement error of up to `start_jitter` (3 mm). The task raises `stepover_cue` once the right fore paw stands (its sole
+option), give or take a seeded placement error of up to `start_jitter` (3 mm). The
+task raises `stepover_cue` once the right fore paw stands (its sole
 loaded) with its toe within the constant trigger distance `d_trig` of the obstacle.
 The reflex swing is the task's view of what follows, from physics only: it begins
 when the RF paw lifts off after the cue (the gap at the reflex: where it stood) and
