@@ -420,7 +420,7 @@ def _target_rows(output_dir):
     if len(rate) == 3:
       r = [rate.get(h, np.nan) for h in (0.005, 0.0085, 0.01)]
       rows.append((f"Fig. 12b ({task}): signal rates 0.5 < 0.85 < 1 cm",
-                   " < ".join(f"{v:.0%}" for v in r), _yes(r[0] < r[1] < r[2])))
+                   " < ".join(f"{v:.1%}" for v in r), _yes(r[0] < r[1] < r[2])))
   return rows
 
 
