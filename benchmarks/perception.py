@@ -35,17 +35,13 @@ import sys
 import numpy as np
 from absl import app
 from absl import flags
-from dm_control import composer
 
-from stepover_suite import arena as arena_lib
 from stepover_suite import calibration
 from stepover_suite import constants as names
 from stepover_suite import controllers
 from stepover_suite import gaits as gaits_lib
-from stepover_suite import ir_array as ir_array_lib
-from stepover_suite import quadruped
+from stepover_suite import suite
 from stepover_suite.controllers import params as params_lib
-from stepover_suite.tasks import walk as walk_lib
 
 HEIGHTS = (0.005, 0.0085, 0.01)
 GAITS = ("slow", "default", "fast")
@@ -88,12 +84,9 @@ class Setup:
 
 
 def _environment(setup):
-  task = walk_lib.Walk(quadruped.Quadruped(),
-                       ir_array_lib.IRArray(hit_distances=setup.hit_distances),
-                       arena_lib.StepOverArena(), distance=100.0, gait=setup.gait)
-  return composer.Environment(task, random_state=setup.seed, time_limit=300.0,
-                              strip_singleton_obs_buffer_dim=True,
-                              recompile_mjcf_every_episode=False, legacy_step=False)
+  return suite.load("stepover", "walk", task_kwargs={
+      "random": setup.seed, "distance": 100.0, "gait": setup.gait, "time_limit": 300.0,
+      "ir_hit_distances": setup.hit_distances})
 
 
 def _walk(env, ctrl, distance=2.0, bar=None):

@@ -126,15 +126,11 @@ class BatchSpec:
 
   def learning_params(self):
     """The `LearningParams` of the run (None: the controller's defaults)."""
-    if self.params is None:
-      return None
-    return overrides.dataclass_from_text(params_lib.LearningParams, self.params, "params")
+    return _learning_params(self.params)
 
   def task_kwargs(self):
     """{option: value} of `task_options`."""
-    factory = suite.TASKS[self.task]
-    return overrides.options_from_text(factory, self.task_options, "task_options",
-                                       exclude=_OWN_TASK_OPTIONS)
+    return _task_kwargs(self.task, self.task_options)
 
   def as_flags(self):
     """The spec as the run's flags (run.json; text as on the command line)."""
@@ -154,6 +150,19 @@ class BatchSpec:
     if unknown:
       raise ValueError(f"Unknown batch fields {sorted(unknown)}; allowed: {list(RUN_FLAGS)}.")
     return cls(**{k: v for k, v in run_flags.items() if v is not None})
+
+
+def _learning_params(text):
+  """`LearningParams` from a batch's `params` text (None for None)."""
+  if text is None:
+    return None
+  return overrides.dataclass_from_text(params_lib.LearningParams, text, "params")
+
+
+def _task_kwargs(task, text):
+  """{option: value} of a batch's `task_options` text for `task`."""
+  return overrides.options_from_text(suite.TASKS[task], text, "task_options",
+                                     exclude=_OWN_TASK_OPTIONS)
 
 
 def as_spec(spec):
@@ -190,9 +199,7 @@ def _environment(job):
     kwargs["num_trials"] = job.num_trials
   if job.base_distance is not None:
     kwargs["base_distance"] = job.base_distance
-  factory = suite.TASKS[job.task]
-  kwargs.update(overrides.options_from_text(factory, job.task_options, "task_options",
-                                            exclude=_OWN_TASK_OPTIONS))
+  kwargs.update(_task_kwargs(job.task, job.task_options))
   return suite.load(suite.DOMAIN, job.task, task_kwargs=kwargs)
 
 
@@ -203,8 +210,7 @@ def run_repeat(job):
   trace = job.trace_cell is not None and job.controller == "learning"
   options = {"trace": True} if trace else {}
   if job.params is not None:
-    options["params"] = overrides.dataclass_from_text(params_lib.LearningParams,
-                                                      job.params, "params")
+    options["params"] = _learning_params(job.params)
   ctrl = controllers.make(job.controller, env, **options)
   traces, patterns = [], []
   progress_lib.note(job.progress_path)   # a fresh start, also on --resume

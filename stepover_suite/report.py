@@ -13,8 +13,8 @@ import pandas as pd
 from stepover_suite import calibration
 from stepover_suite import figures
 from stepover_suite import tables
+from stepover_suite.tasks import base as task_base
 
-_PHYSICS_TIMESTEP = 0.004  # the tasks' default, for the clean window of Fig. 5
 
 # -- Figures --------------------------------------------------------------------------
 
@@ -41,7 +41,7 @@ def make_figures(output_dir):
     made.append(
         figures.trial_curve(
             single, os.path.join(out, "fig5_gap_at_reflex.png"),
-            calibration.reflex_clean_window(_PHYSICS_TIMESTEP) or (None, None)))
+            calibration.reflex_clean_window(task_base.DEFAULT_PHYSICS_TIMESTEP) or (None, None)))
   traces = tables.read(output_dir, "single_ap", "traces")
   if traces is not None and len(traces):
     made.append(

@@ -69,7 +69,7 @@ def _environment(task, random, time_limit, environment_kwargs):
 def walk(random=None, distance=2.0, gait="default", noise=True,
          physics_timestep=base.DEFAULT_PHYSICS_TIMESTEP,
          control_timestep=base.DEFAULT_CONTROL_TIMESTEP, time_limit=_WALK_TIME_LIMIT,
-         environment_kwargs=None):
+         environment_kwargs=None, ir_hit_distances=None):
   """Walk 2 m on flat ground without obstacle (gait, stride length, FIM training).
 
   Args:
@@ -81,8 +81,11 @@ def walk(random=None, distance=2.0, gait="default", noise=True,
     control_timestep: control period, s.
     time_limit: episode time limit, s.
     environment_kwargs: extra keyword arguments of `composer.Environment`.
+    ir_hit_distances: re-aims the 10 IR beams (m ahead of the bracket; default: the
+      MJCF's 8-30 cm).
   """
-  task = walk_lib.Walk(quadruped.Quadruped(), ir_array_lib.IRArray(),
+  task = walk_lib.Walk(quadruped.Quadruped(),
+                       ir_array_lib.IRArray(hit_distances=ir_hit_distances),
                        arena_lib.StepOverArena(), distance=distance, gait=gait,
                        noise=noise, physics_timestep=physics_timestep,
                        control_timestep=control_timestep)

@@ -169,8 +169,8 @@ class LearningPolicy(policy.CPGPolicy):
     r, h, d, o = result
     if self._oracle:   # the bar's exact shortening, signed like d
       o = -self._oracle_sum / max(self._oracle_count, 1)
-    self._oracle_sum[:] = 0.0
-    self._oracle_count = 0
+      self._oracle_sum[:] = 0.0
+      self._oracle_count = 0
     if silent:
       o = np.zeros_like(o)
     fired = o != 0.0
