@@ -69,7 +69,8 @@ def test_sigkill_half_way_then_resume_gives_the_uninterrupted_evaluations(
   os.kill(proc.pid, signal.SIGKILL)   # during the second batch
   proc.wait()
   assert len(pd.read_parquet(path)) < 4
-  subprocess.run(_cli(out) + ["--resume"], check=True, capture_output=True)
+  resumed = subprocess.run(_cli(out) + ["--resume"], capture_output=True, text=True)
+  assert resumed.returncode == 0, resumed.stderr[-3000:]   # the cause, if it fails
   pd.testing.assert_frame_equal(_table(uninterrupted), _table(out))
 
 
