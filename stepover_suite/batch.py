@@ -35,6 +35,8 @@ RUN_FLAGS = ("task", "controller", "repeats", "trials", "seed", "trace_cell",
 # Task options a batch sets through its own fields, not `task_options`.
 _OWN_TASK_OPTIONS = ("random", "num_trials", "base_distance", "environment_kwargs")
 AUTO_CELL = "auto"
+# Controllers with the learning layers (LearningParams, traces).
+_LEARNERS = ("learning", "crossing")
 
 
 def parse_trace_cell(value):
@@ -69,7 +71,7 @@ class BatchSpec:
 
   Attributes:
     task: a task of the stepover domain.
-    controller: `learning` or `cpg`.
+    controller: `learning`, `cpg` or `crossing` (the four-leg tasks).
     repeats: repeats, each with a fresh learner and its own seed.
     trials: the task's `num_trials` option (None: the task's default).
     seed: root seed; repeat r's seed is `repeat_seeds(seed, repeats)[r]`.
@@ -116,9 +118,10 @@ class BatchSpec:
          or isinstance(trials, str) else frozenset(int(t) for t in trials))
     set_("params", overrides.as_text(self.params))
     set_("task_options", overrides.as_text(self.task_options))
-    if self.params is not None and self.controller != "learning":
-      raise ValueError(f"params override the learning controller's LearningParams; "
-                       f"the {self.controller!r} controller has none.")
+    if self.params is not None and self.controller not in _LEARNERS:
+      raise ValueError(f"params override the learning controllers' LearningParams "
+                       f"({list(_LEARNERS)}); the {self.controller!r} controller has "
+                       "none.")
     self.learning_params()      # refusals now, not in a worker
     if self.task_options is not None:   # the task checks its options' values
       suite.load(suite.DOMAIN, self.task, task_kwargs={"num_trials": 1,
@@ -204,10 +207,10 @@ def _environment(job):
 
 
 def run_repeat(job):
-  """One repeat: returns (trials, strides, traces, patterns) DataFrames (the last two
-  None without --trace_cell)."""
+  """One repeat: returns (trials, strides, traces, patterns, legs) DataFrames (traces
+  and patterns None without --trace_cell, legs None but for a four-leg task)."""
   env = _environment(job)
-  trace = job.trace_cell is not None and job.controller == "learning"
+  trace = job.trace_cell is not None and job.controller in _LEARNERS
   options = {"trace": True} if trace else {}
   if job.params is not None:
     options["params"] = _learning_params(job.params)
@@ -230,17 +233,20 @@ def run_repeat(job):
   recorder = None
   if job.video_trials:
     recorder = video.TrialRecorder(job.video_trials, job.video_dir, repeat=job.repeat)
+  leg_rows = []
   trial_rows, stride_rows = experiment.run_trials(
       env, ctrl, task_name=job.task, repeat=job.repeat, seed=job.seed,
-      on_trial=collect, recorder=recorder)
+      on_trial=collect, recorder=recorder, leg_rows=leg_rows)
   trials = pd.DataFrame(trial_rows, columns=list(experiment.TRIAL_COLUMNS))
   strides = pd.DataFrame(stride_rows, columns=list(experiment.STRIDE_COLUMNS))
+  legs = (pd.DataFrame(leg_rows, columns=list(experiment.LEG_COLUMNS))
+          if hasattr(env.task, "leg_records") else None)
   if not trace:
-    return trials, strides, None, None
+    return trials, strides, None, None, legs
   obstacle_trials = set(trials.loc[trials["obstacle_height_m"] > 0, "trial"])
   return (trials, strides, _trace_table(job, traces, obstacle_trials),
           pd.DataFrame(patterns, columns=["task", "repeat", "trial", "psl", "i", "j",
-                                          "count"]))
+                                          "count"]), legs)
 
 
 def _trace_table(job, traces, obstacle_trials):
@@ -273,11 +279,11 @@ def _progress_path(output_dir, repeat):
 
 def write_repeat(output_dir, repeat, tables):
   """Writes one repeat's tables atomically (temporary file, then rename)."""
-  trials, strides, traces, patterns = tables
+  trials, strides, traces, patterns, legs = tables
   os.makedirs(os.path.join(output_dir, "parts"), exist_ok=True)
   # The trials part is renamed last: its presence marks the repeat as done.
   for kind, table in (("strides", strides), ("traces", traces), ("patterns", patterns),
-                      ("trials", trials)):
+                      ("legs", legs), ("trials", trials)):
     if table is None:
       continue
     path = _part(output_dir, repeat, kind)
@@ -296,7 +302,7 @@ def done_repeats(output_dir):
 
 def merge(output_dir, repeats):
   """Concatenates the parts of repeats 0..repeats-1 into the run's tables."""
-  for kind in ("trials", "strides", "traces", "patterns"):
+  for kind in ("trials", "strides", "traces", "patterns", "legs"):
     paths = [_part(output_dir, r, kind) for r in range(repeats)]
     paths = [p for p in paths if os.path.exists(p)]
     if not paths:

@@ -97,6 +97,16 @@ FLOOR_GEOM = "floor"
 OBSTACLE_BODY = "obstacle"
 OBSTACLE_GEOM = "obstacle"
 
+
+def obstacle_body(k):
+  """Body of bar `k` (0: the MJCF's `obstacle`; the others are built by the arena)."""
+  return OBSTACLE_BODY if k == 0 else f"{OBSTACLE_BODY}_{k}"
+
+
+def obstacle_geom(k):
+  return OBSTACLE_GEOM if k == 0 else f"{OBSTACLE_GEOM}_{k}"
+
+
 # Observation keys of a stepover environment (names fixed: part of the public interface).
 OBS_IR_RANGES = "ir_ranges"
 OBS_HIP_ANGLES = "hip_angles"
@@ -105,5 +115,7 @@ OBS_PAW_FORE_TOUCH = "paw_fore_touch"
 OBS_PAW_BACK_TOUCH = "paw_back_touch"
 OBS_STEPOVER_CUE = "stepover_cue"
 OBS_GAIT = "gait"
+# The four-leg memory tasks: 1 while the robot is to stand still (a pause), else 0.
+OBS_PAUSE = "pause"
 # Only with the task option `oracle`: how much the bar shortens each beam, m.
 OBS_ORACLE_BAR = "oracle_bar_shortening"

@@ -21,10 +21,12 @@ from stepover_suite import suite
 
 TRIAL_COLUMNS = records.TRIAL_COLUMNS
 STRIDE_COLUMNS = records.STRIDE_COLUMNS
+LEG_COLUMNS = records.LEG_COLUMNS
+_CONTROLLER_LEG = records.ControllerLegRecord().as_row()
 
 
 def run_trials(env, ctrl, num_trials=None, task_name="", repeat=0, seed=None,
-               on_trial=None, recorder=None):
+               on_trial=None, recorder=None, leg_rows=None):
   """Runs `num_trials` episodes (default: the schedule); returns (trials, strides).
 
   Args:
@@ -34,6 +36,9 @@ def run_trials(env, ctrl, num_trials=None, task_name="", repeat=0, seed=None,
     task_name, repeat, seed: written into every row.
     on_trial: optional callback(trial_row) after each trial (progress).
     recorder: optional `video.TrialRecorder`; the trials it wants are filmed.
+    leg_rows: optional list; a four-leg task's rows per trial, bar and leg
+      (LEG_COLUMNS: the task's `leg_records` joined with the controller's) are
+      appended to it.
 
   Returns:
     Two lists of dicts: trial rows (TRIAL_COLUMNS) and stride rows (STRIDE_COLUMNS).
@@ -69,13 +74,20 @@ def run_trials(env, ctrl, num_trials=None, task_name="", repeat=0, seed=None,
                           "in_approach": bool(r.get("in_approach", False)),
                           "mu": float(c.get("mu", float("nan"))),
                           "bl": float(c.get("bl", float("nan")))})
+    if leg_rows is not None and hasattr(task, "leg_records"):
+      mine = {(r["bar"], r["leg"]): r for r in getattr(ctrl, "leg_records",
+                                                       lambda: [])()}
+      for r in task.leg_records():
+        c = mine.get((r["bar"], r["leg"]), {})
+        leg_rows.append({"task": task_name, "repeat": repeat, "trial": k, **r,
+                         **{key: c.get(key, v) for key, v in _CONTROLLER_LEG.items()}})
     if on_trial is not None:
       on_trial(row)
   return trial_rows, stride_rows
 
 
 def run(task, controller="learning", seed=0, num_trials=None, task_kwargs=None,
-        controller_kwargs=None, strides=False):
+        controller_kwargs=None, strides=False, legs=False):
   """Runs one task's schedule with one controller and seed.
 
   Args:
@@ -86,17 +98,23 @@ def run(task, controller="learning", seed=0, num_trials=None, task_kwargs=None,
     task_kwargs: further task options.
     controller_kwargs: options of `controllers.make`.
     strides: also return the strides table.
+    legs: also return the legs table (LEG_COLUMNS; rows only for four-leg tasks).
 
   Returns:
-    The trials table (pandas.DataFrame, TRIAL_COLUMNS), or (trials, strides).
+    The trials table (pandas.DataFrame, TRIAL_COLUMNS), or a tuple of it and the
+    strides and/or legs tables, in that order.
   """
   kwargs = dict(task_kwargs or {}, random=seed)
   if num_trials is not None:
     kwargs["num_trials"] = num_trials
   env = suite.load("stepover", task, task_kwargs=kwargs)
   ctrl = controllers.make(controller, env, **(controller_kwargs or {}))
-  trial_rows, stride_rows = run_trials(env, ctrl, task_name=task, seed=seed)
-  trials = pd.DataFrame(trial_rows, columns=list(TRIAL_COLUMNS))
+  leg_rows = []
+  trial_rows, stride_rows = run_trials(env, ctrl, task_name=task, seed=seed,
+                                       leg_rows=leg_rows)
+  out = [pd.DataFrame(trial_rows, columns=list(TRIAL_COLUMNS))]
   if strides:
-    return trials, pd.DataFrame(stride_rows, columns=list(STRIDE_COLUMNS))
-  return trials
+    out.append(pd.DataFrame(stride_rows, columns=list(STRIDE_COLUMNS)))
+  if legs:
+    out.append(pd.DataFrame(leg_rows, columns=list(LEG_COLUMNS)))
+  return out[0] if len(out) == 1 else tuple(out)

@@ -247,6 +247,31 @@ class Quadruped(composer.Entity):
     return float(v.geom_xpos[geom, 2]
                  - abs(m[6]) * h[0] - abs(m[7]) * h[1] - abs(m[8]) * h[2])
 
+  def paw_height_over(self, physics, leg, x0, x1):
+    """Lowest height above z = 0 of paw `leg`'s box (its x-z outline) over the span
+    x0 <= x <= x1, m; +inf if the paw is not over the span."""
+    v = self.indices(physics)
+    geom = v.paw_geom_list[leg]
+    m, h, c = v.geom_xmat[geom], v.geom_size[geom], v.geom_xpos[geom]
+    # The outline's four corners in (x, z): ±h0 along the paw's x axis, ±h2 along z.
+    ax, az = np.array([m[0], m[6]]) * h[0], np.array([m[2], m[8]]) * h[2]
+    corners = np.array([c[[0, 2]] + sx * ax + sz * az
+                        for sx in (-1, 1) for sz in (-1, 1)])
+    lo, hi = max(x0, corners[:, 0].min()), min(x1, corners[:, 0].max())
+    if lo > hi:
+      return np.inf
+    # The lower boundary of a convex outline is lowest at a vertex or a span end.
+    xs = [lo, hi] + [x for x in corners[:, 0] if lo <= x <= hi]
+    edges = ((0, 1), (1, 3), (3, 2), (2, 0))
+    best = np.inf
+    for x in xs:
+      for a, b in edges:
+        (xa, za), (xb, zb) = corners[a], corners[b]
+        if min(xa, xb) - 1e-12 <= x <= max(xa, xb) + 1e-12:
+          z = za if abs(xb - xa) < 1e-12 else za + (zb - za) * (x - xa) / (xb - xa)
+          best = min(best, z)
+    return float(best)
+
   def trunk_position(self, physics):
     """World position of the trunk, m."""
     v = self.indices(physics)

@@ -25,11 +25,12 @@ class Outcome(str, enum.Enum):
 
 
 class Contact(str, enum.Enum):
-  """Where the right fore paw first touched the obstacle (in the paw's frame)."""
+  """Where a paw first touched the obstacle (in the paw's frame), or the limb."""
   NONE = "none"
   FORE = "fore"
   BACK = "back"
   SOLE = "sole"
+  LIMB = "limb"   # the shank or thigh (the four-leg tasks: any geom of the leg)
 
 
 def _plain(value):
@@ -127,9 +128,57 @@ class StrideRecord(_Record):
   gap_start_m: float = float("nan")
 
 
+@dataclasses.dataclass(frozen=True)
+class LegRecord(_Record):
+  """The simulator's record of one leg at one bar of a four-leg trial.
+
+  Attributes:
+    bar: the bar's index in the trial, from 0.
+    leg: LF, RF, LH or RH.
+    outcome: CLEAN (past it, never touching it), COLLISION or SHORT (not past it at
+      the trial's end), an `Outcome`.
+    contact: where the leg first touched the bar, a `Contact`.
+    clearance_m: least height of the paw's lowest corner above the bar's top while
+      the paw was over the bar, m (NaN if it never was; negative: it touched).
+    height_over_bar_m: highest the paw's lowest corner was while over the bar's place,
+      m (the memory experiment's step height; the bar may be lowered).
+    swing_height_m: median peak height of the leg's other swings in the trial, m.
+    gap_at_swing_m: toe to the bar's near face where the paw lifted off for the swing
+      that first carried it over the bar, m (NaN if it was not in the air then).
+    lowered: the bar was sunk into the floor during the trial.
+  """
+  bar: int
+  leg: str
+  outcome: Outcome
+  contact: Contact
+  clearance_m: float
+  height_over_bar_m: float
+  swing_height_m: float
+  gap_at_swing_m: float = float("nan")
+  lowered: bool = False
+
+
+@dataclasses.dataclass(frozen=True)
+class ControllerLegRecord(_Record):
+  """A four-leg controller's record of one trailing leg at one bar.
+
+  Attributes:
+    delta: the leg's learning signal δ_i there (−1, +1, 0 none).
+    memory_gap_m: the gap the leg estimated from its memory when it chose its high
+      swing, m (NaN: no high swing there).
+    bias_m: the leg's learned bias b_i afterwards, m.
+  """
+  delta: int = 0
+  memory_gap_m: float = float("nan")
+  bias_m: float = float("nan")
+
+
 RUN_COLUMNS = ("task", "repeat", "seed", "trial")
 TRIAL_COLUMNS = (RUN_COLUMNS + TrialRecord.columns() + ControllerRecord.columns()
                  + ("wall_time_s",))
 # A stride row joins the task's stride (length, approach) with the controller's (μ, bl).
 STRIDE_COLUMNS = ("task", "repeat", "trial", "stride", "stride_length_m", "in_approach",
                   "mu", "bl")
+# The four-leg tasks' legs table: a row per trial, bar and leg.
+LEG_COLUMNS = (("task", "repeat", "trial") + LegRecord.columns()
+               + ControllerLegRecord.columns())

@@ -21,6 +21,7 @@ from stepover_suite import environment
 from stepover_suite import ir_array as ir_array_lib
 from stepover_suite import quadruped
 from stepover_suite.tasks import base
+from stepover_suite.tasks import crossing as crossing_lib
 from stepover_suite.tasks import schedules
 from stepover_suite.tasks import stepover as stepover_lib
 from stepover_suite.tasks import walk as walk_lib
@@ -256,6 +257,108 @@ for _order in ("rising", "falling"):
   _register(f"size_change_{_order}", ("fig12", "orders"), _size_order(_order),
             "obstacle trials, split 1:2:2 over the sizes (500); obstacle_height is "
             "ignored.")
+
+# -- The four-leg tasks: the whole robot crosses (tasks/crossing.py) ---------------
+
+COURSE_BARS = 5              # bars of `course`
+COURSE_SPACING = (0.6, 1.0)  # m between successive bars' near faces
+
+
+def crossing_environment(schedule, random=None, base_distance=2.0, noise=True,
+                         d_trig=stepover_lib.DEFAULT_D_TRIG,
+                         physics_timestep=base.DEFAULT_PHYSICS_TIMESTEP,
+                         control_timestep=base.DEFAULT_CONTROL_TIMESTEP,
+                         time_limit=_TRIAL_TIME_LIMIT, environment_kwargs=None,
+                         nominal_stride=None,
+                         start_jitter=stepover_lib.DEFAULT_START_JITTER, oracle=False,
+                         num_bars=1, spacing=COURSE_SPACING,
+                         lower=crossing_lib.Lower.NEVER, pause=0.0):
+  """An environment running a custom four-leg schedule: bars across both tracks,
+  trials that end with the whole robot across (`crossing.Crossing`)."""
+  arena = arena_lib.StepOverArena(obstacle_width=arena_lib.FULL_WIDTH, obstacle_y=0.0,
+                                  num_obstacles=max(1, int(num_bars)))
+  task = crossing_lib.Crossing(
+      quadruped.Quadruped(), ir_array_lib.IRArray(), arena,
+      schedule=schedule, num_bars=num_bars, spacing=spacing, lower=lower, pause=pause,
+      base_distance=base_distance, d_trig=d_trig, noise=noise,
+      physics_timestep=physics_timestep, control_timestep=control_timestep,
+      nominal_stride=nominal_stride, start_jitter=start_jitter, oracle=oracle)
+  return _environment(task, random, time_limit, environment_kwargs)
+
+
+_CROSS_DOC = _COMMON_DOC + """    {extra}
+"""
+
+
+def _register_crossing(name, tags, build, num_trials_doc, extra="", **fixed):
+  """Registers a four-leg task whose schedule is `build(n, height, rng)`."""
+  memory = name == "memory_removed"
+
+  def factory(random=None, num_trials=None, base_distance=2.0,
+              obstacle_height=schedules.PAPER_HEIGHT, noise=True,
+              d_trig=stepover_lib.DEFAULT_D_TRIG,
+              physics_timestep=base.DEFAULT_PHYSICS_TIMESTEP,
+              control_timestep=base.DEFAULT_CONTROL_TIMESTEP, time_limit=_TRIAL_TIME_LIMIT,
+              environment_kwargs=None, nominal_stride=None,
+              start_jitter=stepover_lib.DEFAULT_START_JITTER, oracle=False,
+              lower=crossing_lib.Lower.AFTER_FORE, pause=0.0):
+    height = _check_height(obstacle_height)
+    schedule = build(num_trials, height, _schedule_rng(random))
+    options = dict(fixed)
+    if memory:
+      options.update(lower=lower, pause=pause)
+    elif lower != crossing_lib.Lower.AFTER_FORE or pause:
+      raise ValueError(f"lower and pause are options of memory_removed, not {name}.")
+    return crossing_environment(schedule, random, base_distance, noise, d_trig,
+                                physics_timestep, control_timestep, time_limit,
+                                environment_kwargs, nominal_stride=nominal_stride,
+                                start_jitter=start_jitter, oracle=oracle, **options)
+  factory.__name__ = name
+  factory.__doc__ = (build.__doc__ or "") + _CROSS_DOC.format(
+      num_trials=num_trials_doc, extra=extra)
+  TASKS.add(*tags)(factory)
+
+
+def _cross_random(n_positions, default):
+  def build(n, h, rng):
+    return schedules.random_psl_block(n_positions, _count(n, default), rng, h)
+  build.__doc__ = (f"All four legs over the bar: psl = k/{n_positions}, k uniform; "
+                   f"`num_trials` ({default}) trials after the opening walk.")
+  return build
+
+
+_register_crossing("cross_single_ap", ("four_legs", "short"), _single_ap,
+                   "obstacle trials after the opening walk (10).")
+_register_crossing("cross_random_psl_n6", ("four_legs", "random"), _cross_random(6, 200),
+                   "obstacle trials after the opening walk (200).")
+_register_crossing("cross_random_psl_n10000", ("four_legs", "random"),
+                   _cross_random(10000, 200), "obstacle trials after the opening walk (200).")
+
+
+def _course(n, h, rng):
+  """A course: 5 bars 0.6-1 m apart in one corridor, every bar crossed in one episode;
+  psl = k/10000 for the first; `num_trials` (50) courses after the opening walk."""
+  return schedules.random_psl_block(10000, _count(n, 50), rng, h)
+
+
+_register_crossing("course", ("four_legs",), _course,
+                   "courses after the opening walk (50).", num_bars=COURSE_BARS,
+                   spacing=COURSE_SPACING)
+
+
+def _memory(n, h, rng):
+  """McVea & Pearson's memory experiment: the bar is sunk into the floor once both
+  fore paws stand past it (or, `lower="before_fore"`, before any fore leg reached
+  it), with an optional `pause` in which the robot stands; psl = k/10000;
+  `num_trials` (30) trials after the opening walk."""
+  return schedules.random_psl_block(10000, _count(n, 30), rng, h)
+
+
+_register_crossing(
+    "memory_removed", ("four_legs", "memory"), _memory,
+    "trials after the opening walk (30).",
+    extra=("lower: `after_fore` (the memory) or `before_fore` (the control: seen, "
+           "never stepped over).\n    pause: s the robot stands from the lowering."))
 
 _DOMAINS = {DOMAIN: TASKS}
 

@@ -197,6 +197,57 @@ def test_reflex_paw_is_held_until_placed():
   assert not c.place_reflex()
 
 
+@pytest.mark.parametrize("leg", [0, 2, 3])
+def test_a_high_swing_uses_its_mu_and_knee_for_one_swing_of_its_leg(leg):
+  c = cpg_lib.CPG()
+  _run(c, 2.0)
+  while c.z[leg] > 0:   # into the leg's stance
+    c.step(1)
+  c.arm_high_swing(leg, 625.0, 3.0, carry=0.02)
+  assert c.high_swing_state(leg) == cpg_lib.REFLEX_ARMED
+  events, peak = 0, 0.0
+  while not events & (cpg_lib.EVENT_HIGH_START << leg):
+    events = c.step(1)
+  sign = gaits.KNEE_FLEX_SIGN[leg]
+  while c.high_swing_state(leg) == cpg_lib.REFLEX_ACTIVE:
+    assert np.rad2deg(c.action[3 * leg + 2]) == pytest.approx(30.0 * sign)
+    peak = max(peak, c.amplitude[leg])
+    events = c.step(1)
+  assert events & (cpg_lib.EVENT_HIGH_END << leg)
+  assert peak > 17.0   # heading for sqrt(625) = 25 deg
+  assert c.reflex_state == cpg_lib.REFLEX_IDLE   # RF's reflex untouched
+  # Held at the swing's end, the knee still flexed for the carry, then extended.
+  assert c.high_swing_state(leg) == cpg_lib.REFLEX_LANDING
+  hip = c.action[3 * leg + 1]
+  c.step(10)
+  assert np.rad2deg(c.action[3 * leg + 2]) == pytest.approx(30.0 * sign)
+  c.step(20)
+  assert c.action[3 * leg + 2] == 0.0 and c.action[3 * leg + 1] == hip
+  assert c.place_high_swing(leg)
+  assert c.high_swing_state(leg) == cpg_lib.REFLEX_IDLE
+  c.step(300)   # the next swing is an ordinary one
+  assert np.rad2deg(abs(c.action[3 * leg + 2])) in (0.0, pytest.approx(10.0))
+
+
+def test_high_swings_are_refused_for_rf_and_bad_values():
+  c = cpg_lib.CPG()
+  with pytest.raises(ValueError, match="other than RF"):
+    c.arm_high_swing(cpg_lib.RF, 400.0, 2.0)
+  with pytest.raises(ValueError, match="mu > 0"):
+    c.arm_high_swing(0, -1.0, 2.0)
+  with pytest.raises(ValueError, match="carry >= 0"):
+    c.arm_high_swing(0, 400.0, 2.0, carry=float("nan"))
+
+
+def test_a_state_without_high_swings_loads_with_every_leg_idle():
+  c = cpg_lib.CPG()
+  c.arm_high_swing(2, 400.0, 2.0)
+  old = {k: v for k, v in c.state_dict().items() if k.startswith("cpg_") and k in (
+      "cpg_u", "cpg_z", "cpg_s")}
+  c.load_state_dict(old)
+  assert c.high_swing_state(2) == cpg_lib.REFLEX_IDLE
+
+
 def test_reflex_hold_ends_after_its_maximum():
   c = cpg_lib.CPG(cpg_lib.CPGParams(reflex_hold_max=0.1))
   _to_reflex_end(c)

@@ -3,10 +3,13 @@
 - `cpg`: the CPG locomotion with the step-over reflex, no learning.
 - `learning`: the paper's controller: the CPG plus the attention (FIM, novelty) and
   adaptation (STM, δ, W, bl, μ) mechanisms.
+- `crossing`: `learning` for the leading leg plus a memory of the bar for the trailing
+  legs (the four-leg tasks).
 """
 
 from stepover_suite.controllers.cpg import CPG, CPGParams
 from stepover_suite.gaits import GAITS, Gait, get_gait
+from stepover_suite.controllers.crossing import CrossingParams, CrossingPolicy
 from stepover_suite.controllers.learning import LearningPolicy
 from stepover_suite.controllers.params import LearningParams
 from stepover_suite.controllers.policy import CPGPolicy
@@ -14,6 +17,7 @@ from stepover_suite.controllers.policy import CPGPolicy
 _FACTORIES = {
     "cpg": CPGPolicy,
     "learning": LearningPolicy,
+    "crossing": CrossingPolicy,
 }
 
 CONTROLLERS = tuple(_FACTORIES)

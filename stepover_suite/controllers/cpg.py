@@ -74,6 +74,9 @@ EVENT_STRIDE = 1         # LF swing onset: a new stride began.
 EVENT_REFLEX_START = 2   # The reflex swing of RF began.
 EVENT_REFLEX_END = 4     # The reflex swing of RF ended (its hip at the swing's end).
 EVENT_REFLEX_PLACED = 8  # RF's oscillator runs on after the reflex (paw placed).
+# Per-leg high swings of the other legs (`CPG.arm_high_swing`): bit << leg index.
+EVENT_HIGH_START = 16    # leg i's high swing began: EVENT_HIGH_START << i
+EVENT_HIGH_END = 256     # leg i's high swing ended (hip at the swing's end): << i
 
 # Layout of the float parameter vector passed to the kernel.
 _P_ALPHA, _P_GAIN, _P_B, _P_DT, _P_WSW, _P_WST, _P_THSW, _P_THST, _P_MUREF, \
@@ -151,9 +154,14 @@ class CPGParams:
 
 
 @numba.njit(cache=True)
-def _integrate(u, z, s, p, cos_t, sin_t, substeps, action, lower, upper):
+def _integrate(u, z, s, p, cos_t, sin_t, substeps, action, lower, upper, legs, leg_p):
   """`substeps` Euler steps of the network; writes the 12-joint action (rad),
   clipped to [lower, upper].
+
+  `legs` holds the high-swing state of each leg other than RF (a `ReflexState`, ints
+  0-4) in [0:4] and its hold timer in [4:8]; `leg_p` each leg's high-swing μ in [0:4],
+  knee factor in [4:8] and carry time in [8:12] (the knee stays flexed that long into
+  the hold).
 
   Returns the OR of the EVENT_* bits that occurred.
   """
@@ -164,6 +172,7 @@ def _integrate(u, z, s, p, cos_t, sin_t, substeps, action, lower, upper):
   zr = np.empty(4)
   du = np.empty(4)
   dz = np.empty(4)
+  z_old = np.empty(4)
   for _ in range(substeps):
     reflex = s[_S_REFLEX]
     # The adapted μ shapes the approach; then the step-over is the reflex's
@@ -180,9 +189,15 @@ def _integrate(u, z, s, p, cos_t, sin_t, substeps, action, lower, upper):
         du[i] = 0.0   # held at the end of the reflex swing
         dz[i] = 0.0
         continue
+      if i != RF and legs[i] == REFLEX_LANDING:
+        du[i] = 0.0   # held at the end of its high swing
+        dz[i] = 0.0
+        continue
       mu = mu_adapted
       if i == RF and reflex == REFLEX_ACTIVE:
         mu = p[_P_MUREF]
+      elif i != RF and legs[i] == REFLEX_ACTIVE:
+        mu = leg_p[i]
       r2 = u[i] * u[i] + z[i] * z[i]
       bz = b * z[i]
       if bz > 50.0:
@@ -202,6 +217,7 @@ def _integrate(u, z, s, p, cos_t, sin_t, substeps, action, lower, upper):
     z_lf_old = z[0]
     z_rf_old = z[RF]
     for i in range(4):
+      z_old[i] = z[i]
       u[i] += dt * du[i]
       z[i] += dt * dz[i]
     s[_S_T] += dt
@@ -227,6 +243,24 @@ def _integrate(u, z, s, p, cos_t, sin_t, substeps, action, lower, upper):
       if s[_S_HELD] >= p[_P_HOLD]:
         s[_S_REFLEX] = REFLEX_DONE
         events |= 8
+    for i in range(4):   # the other legs' high swings, as RF's reflex
+      state = legs[i]
+      if i == RF or state == REFLEX_IDLE or state == REFLEX_DONE:
+        continue
+      if state == REFLEX_ARMED and z_old[i] <= 0.0 < z[i]:
+        legs[i] = REFLEX_ACTIVE
+        events |= 16 << i
+      elif state == REFLEX_ACTIVE and z_old[i] > 0.0 >= z[i]:
+        events |= 256 << i
+        if p[_P_HOLD] > 0.0:
+          legs[i] = REFLEX_LANDING
+          legs[4 + i] = 0.0
+        else:
+          legs[i] = REFLEX_DONE
+      elif state == REFLEX_LANDING:
+        legs[4 + i] += dt
+        if legs[4 + i] >= p[_P_HOLD] + leg_p[8 + i]:
+          legs[i] = REFLEX_DONE
   phase = int(s[_S_T] / s[_S_PERIOD] * p[_P_NPH])
   if phase > p[_P_NPH] - 1:
     phase = int(p[_P_NPH]) - 1
@@ -238,6 +272,10 @@ def _integrate(u, z, s, p, cos_t, sin_t, substeps, action, lower, upper):
       factor = 1.0
       if i == RF and s[_S_REFLEX] == REFLEX_ACTIVE:
         factor = p[_P_KREF]
+      elif i != RF and legs[i] == REFLEX_ACTIVE:
+        factor = leg_p[4 + i]
+    if i != RF and legs[i] == REFLEX_LANDING and legs[4 + i] < leg_p[8 + i]:
+      factor = leg_p[4 + i]   # carried: the knee still flexed in the hold
     action[3 * i] = 0.0
     action[3 * i + 1] = (p[_P_OFFSET + i] + u[i]) * deg
     action[3 * i + 2] = p[_P_SIGN + i] * (p[_P_THST] + p[_P_THSW] * factor) * deg
@@ -268,6 +306,8 @@ class CPG:
     self.action = np.zeros(3 * NUM_LEGS)
     self._lower = np.full(3 * NUM_LEGS, -np.inf)
     self._upper = np.full(3 * NUM_LEGS, np.inf)
+    self._legs = np.zeros(2 * NUM_LEGS)     # high-swing state, hold timer per leg
+    self._leg_p = np.zeros(3 * NUM_LEGS)    # high-swing μ, knee factor, carry per leg
     self.gait = None
     self._set_static_params()
     self.set_gait(gait)
@@ -318,6 +358,7 @@ class CPG:
     self._s[_S_REFLEX] = REFLEX_IDLE
     self._s[_S_STRIDE] = 0.0
     self._s[_S_PERIOD] = self.gait.period
+    self._legs[:] = 0.0
     # Output for t = 0 without moving the oscillators.
     self.step(0)
 
@@ -357,6 +398,40 @@ class CPG:
       return True
     return False
 
+  def arm_high_swing(self, leg, mu, knee_factor, carry=0.0):
+    """Makes leg `leg`'s next swing a high one (a leg other than RF, whose high swing
+    is the reflex): μ `mu` (deg²) on its oscillator and knee flexion `knee_factor` ·
+    θ_sw for that swing; its hip is then held, as RF's after the reflex, its knee
+    still flexed for the first `carry` s (the trunk carries the paw on), until
+    `place_high_swing` or `carry` + `reflex_hold_max`. A no-op unless the leg is IDLE
+    or DONE.
+    """
+    leg = int(leg)
+    if leg == RF or not 0 <= leg < NUM_LEGS:
+      raise ValueError(f"arm_high_swing takes a leg index other than RF ({RF}) in "
+                       f"0..{NUM_LEGS - 1}, got {leg!r}.")
+    if not (math.isfinite(mu) and mu > 0 and math.isfinite(knee_factor)
+            and knee_factor >= 0 and math.isfinite(carry) and carry >= 0):
+      raise ValueError(f"A high swing needs mu > 0 (deg²), knee_factor >= 0 and "
+                       f"carry >= 0 (s), got {mu!r}, {knee_factor!r}, {carry!r}.")
+    if self._legs[leg] in (REFLEX_IDLE, REFLEX_DONE):
+      self._legs[leg] = REFLEX_ARMED
+      self._leg_p[leg], self._leg_p[NUM_LEGS + leg] = mu, knee_factor
+      self._leg_p[2 * NUM_LEGS + leg] = carry
+
+  def place_high_swing(self, leg):
+    """Leg `leg`'s high-swing paw is placed: its held oscillator runs on and the leg
+    is IDLE again. Returns whether it was LANDING."""
+    if self._legs[leg] in (REFLEX_LANDING, REFLEX_DONE):
+      was = self._legs[leg] == REFLEX_LANDING
+      self._legs[leg] = REFLEX_IDLE
+      return was
+    return False
+
+  def high_swing_state(self, leg):
+    """Leg `leg`'s high-swing state, an int equal to a `ReflexState`."""
+    return int(self._legs[leg])
+
   # -- Integration -----------------------------------------------------------------
 
   def step(self, substeps):
@@ -365,7 +440,8 @@ class CPG:
     The new joint targets are in `self.action` (a buffer reused between calls).
     """
     return _integrate(self.u, self.z, self._s, self._p, self._cos, self._sin,
-                      substeps, self.action, self._lower, self._upper)
+                      substeps, self.action, self._lower, self._upper, self._legs,
+                      self._leg_p)
 
   # -- Read-outs ---------------------------------------------------------------------
 
@@ -421,10 +497,17 @@ class CPG:
 
   def state_dict(self):
     """The CPG state as plain arrays (for `.npz`)."""
-    return {"cpg_u": self.u.copy(), "cpg_z": self.z.copy(), "cpg_s": self._s.copy()}
+    return {"cpg_u": self.u.copy(), "cpg_z": self.z.copy(), "cpg_s": self._s.copy(),
+            "cpg_legs": self._legs.copy(), "cpg_leg_p": self._leg_p.copy()}
 
   def load_state_dict(self, state):
-    for key, target in (("cpg_u", self.u), ("cpg_z", self.z), ("cpg_s", self._s)):
+    """Restores `state_dict()`; a state without the per-leg high swings (saved before
+    they existed) loads with every leg IDLE."""
+    for key, target in (("cpg_u", self.u), ("cpg_z", self.z), ("cpg_s", self._s),
+                        ("cpg_legs", self._legs), ("cpg_leg_p", self._leg_p)):
+      if key not in state and key in ("cpg_legs", "cpg_leg_p"):
+        target[:] = 0.0
+        continue
       value = np.asarray(state[key], dtype=float)
       if value.shape != target.shape or not np.all(np.isfinite(value)):
         raise ValueError(f"CPG state {key!r}: expected {target.shape} finite values, got "

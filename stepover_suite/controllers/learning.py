@@ -33,12 +33,15 @@ REQUIRED_OBSERVATIONS = policy.REQUIRED_OBSERVATIONS + (
 _FORMAT_VERSION = 3   # 2: the CPG state gained the reflex hold timer; 3: reflex gating
 _RF = names.RIGHT_FORE_INDEX
 # State keys newer than the format version: a state without them loads with zeros.
-_OPTIONAL_KEYS = ("oracle_sum", "oracle_count")
+_OPTIONAL_KEYS = ("oracle_sum", "oracle_count", "cpg_legs", "cpg_leg_p")
 _STEPPING_OVER = (cpg_lib.REFLEX_ACTIVE, cpg_lib.REFLEX_LANDING, cpg_lib.REFLEX_DONE)
 
 
 class LearningPolicy(policy.CPGPolicy):
   """The CPG policy plus the attention and adaptation mechanisms."""
+
+  # State keys that may hold NaN (a subclass's "not yet" values).
+  _NAN_STATE_KEYS = ()
 
   def __init__(self, observation_spec, action_spec, control_timestep, params=None,
                cpg_params=None, trace=False):
@@ -310,7 +313,8 @@ class LearningPolicy(policy.CPGPolicy):
       if got.shape != value.shape:
         raise ValueError(f"{path!r}: {key!r} has shape {got.shape}, expected "
                          f"{value.shape}.")
-      if got.dtype.kind == "f" and not np.all(np.isfinite(got)):
+      if (got.dtype.kind == "f" and key not in self._NAN_STATE_KEYS
+          and not np.all(np.isfinite(got))):
         raise ValueError(f"{path!r}: {key!r} holds non-finite values.")
     self.w[:] = state["w"]
     self.burst.bl, self.burst.s = float(state["bl"]), float(state["s"])
@@ -323,6 +327,11 @@ class LearningPolicy(policy.CPGPolicy):
     self.attention.load_state_dict(state)
     self.stm.load_state_dict(state)
     self.cpg.load_state_dict(state)
+    self._load_extra(state, path)
+
+  def _load_extra(self, state, path):
+    """A subclass's own state, from a checked `state` (read from `path`)."""
+    del state, path
 
 
 def cell_trace(trace_records, cell=None):

@@ -1,0 +1,65 @@
+"""The robot's knowledge of its own body: leg geometry for forward kinematics.
+
+Shared vocabulary below tasks and controllers (as `gaits`): the numbers are those of
+`xml/quadruped.xml` (`tests/test_body_schema.py` checks them against the compiled
+model). A controller uses them to place its paws relative to its trunk from its hip
+angle readings and its own knee commands (proprioception and efference copy), never
+from the simulator.
+
+Frames: x forward along the trunk, z up; a positive hip or knee angle swings the
+distal segment forward (both joints turn about −y).
+"""
+
+import numpy as np
+
+from stepover_suite import constants
+
+HIP_X = np.array([0.08, 0.08, -0.08, -0.08])   # m: hips along the trunk, LF RF LH RH
+THIGH = 0.08                                    # m: hip to knee
+SHANK = np.array([[0.06128, -0.05142]] * 2 + [[-0.06128, -0.05142]] * 2)   # m (x, z)
+PAW_TILT = np.array([0.43633, 0.43633, -0.43633, -0.43633])   # rad: paw about −y
+PAW_HALF_LENGTH = 0.01   # m
+PAW_CENTRE_Z = -0.005    # m: the paw box's centre below the paw's origin
+NUM_LEGS = len(constants.LEGS)
+# Odometry scale: the trunk's travel over the stance paws' summed backward motion in
+# the trunk frame (paw bottoms, knee commands for knee angles), measured 0.943-0.952
+# across the three gaits (benchmarks/odometry.py; docs/decisions.md, "Memory of the
+# bar").
+ODOMETRY_GAIN = 1.0 / 0.948
+
+
+# The IR array (xml/ir_array.xml on the trunk's `ir_mount` site): the bracket's x in the
+# trunk frame, its standing height, and each beam's floor hit ahead of it, m.
+IR_MOUNT_X = 0.1
+IR_MOUNT_HEIGHT = 0.175
+IR_HIT_DISTANCES = np.linspace(0.08, 0.30, constants.NUM_IR_SENSORS)
+IR_PITCH = np.arctan2(IR_MOUNT_HEIGHT, IR_HIT_DISTANCES)   # rad below horizontal
+
+
+def paw_x(hip, knee):
+  """(toe x, sole-centre x) of each paw in the trunk frame, m; see `toe_x`."""
+  hip = np.asarray(hip, dtype=float)
+  shank = hip + np.asarray(knee, dtype=float)
+  paw = shank + PAW_TILT
+  x = HIP_X + THIGH * np.sin(hip)
+  x = x + SHANK[:, 0] * np.cos(shank) - SHANK[:, 1] * np.sin(shank)
+  sin_paw = np.sin(paw)
+  return (x - PAW_CENTRE_Z * sin_paw + PAW_HALF_LENGTH * np.cos(paw),
+          x - 2.0 * PAW_CENTRE_Z * sin_paw)
+
+
+def toe_x(hip, knee):
+  """Each toe's x in the trunk frame, m (the front face of the paw, as
+  `Quadruped.toe_x`).
+
+  Args:
+    hip: (4,) hip pitch angles, rad (LF, RF, LH, RH).
+    knee: (4,) knee angles, rad.
+  """
+  hip = np.asarray(hip, dtype=float)
+  shank = hip + np.asarray(knee, dtype=float)
+  paw = shank + PAW_TILT
+  # R(a) (x, z) = (x cos a − z sin a, x sin a + z cos a).
+  x = HIP_X + THIGH * np.sin(hip)
+  x = x + SHANK[:, 0] * np.cos(shank) - SHANK[:, 1] * np.sin(shank)
+  return x - PAW_CENTRE_Z * np.sin(paw) + PAW_HALF_LENGTH * np.cos(paw)

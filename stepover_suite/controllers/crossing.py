@@ -1,0 +1,446 @@
+"""The four-leg controller: the paper's learner for the leading leg, a memory for the
+trailing ones (docs/model.md, "Four legs"; docs/decisions.md, "Memory of the bar").
+
+- The right fore leg approaches and steps over as in the paper (`LearningPolicy`:
+  the cue arms its reflex; the learned approach sets the gap).
+- When its reflex swing begins, the bar enters the memory (`memory.BarMemory`): its
+  near face `reflex_gap` ahead of the standing right fore toe, in the odometric frame
+  of `memory.Odometry`. From then on each trailing leg (LF, LH, RH) estimates its gap
+  to the bar at each stance, from its toe's place in that frame plus its bias b_i:
+  - gap ≤ `max_gap` (fore or hind): its next swing is a high one
+    (`CPG.arm_high_swing`: μ and knee flexion of the leg's kind; a fore leg's hip is
+    then held until the paw is placed, a hind leg's runs on); the leg has crossed;
+  - else, if an ordinary stride would leave the next stance closer than `min_gap`:
+    a short swing (μ `short_mu`, ordinary knee) when it lands at least `min_gap`
+    before the bar (it travels `short_travel`), else a high swing;
+  - the bar already behind the heel: crossed.
+- Each trailing leg learns its bias from its own touches (δ_i, at most one per bar):
+  a fore-side touch in an ordinary or short swing, or in the rising half of its high
+  swing (the hip behind its centre), −1 (the bar was nearer than it thought); a
+  fore-side touch in the falling half, a back touch, a sole touch before the swing's
+  end, or a fore or back touch within `settle_window` after it, +1 (farther);
+  b_i += `bias_step` · δ_i.
+- While the `pause` observation is 1 the controller stands: the CPG and the learner
+  are not stepped and the last joint targets are held; the odometry goes on.
+- With several bars (`course`) the reflex is re-armed for the next bar once the cue
+  falls, and the learner's δ is reset: one δ per bar.
+
+State: `state_dict()` adds the odometry, the memory, the biases and the per-leg
+signals to the learner's; `save`/`load` write and read it as `.npz`.
+"""
+
+import dataclasses
+import enum
+import json
+import math
+
+import numpy as np
+
+from stepover_suite import calibration
+from stepover_suite import constants as names
+from stepover_suite import records
+from stepover_suite.controllers import cpg as cpg_lib
+from stepover_suite.controllers import learning
+from stepover_suite.controllers import memory as memory_lib
+
+REQUIRED_OBSERVATIONS = learning.REQUIRED_OBSERVATIONS + (names.OBS_PAUSE,)
+_RF = names.RIGHT_FORE_INDEX
+TRAILING = tuple(names.LEGS.index(n) for n in ("LF", "LH", "RH"))
+_FORE = {names.LEGS.index(n) for n in names.FORE_LEGS}
+_PHYSICS_STEP = 0.004   # s: the calibration row of the reflex's clean window
+
+
+def _default_reflex_gap():
+  low, high = calibration.reflex_clean_window(_PHYSICS_STEP)
+  return round(0.5 * (low + high), 5)
+
+
+class Swing(enum.IntEnum):
+  """What a trailing leg's next swing is, as decided in its stance."""
+  ORDINARY = 0
+  HIGH = 1
+  SHORT = 2
+
+
+@dataclasses.dataclass(frozen=True)
+class CrossingParams:
+  """Parameters of the trailing legs (docs/decisions.md, "Memory of the bar").
+
+  Attributes:
+    fore_mu, fore_knee: LF's high swing: hip μ, deg², knee flexion in units of θ_sw.
+    hind_mu, hind_knee: the hind legs' high swing.
+    fore_hold, hind_hold: after the high swing the hip is held until the paw is
+      placed (else it runs on at once).
+    fore_window, hind_window: (low, high) gaps from which the high swing is clean, m
+      (`benchmarks/high_swing.py`).
+    short_mu: hip μ of a short swing, deg².
+    ordinary_travel, short_travel: how far an ordinary and a short swing carry the
+      toe before the leg has measured its own (odometry), m.
+    plan_depth: steps looked ahead by the planner.
+    plan_hysteresis: a step is preferred to the high swing now only if it leaves
+      this much more margin, m.
+    travel_rate: weight of a new swing in the running mean of the leg's travels.
+    sight_behind, sight_ahead: when RF's reflex begins, the bar is looked for among
+      the sightings from this far behind to this far ahead of RF's toe, m.
+    reflex_gap: with no sighting there, the bar's near face is taken to be this far
+      ahead of RF's toe, m (the centre of the reflex's clean window).
+    bias_step: change of b_i per δ_i, m.
+    max_bias: |b_i| is kept within this, m.
+    behind: a bar estimated this far behind the toe is taken as crossed without a
+      high swing, m (paw 2 cm, plus the estimate's error).
+    settle_window: after a high swing is placed, how long a fore or back touch still
+      gives δ_i = +1, s.
+    touch_threshold: a touch reading above this is a contact, N.
+  """
+  fore_mu: float = 625.0
+  fore_knee: float = 3.0
+  hind_mu: float = 625.0
+  hind_knee: float = 3.0
+  fore_hold: bool = True
+  hind_hold: bool = False
+  fore_window: tuple = (0.01, 0.075)
+  hind_window: tuple = (0.01, 0.065)
+  short_mu: float = 1.0
+  ordinary_travel: float = 0.072
+  short_travel: float = 0.056
+  plan_depth: int = 3
+  plan_hysteresis: float = 0.003
+  travel_rate: float = 0.3
+  sight_behind: float = 0.02
+  sight_ahead: float = 0.12
+  reflex_gap: float = dataclasses.field(default_factory=_default_reflex_gap)
+  bias_step: float = 0.005
+  max_bias: float = 0.015
+  behind: float = 0.05
+  settle_window: float = 0.3
+  touch_threshold: float = 0.05
+
+  def __post_init__(self):
+    for f in dataclasses.fields(self):
+      value = getattr(self, f.name)
+      if f.name in ("fore_hold", "hind_hold"):
+        if not isinstance(value, bool):
+          raise ValueError(f"CrossingParams.{f.name} must be True or False, got "
+                           f"{value!r}.")
+        continue
+      if f.name in ("fore_window", "hind_window"):
+        if not (len(value) == 2 and 0 <= value[0] < value[1] < 0.2):
+          raise ValueError(f"CrossingParams.{f.name} must be (low, high) m with 0 <= "
+                           f"low < high < 0.2, got {value!r}.")
+        object.__setattr__(self, f.name, (float(value[0]), float(value[1])))
+        continue
+      if isinstance(value, bool) or not (isinstance(value, (int, float))
+                                         and math.isfinite(value) and value >= 0):
+        raise ValueError(f"CrossingParams.{f.name} must be a number >= 0, got "
+                         f"{value!r}.")
+    for name in ("fore_mu", "hind_mu", "short_mu"):
+      if getattr(self, name) <= 0:
+        raise ValueError(f"CrossingParams.{name} must be > 0 deg², got "
+                         f"{getattr(self, name)!r}.")
+    if not self.short_travel < self.ordinary_travel:
+      raise ValueError("CrossingParams.short_travel must be below ordinary_travel.")
+    if int(self.plan_depth) != self.plan_depth or self.plan_depth < 1:
+      raise ValueError(f"CrossingParams.plan_depth must be an integer >= 1, got "
+                       f"{self.plan_depth!r}.")
+
+
+def _plan_value(gap, low, high, travels, depth):
+  """The best margin (m) inside [low, high] reachable from a stance at `gap` within
+  `depth` more steps (negative: the nearest miss)."""
+  value = min(gap - low, high - gap)
+  if depth <= 0 or gap <= high:
+    return value
+  for travel in travels.values():
+    value = max(value, _plan_value(gap - travel, low, high, travels, depth - 1))
+  return value
+
+
+class CrossingPolicy(learning.LearningPolicy):
+  """`LearningPolicy` plus the memory-guided trailing legs and the pause."""
+
+  _NAN_STATE_KEYS = ("memory_bars", "crossing_legs", "crossing_time", "sightings",
+                     "sightings_last", "crossing_travel")
+
+  def __init__(self, observation_spec, action_spec, control_timestep, params=None,
+               cpg_params=None, trace=False, crossing_params=None):
+    """Builds a fresh learner with an empty memory and zero biases.
+
+    Args:
+      observation_spec, action_spec, control_timestep, params, cpg_params, trace: as
+        `LearningPolicy`.
+      crossing_params: `CrossingParams` of the trailing legs.
+    """
+    missing = [k for k in REQUIRED_OBSERVATIONS if k not in observation_spec]
+    if missing:
+      raise ValueError(f"The environment lacks the observations {missing}; the crossing "
+                       "controller needs a four-leg task (cross_*, course, "
+                       "memory_removed).")
+    self.crossing_params = crossing_params or CrossingParams()
+    self.odometry = memory_lib.Odometry(
+        touch_threshold=self.crossing_params.touch_threshold)
+    self.memory = memory_lib.BarMemory()
+    self.sightings = memory_lib.Sightings()
+    prm = self.crossing_params
+    self._travel = {Swing.ORDINARY: np.full(cpg_lib.NUM_LEGS, prm.ordinary_travel),
+                    Swing.SHORT: np.full(cpg_lib.NUM_LEGS, prm.short_travel)}
+    super().__init__(observation_spec, action_spec, control_timestep, params=params,
+                     cpg_params=cpg_params, trace=trace)
+
+  # -- Episodes --------------------------------------------------------------------
+
+  def reset_learning(self):
+    self.memory.reset_learning()
+    prm = self.crossing_params
+    # Each leg's measured travel per swing kind, m (odometry; starts at the priors).
+    self._travel = {Swing.ORDINARY: np.full(cpg_lib.NUM_LEGS, prm.ordinary_travel),
+                    Swing.SHORT: np.full(cpg_lib.NUM_LEGS, prm.short_travel)}
+    super().reset_learning()
+
+  def begin_trial(self):
+    super().begin_trial()
+    n = cpg_lib.NUM_LEGS
+    self.odometry.reset()
+    self.memory.forget()
+    self.sightings.reset()
+    self._swing = np.zeros(n, int)          # Swing decided for the next swing
+    self._decided = np.zeros(n, bool)       # decided in this stance
+    self._measured = np.zeros(n, bool)      # its toe measured in this stance
+    self._leg_delta = np.zeros(n, int)      # δ_i at the bar being crossed
+    self._leg_lifted = np.zeros(n, bool)
+    self._placed_at = np.full(n, np.nan)    # odometric time of the high swing's placing
+    self._time = 0.0
+    self._stride_x = [0.0, float("nan")]    # x̂ at the last stride start, last stride
+    self._cue_was = False
+    self._leg_rows = []                      # per bar crossed by a trailing leg
+    self._est_gap = np.full(n, np.nan)
+    self._sighted = False
+    self._lift_x = np.full(n, np.nan)        # odometric toe x at the last decision
+    self._swing_kind = np.zeros(n, int)      # the Swing decided there
+
+  # -- Per step ----------------------------------------------------------------------
+
+  def step(self, timestep):
+    obs = timestep.observation
+    knee = self._action[2::3].copy()   # the knee commands the readings were taken under
+    self.odometry.update(obs[names.OBS_HIP_ANGLES], knee, obs[names.OBS_SOLE_TOUCH])
+    if obs[names.OBS_PAUSE][0] > 0.5:   # stand: hold the last targets (the odometry
+      return self._action.copy()        # follows any settling of the trunk)
+    self.sightings.update(obs[names.OBS_IR_RANGES], self.odometry.x, self._time)
+    action = super().step(timestep)
+    self._time += self._dt
+    events = self.last_events
+    if events & cpg_lib.EVENT_STRIDE:
+      x = self.odometry.x
+      self._stride_x = [x, x - self._stride_x[0]]
+    if events & cpg_lib.EVENT_REFLEX_START:
+      self._commit_bar()
+    self._trailing(obs)
+    cue = obs[names.OBS_STEPOVER_CUE][0] > 0.5
+    if self._cue_was and not cue and self.cpg.reflex_state == cpg_lib.REFLEX_DONE:
+      self.cpg.clear_reflex()   # the next bar's approach (course)
+      self.signal.reset()
+    self._cue_was = cue
+    return action
+
+  def _commit_bar(self):
+    """RF's reflex swing begins: the bar ahead enters the memory."""
+    toe = self.odometry.toe_world(_RF)
+    prm = self.crossing_params
+    seen = self.sightings.bar_between(toe - prm.sight_behind, toe + prm.sight_ahead)
+    self._sighted = seen is not None
+    self.memory.remember(seen if seen is not None else toe + prm.reflex_gap)
+    self.memory.crossed(_RF)
+
+  def _trailing(self, obs):
+    prm = self.crossing_params
+    sole = obs[names.OBS_SOLE_TOUCH]
+    fore, back = obs[names.OBS_PAW_FORE_TOUCH], obs[names.OBS_PAW_BACK_TOUCH]
+    th = prm.touch_threshold
+    for leg in TRAILING:
+      state = self.cpg.high_swing_state(leg)
+      if self.memory.gap(leg, 0.0) is not None:   # a bar still ahead of this leg
+        self._observe_leg(leg, state, sole[leg], fore[leg], back[leg])
+      hold = prm.fore_hold if leg in _FORE else prm.hind_hold
+      if (state == cpg_lib.REFLEX_LANDING and (sole[leg] > th or not hold)) or (
+          state == cpg_lib.REFLEX_DONE):   # placed, or the hold ran out
+        self.cpg.place_high_swing(leg)
+        if self._swing[leg] == Swing.HIGH:
+          self._placed_at[leg] = self._time
+        state = cpg_lib.REFLEX_IDLE
+      if self._swing[leg] == Swing.HIGH and math.isfinite(self._placed_at[leg]) and (
+          self._time - self._placed_at[leg] > prm.settle_window):
+        self._end_crossing(leg)
+      # Standing: the CPG in stance and the paw loaded (its toe fixed on the floor).
+      in_stance = self.cpg.z[leg] < 0.0
+      if not in_stance:
+        self._decided[leg] = self._measured[leg] = False
+        continue
+      if sole[leg] <= th:
+        continue
+      toe = self.odometry.toe_world(leg)
+      if not self._measured[leg]:
+        # The stance's first loaded step: the same posture every stance, so that the
+        # toe's odometric place is comparable between stances.
+        self._measured[leg] = True
+        self._measure_travel(leg, toe)
+      if self._decided[leg] or state != cpg_lib.REFLEX_IDLE or (
+          self._swing[leg] == Swing.HIGH):
+        continue
+      gap = self.memory.gap(leg, toe)
+      if gap is None:
+        continue
+      self._decided[leg] = True
+      self._swing[leg] = self._decide(leg, gap)
+
+  def _decide(self, leg, gap):
+    """The next swing from an estimated gap (m): high now, or the step (ordinary or
+    short) whose landing leaves the most margin inside the high swing's window."""
+    prm = self.crossing_params
+    if gap < -prm.behind:   # the bar well behind the paw's heel: it is past
+      self.memory.crossed(leg)
+      return Swing.ORDINARY
+    low, high = self._window(leg)
+    travels = {Swing.ORDINARY: self._travel[Swing.ORDINARY][leg],
+               Swing.SHORT: self._travel[Swing.SHORT][leg]}
+    now = min(gap - low, high - gap)
+    best, value = Swing.HIGH, now
+    for kind, travel in travels.items():
+      v = _plan_value(gap - travel, low, high, travels, prm.plan_depth - 1)
+      if v > value + prm.plan_hysteresis:
+        best, value = kind, v
+    if best == Swing.HIGH:
+      return self._arm_high(leg, gap)
+    if best == Swing.SHORT:
+      self.cpg.arm_high_swing(leg, prm.short_mu, 1.0)
+    return best
+
+  def _window(self, leg):
+    prm = self.crossing_params
+    if leg in _FORE:
+      return prm.fore_window
+    return prm.hind_window
+
+  def _arm_high(self, leg, gap):
+    prm = self.crossing_params
+    fore = leg in _FORE
+    self._est_gap[leg] = gap
+    self.cpg.arm_high_swing(leg, prm.fore_mu if fore else prm.hind_mu,
+                            prm.fore_knee if fore else prm.hind_knee)
+    self._leg_lifted[leg] = False
+    self._placed_at[leg] = np.nan
+    return Swing.HIGH
+
+  def _measure_travel(self, leg, toe):
+    """The step from the last decision point to this one (odometry), averaged per
+    leg and kind of the swing between (not HIGH)."""
+    last = self._lift_x[leg]
+    kind = Swing(self._swing_kind[leg])
+    prior = (self.crossing_params.ordinary_travel if kind == Swing.ORDINARY
+             else self.crossing_params.short_travel)
+    # One swing's step, not two (a stance missed) nor a slip: within half the prior.
+    if math.isfinite(last) and kind in self._travel and (
+        abs(toe - last - prior) < 0.5 * prior):
+      rate = self.crossing_params.travel_rate
+      self._travel[kind][leg] += rate * (toe - last - self._travel[kind][leg])
+    self._lift_x[leg] = toe
+    self._swing_kind[leg] = self._swing[leg]
+    if self._swing[leg] != Swing.HIGH:
+      self._swing[leg] = Swing.ORDINARY   # until this stance decides otherwise
+
+  def _observe_leg(self, leg, state, sole, fore, back):
+    """δ_i from leg `leg`'s touches while a bar is ahead of it (one per bar)."""
+    th = self.crossing_params.touch_threshold
+    if self._leg_delta[leg]:
+      return
+    swinging = self.cpg.z[leg] > 0.0 or state == cpg_lib.REFLEX_LANDING
+    if not swinging:
+      self._leg_lifted[leg] = False
+    elif not self._leg_lifted[leg]:   # in the air once all its touches read 0
+      self._leg_lifted[leg] = sole <= th and fore <= th and back <= th
+    elif self._swing[leg] != Swing.HIGH:
+      if fore > th:
+        self._learn(leg, -1)   # an ordinary or short swing ran into it
+    elif fore > th:
+      # Rising (the hip behind its centre, efference copy): it started too close;
+      # coming down: too far.
+      self._learn(leg, -1 if self.cpg.u[leg] < 0.0 else +1)
+    elif back > th or (sole > th and state == cpg_lib.REFLEX_ACTIVE):
+      self._learn(leg, +1)   # its back, or its sole before the swing's end: on the bar
+    if (self._swing[leg] == Swing.HIGH and math.isfinite(self._placed_at[leg])
+        and not swinging and (fore > th or back > th)):
+      self._learn(leg, +1)
+
+  def _learn(self, leg, delta):
+    prm = self.crossing_params
+    self._leg_delta[leg] = delta
+    self.memory.bias[leg] = float(np.clip(self.memory.bias[leg] + prm.bias_step * delta,
+                                          -prm.max_bias, prm.max_bias))
+
+  def _leg_row(self, leg):
+    return {"bar": int(self.memory.next_bar[leg]), "leg": names.LEGS[leg],
+            **records.ControllerLegRecord(
+                delta=int(self._leg_delta[leg]),
+                memory_gap_m=float(self._est_gap[leg]),
+                bias_m=float(self.memory.bias[leg])).as_row()}
+
+  def _end_crossing(self, leg):
+    self._leg_rows.append(self._leg_row(leg))
+    self.memory.crossed(leg)
+    self._swing[leg] = Swing.ORDINARY
+    self._placed_at[leg] = np.nan
+    self._leg_delta[leg] = 0
+
+  # -- Records -----------------------------------------------------------------------
+
+  def leg_records(self):
+    """Per trailing leg and bar it stepped over high in this trial: bar, leg and the
+    `records.ControllerLegRecord` fields."""
+    rows = [dict(r) for r in self._leg_rows]
+    for leg in TRAILING:   # a high swing still in its settle window at the trial's end
+      if self._swing[leg] == Swing.HIGH and math.isfinite(self._placed_at[leg]):
+        rows.append(self._leg_row(leg))
+    return rows
+
+  # -- Saving ------------------------------------------------------------------------
+
+  def state_dict(self):
+    state = super().state_dict()
+    state["crossing_params_json"] = np.array(json.dumps(
+        dataclasses.asdict(self.crossing_params), sort_keys=True))
+    state.update(self.odometry.state_dict())
+    state.update(self.memory.state_dict())
+    state.update(self.sightings.state_dict())
+    state["crossing_legs"] = np.concatenate([
+        self._swing, self._decided, self._leg_delta, self._leg_lifted,
+        self._placed_at, self._est_gap, self._measured]).astype(float)
+    state["crossing_time"] = np.array([self._time, *self._stride_x,
+                                       float(self._cue_was)])
+    state["crossing_travel"] = np.stack([self._travel[Swing.ORDINARY],
+                                         self._travel[Swing.SHORT], self._lift_x,
+                                         self._swing_kind.astype(float)])
+    return state
+
+  def _load_extra(self, state, path):
+    saved = json.loads(str(state["crossing_params_json"]))
+    ours = json.loads(json.dumps(dataclasses.asdict(self.crossing_params)))
+    differ = sorted(k for k in set(saved) | set(ours) if saved.get(k) != ours.get(k))
+    if differ:
+      raise ValueError(f"{path!r} was saved with other CrossingParams: {differ}.")
+    self.odometry.load_state_dict(state)
+    self.memory.load_state_dict(state)
+    self.sightings.load_state_dict(state)
+    n = cpg_lib.NUM_LEGS
+    legs = np.asarray(state["crossing_legs"], dtype=float).reshape(7, n)
+    self._swing[:] = legs[0].astype(int)
+    self._decided[:] = legs[1] > 0.5
+    self._leg_delta[:] = legs[2].astype(int)
+    self._leg_lifted[:] = legs[3] > 0.5
+    self._placed_at[:] = legs[4]
+    self._est_gap[:] = legs[5]
+    self._measured[:] = legs[6] > 0.5
+    travel = np.asarray(state["crossing_travel"], dtype=float)
+    self._travel[Swing.ORDINARY][:], self._travel[Swing.SHORT][:] = travel[0], travel[1]
+    self._lift_x[:], self._swing_kind[:] = travel[2], travel[3].astype(int)
+    t = np.asarray(state["crossing_time"], dtype=float)
+    self._time, self._stride_x, self._cue_was = float(t[0]), [float(t[1]),
+                                                               float(t[2])], bool(t[3])

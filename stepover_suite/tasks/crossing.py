@@ -1,0 +1,334 @@
+"""The four-leg crossing protocol: the whole robot walks over the bar (or bars).
+
+A trial starts as a step-over trial (`stepover.StepOver`: the same start, the same
+`stepover_cue` for the right fore paw, the same reflex swing), over a bar across both
+tracks (`arena.FULL_WIDTH`). It goes on until all four paws stand past the last bar
+and one more stride is done (two LF lift-offs later), or a fall, or the time limit.
+
+The cue is the right fore paw's, per bar: it rises when RF stands within `d_trig` of
+the bar ahead, and falls `settle_time` after RF's reflex swing touches down; with
+several bars (`course`) the next bar's approach begins then. Nothing else tells the
+controller where a bar is: the trailing legs must step over it from what the robot
+remembers (docs/decisions.md, "Memory of the bar").
+
+McVea & Pearson's experiment (`lower`): the bar is sunk into the floor once both fore
+paws stand past it (`Lower.AFTER_FORE`), or once the right fore toe is within
+`BEFORE_FORE_GAP` of it, before any fore leg reached it (`Lower.BEFORE_FORE`: seen,
+never stepped over; no cue rises). With `pause` > 0 the `pause` observation is 1 for
+that long from the lowering: the robot is to stand (the controller's part).
+
+Per leg and bar the task records (`records.LegRecord`, `leg_records()`): the outcome
+(clean: past the bar, never touching it; collision, with where the leg first touched
+it; short: not past it when the trial ended), the clearance (the least height of the
+paw's lowest corner above the bar's top while the paw was over the bar, m), the peak
+height of the paw over the bar's place (lowered or not) and the median peak of the
+leg's other swings. The trial's outcome is clean only if every leg is clean at every
+bar.
+"""
+
+import enum
+import math
+
+import numpy as np
+
+from stepover_suite import constants as names
+from stepover_suite import observables as observables_lib
+from stepover_suite import records
+from stepover_suite.tasks import base
+from stepover_suite.tasks import stepover as stepover_lib
+
+TrialPhase = stepover_lib.TrialPhase
+# m: the right fore toe this close to a bar lowers it under `Lower.BEFORE_FORE`: the
+# beams (8-30 cm ahead) have seen it for several strides; no cue has risen (d_trig 9.3).
+BEFORE_FORE_GAP = 0.15
+MAX_PAUSE = 60.0          # s
+_STRIDES_AFTER = 2        # LF lift-offs after all paws are past: one whole stride
+
+
+class Lower(str, enum.Enum):
+  """When a `memory_removed` trial sinks the bar into the floor."""
+  NEVER = "never"
+  AFTER_FORE = "after_fore"     # both fore paws stand past it
+  BEFORE_FORE = "before_fore"   # RF's toe within BEFORE_FORE_GAP, no fore leg over it
+
+
+class Crossing(stepover_lib.StepOver):
+  """Trials of a schedule in which all four legs cross every bar."""
+
+  def __init__(self, walker, ir_array, arena, schedule, num_bars=1,
+               spacing=(0.6, 1.0), lower=Lower.NEVER, pause=0.0, **kwargs):
+    """Builds the task.
+
+    Args:
+      walker, ir_array, arena, schedule: as `stepover.StepOver`; the arena holds at
+        least `num_bars` bars (`StepOverArena(num_obstacles=...)`).
+      num_bars: bars per trial; the first at the step-over start, the others each
+        U(spacing) beyond the one before, drawn from the environment's random state.
+      spacing: (low, high) distance between successive bars' near faces, m.
+      lower: a `Lower` (or its value): whether and when the first bar is sunk.
+      pause: after the lowering, the `pause` observation is 1 for this long, s.
+      **kwargs: `stepover.StepOver`'s options.
+    """
+    if isinstance(num_bars, bool) or not (isinstance(num_bars, int) and num_bars >= 1
+                                          and num_bars <= arena.num_obstacles):
+      raise ValueError(f"num_bars must be an integer in 1..{arena.num_obstacles} (the "
+                       f"arena's bars), got {num_bars!r}.")
+    low, high = (float(v) for v in spacing)
+    if not (0.4 <= low <= high <= 2.0):
+      raise ValueError(f"spacing must be (low, high) m with 0.4 <= low <= high <= 2 (the "
+                       f"robot must clear one bar before the next), got {spacing!r}.")
+    try:
+      lower = Lower(lower)
+    except ValueError:
+      raise ValueError(f"lower must be one of {[m.value for m in Lower]}, got "
+                       f"{lower!r}.") from None
+    if isinstance(pause, bool) or not (isinstance(pause, (int, float))
+                                       and 0 <= pause <= MAX_PAUSE):
+      raise ValueError(f"pause must be a number of seconds in [0, {MAX_PAUSE:g}], got "
+                       f"{pause!r}.")
+    super().__init__(walker, ir_array, arena, schedule, **kwargs)
+    self._num_bars, self._spacing = num_bars, (low, high)
+    self._lower, self._pause = lower, float(pause)
+    self._pause_obs = np.zeros(1)
+    self._paws = [base.PawTracker(walker, leg) for leg in range(len(names.LEGS))]
+    reading = observables_lib.FreshGeneric(lambda physics: self._pause_obs.copy())
+    reading.enabled = True
+    self._task_observables[names.OBS_PAUSE] = reading
+
+  @property
+  def num_bars(self):
+    return self._num_bars
+
+  @property
+  def lower(self):
+    return self._lower
+
+  # -- Episode -----------------------------------------------------------------------
+
+  def after_compile(self, physics, random_state):
+    super().after_compile(physics, random_state)
+    model = physics.model
+    # geom id → leg index (any geom of the leg: thigh, shank, paw), −1 otherwise.
+    self._geom_leg = np.full(model.ngeom, -1, dtype=int)
+    for leg, name in enumerate(names.LEGS):
+      hip = self._walker.mjcf_model.find("body", f"{name}_hip")
+      for geom in hip.find_all("geom"):
+        self._geom_leg[physics.bind(geom).element_id] = leg
+    self._geom_bar = np.full(model.ngeom, -1, dtype=int)
+    for k, geom in enumerate(self._arena.obstacle_geoms):
+      self._geom_bar[physics.bind(geom).element_id] = k
+
+  def initialize_episode(self, physics, random_state):
+    super().initialize_episode(physics, random_state)
+    trial = self.current_trial
+    bars = [self._arena.obstacle_at(0)]
+    for k in range(1, self._arena.num_obstacles):
+      if trial.has_obstacle and k < self._num_bars:
+        x = bars[-1]["x"] + random_state.uniform(*self._spacing)
+        bars.append(self._arena.place_obstacle(physics, random_state, index=k, x=x,
+                                               height=trial.obstacle_height))
+      else:
+        self._arena.place_obstacle(physics, random_state, index=k, height=0.0)
+    self._bars = bars if trial.has_obstacle else []
+    self._rf_bar = 0 if self._bars else None   # the bar RF's cue is about
+    n_legs = len(names.LEGS)
+    shape = (len(self._bars), n_legs)
+    self._leg_contact = np.full(shape, None, dtype=object)
+    self._past = np.zeros(shape, bool)
+    self._min_height = np.full(shape, np.inf)    # paw's lowest corner over the bar
+    self._max_height = np.full(shape, -np.inf)
+    self._gap_at_swing = np.full(shape, np.nan)
+    self._over = np.zeros(shape, bool)           # the paw has been over the bar
+    self._swing_peak = np.zeros(n_legs)          # of the current swing
+    self._swing_over = np.zeros(n_legs, bool)    # the current swing passed a bar's place
+    self._swing_peaks = [[] for _ in range(n_legs)]   # of swings over no bar
+    for paw in self._paws:
+      paw.reset(physics, standing=None)
+    self._all_past_liftoffs = None
+    self._lowered_at = None
+    self._pause_obs[:] = 0.0
+    self._paw_len = self._walker.paw_length(physics, 0)
+
+  # -- Per step ----------------------------------------------------------------------
+
+  def after_step(self, physics, random_state):
+    base.StepOverTask.after_step(self, physics, random_state)
+    self._sim_time = self._mjdata.time
+    if self._fallen:
+      self._finish(records.Outcome.FALL)
+      return
+    if not self._bars:
+      if self._xpos[self._trunk_body, 0] >= self._walk_end_x:
+        self._finish(records.Outcome.NONE)
+      return
+    self._update_pause()
+    self._update_legs(physics)
+    if self._rf_bar is not None:
+      self._update_rf(physics)
+    self._update_lowering(physics)
+    if (self._all_past_liftoffs is not None
+        and len(self._strides) - self._all_past_liftoffs >= _STRIDES_AFTER):
+      self._finish(self._crossing_outcome())
+
+  def _update_rf(self, physics):
+    """RF's cue, reflex swing and settle for the current bar (as `StepOver`)."""
+    bar = self._bars[self._rf_bar]
+    if bar["lowered"]:
+      self._next_rf_bar(physics)
+      return
+    gap = self.gap(physics)
+    if gap < 0.05 or self._phase in (TrialPhase.REFLEX, TrialPhase.SETTLE):
+      self._check_contact(physics)
+    self._track_reflex_paw(physics)
+    if (self._phase == TrialPhase.APPROACH and gap <= self._d_trig
+        and self._rf_sole(physics) > base.TOUCH_THRESHOLD):
+      self._phase = TrialPhase.CUED
+      self._cue[0] = 1.0
+      self._standing_gap = gap
+      self._standing_toe = self._toe_x(physics)
+      self._rf.reset(physics, standing=True)
+    if (self._phase == TrialPhase.SETTLE
+        and self._sim_time - self._touchdown_time >= self._settle - 1e-9):
+      if self._rf_bar == 0:
+        self._reflex_step = self._toe_x(physics) - self._reflex_toe
+      self._next_rf_bar(physics)
+
+  def _next_rf_bar(self, physics):
+    self._cue[0] = 0.0
+    self._rf_bar += 1
+    if self._rf_bar >= len(self._bars):
+      self._rf_bar = None
+      return
+    self._phase = TrialPhase.APPROACH
+    self._obstacle = self._bars[self._rf_bar]
+    self._obstacle_x = float(self._obstacle["x"])
+    self._obstacle_geom = int(
+        physics.bind(self._arena.obstacle_geoms[self._rf_bar]).element_id)
+
+  def _update_legs(self, physics):
+    """Contacts with the bars, the paws over them, past them, and swing peaks."""
+    contact = physics.data.contact
+    if contact.geom.shape[0]:
+      g = contact.geom
+      bar0, bar1 = self._geom_bar[g[:, 0]], self._geom_bar[g[:, 1]]
+      hits = np.flatnonzero((bar0 >= 0) | (bar1 >= 0))
+      for h in hits:
+        a, b = g[h]
+        bar = bar0[h] if bar0[h] >= 0 else bar1[h]
+        other = b if bar0[h] >= 0 else a
+        leg = self._geom_leg[other]
+        if leg >= 0 and bar < len(self._bars) and self._leg_contact[bar, leg] is None:
+          self._leg_contact[bar, leg] = self._region(physics, leg, other,
+                                                     contact.pos[h])
+    walker = self._walker
+    for leg, paw in enumerate(self._paws):
+      event = paw.update()
+      height = walker.paw_height(physics, leg)
+      toe = walker.toe_x(physics, leg)
+      heel = toe - self._paw_len
+      if event == base.PawEvent.LIFTOFF:
+        self._swing_peak[leg], self._swing_over[leg] = 0.0, False
+      elif event == base.PawEvent.TOUCHDOWN and not self._swing_over[leg]:
+        self._swing_peaks[leg].append(self._swing_peak[leg])
+      if not paw.standing:
+        self._swing_peak[leg] = max(self._swing_peak[leg], height)
+      loaded = walker.sole_load(physics, leg) > base.TOUCH_THRESHOLD
+      for k, bar in enumerate(self._bars):
+        far = bar["x"] + bar["depth"]
+        if toe >= bar["x"] and heel <= far:
+          if not self._over[k, leg]:
+            self._over[k, leg] = True
+            if not paw.standing and paw.air_start is not None:
+              self._gap_at_swing[k, leg] = bar["x"] - paw.air_start[1]
+          self._swing_over[leg] = True
+          low = self._walker.paw_height_over(physics, leg, bar["x"], far)
+          if math.isfinite(low):
+            self._min_height[k, leg] = min(self._min_height[k, leg], low)
+            self._max_height[k, leg] = max(self._max_height[k, leg], low)
+        if not self._past[k, leg] and loaded and heel > far:
+          self._past[k, leg] = True
+    if self._all_past_liftoffs is None and self._past.all():
+      self._all_past_liftoffs = len(self._strides)
+
+  def _region(self, physics, leg, geom, pos):
+    """Where leg `leg`'s geom `geom` touched a bar: the paw's sides or the limb."""
+    paw = int(self._walker.indices(physics).paw_geoms[leg])
+    if geom != paw:
+      return records.Contact.LIMB
+    body = physics.model.geom_bodyid[paw]
+    local = physics.data.xmat[body].reshape(3, 3).T @ (pos - physics.data.xpos[body])
+    if local[2] < stepover_lib._SOLE_Z:   # pylint: disable=protected-access
+      return records.Contact.SOLE
+    if local[0] > stepover_lib._SIDE_X:   # pylint: disable=protected-access
+      return records.Contact.FORE
+    if local[0] < -stepover_lib._SIDE_X:   # pylint: disable=protected-access
+      return records.Contact.BACK
+    return records.Contact.SOLE
+
+  def _update_lowering(self, physics):
+    if self._lower == Lower.NEVER or self._lowered_at is not None:
+      return
+    bar = self._bars[0]
+    if self._lower == Lower.AFTER_FORE:
+      due = self._past[0, names.LEFT_FORE_INDEX] and self._past[0,
+                                                                 names.RIGHT_FORE_INDEX]
+    else:
+      due = (self._phase == TrialPhase.APPROACH and self._rf_bar == 0
+             and bar["x"] - self._toe_x(physics) <= BEFORE_FORE_GAP)
+    if due:
+      self._bars[0] = self._arena.lower_obstacle(physics, 0)
+      self._lowered_at = self._sim_time
+      if self._pause > 0:
+        self._pause_obs[0] = 1.0
+
+  def _update_pause(self):
+    if (self._pause_obs[0] and self._sim_time - self._lowered_at
+        >= self._pause - 1e-9):
+      self._pause_obs[0] = 0.0
+
+  def _crossing_outcome(self):
+    outcomes = [o for o, _ in self._leg_outcomes()]
+    if all(o == records.Outcome.CLEAN for o in outcomes):
+      return records.Outcome.CLEAN
+    if records.Outcome.COLLISION in outcomes:
+      return records.Outcome.COLLISION
+    return records.Outcome.SHORT
+
+  def _leg_outcomes(self):
+    """(outcome, contact) per bar and leg, in row order."""
+    out = []
+    for k in range(len(self._bars)):
+      for leg in range(len(names.LEGS)):
+        contact = self._leg_contact[k, leg]
+        if contact is not None:
+          out.append((records.Outcome.COLLISION, contact))
+        elif self._past[k, leg]:
+          out.append((records.Outcome.CLEAN, records.Contact.NONE))
+        else:
+          out.append((records.Outcome.SHORT, records.Contact.NONE))
+    return out
+
+  # -- Records -----------------------------------------------------------------------
+
+  def leg_results(self):
+    """Per bar and leg of this trial, a `records.LegRecord`."""
+    rows = []
+    outcomes = iter(self._leg_outcomes())
+    for k, bar in enumerate(self._bars):
+      for leg, name in enumerate(names.LEGS):
+        outcome, contact = next(outcomes)
+        low, high = self._min_height[k, leg], self._max_height[k, leg]
+        peaks = self._swing_peaks[leg]
+        rows.append(records.LegRecord(
+            bar=k, leg=name, outcome=outcome, contact=contact,
+            clearance_m=low - bar["height"] if math.isfinite(low) else float("nan"),
+            height_over_bar_m=high if math.isfinite(high) else float("nan"),
+            swing_height_m=float(np.median(peaks)) if peaks else float("nan"),
+            gap_at_swing_m=float(self._gap_at_swing[k, leg]),
+            lowered=bool(bar["lowered"])))
+    return rows
+
+  def leg_records(self):
+    """`leg_results()` as dicts of plain values (rows of the legs table)."""
+    return [r.as_row() for r in self.leg_results()]
+

@@ -1,0 +1,120 @@
+"""The four-leg controller: observation-only, the memory committed by the fore legs'
+stepping, the pause, the planner, and its state saved as .npz."""
+
+import numpy as np
+import pytest
+
+from stepover_suite import constants as names
+from stepover_suite import controllers
+from stepover_suite import suite
+from stepover_suite.controllers import crossing
+
+
+def _env(**kwargs):
+  return suite.load("stepover", "cross_single_ap",
+                    task_kwargs=dict({"random": 11, "num_trials": 2,
+                                      "base_distance": 0.4}, **kwargs))
+
+
+def test_it_needs_a_four_leg_task():
+  env = suite.load("stepover", "single_ap", task_kwargs={"random": 0})
+  with pytest.raises(ValueError, match="pause"):
+    controllers.make("crossing", env)
+
+
+def test_the_memory_is_committed_when_the_reflex_swing_begins_near_the_bar():
+  env = _env()
+  ctrl = controllers.make("crossing", env)
+  ctrl.reset_learning()
+  ts = env.reset()
+  ctrl.begin_trial()
+  while not ts.last():
+    ts = env.step(ctrl.step(ts))
+  ts = env.reset()
+  ctrl.begin_trial()
+  error = None
+  while not ts.last():
+    ts = env.step(ctrl.step(ts))
+    if ctrl.memory.bars and error is None:
+      bar = env.task.arena.obstacle["x"]
+      rf_toe = env.task.walker.toe_x(env.physics, names.RIGHT_FORE_INDEX)
+      # Remembered gap from RF's toe against the simulator's, at the commit.
+      error = (ctrl.memory.bars[0] - ctrl.odometry.toe_world(1)) - (bar - rf_toe)
+  assert len(ctrl.memory.bars) == 1
+  assert ctrl._sighted   # pylint: disable=protected-access
+  assert abs(error) < 0.01
+
+
+def test_a_pause_holds_the_targets_and_stops_the_cpg():
+  env = _env()
+  ctrl = controllers.make("crossing", env)
+  ts = env.reset()
+  ctrl.begin_trial()
+  for _ in range(100):
+    action = ctrl.step(ts)
+    ts = env.step(action)
+  obs = dict(ts.observation)
+  obs[names.OBS_PAUSE] = np.ones(1)
+  paused = ts._replace(observation=obs)
+  t = ctrl.cpg.time
+  for _ in range(20):
+    np.testing.assert_array_equal(ctrl.step(paused), action)
+  assert ctrl.cpg.time == t
+  assert ctrl.step(ts) is not None and ctrl.cpg.time > t
+
+
+def test_the_planner_prefers_a_step_that_lands_inside_the_window():
+  travels = {crossing.Swing.ORDINARY: 0.072, crossing.Swing.SHORT: 0.056}
+  # From 7 cm a high swing misses the 1-6.5 cm window; a short step lands at 1.4 cm,
+  # an ordinary one at -0.2 cm; two steps ahead nothing better.
+  assert crossing._plan_value(0.07, 0.01, 0.065, travels, 1) == pytest.approx(0.004)
+  assert crossing._plan_value(0.07, 0.01, 0.065, travels, 0) == pytest.approx(-0.005)
+  # From 11 cm: ordinary to 3.8 cm (the window's centre) is best.
+  assert crossing._plan_value(0.11, 0.01, 0.065, travels, 1) == pytest.approx(0.027)
+
+
+def test_state_round_trip_gives_identical_actions(tmp_path):
+  env = _env()
+  ctrl = controllers.make("crossing", env)
+  steps = []
+  ts = env.reset()
+  ctrl.begin_trial()
+  while not ts.last() and len(steps) < 1200:
+    steps.append(ts)
+    ts = env.step(ctrl.step(ts))
+  path = str(tmp_path / "crossing.npz")
+  ctrl.save(path)
+  later = []
+  for _ in range(200):
+    steps.append(ts)
+    action = ctrl.step(ts)
+    later.append(action)
+    ts = env.step(action)
+  other = controllers.make("crossing", env)
+  other.load(path)
+  for ts_k, action in zip(steps[-200:], later):
+    np.testing.assert_array_equal(other.step(ts_k), action)
+  with np.load(path, allow_pickle=False) as data:
+    assert "memory_bias" in data.files and "odometry" in data.files
+
+
+def test_a_state_saved_with_other_crossing_params_is_refused(tmp_path):
+  env = _env()
+  ctrl = controllers.make("crossing", env)
+  path = str(tmp_path / "crossing.npz")
+  ctrl.save(path)
+  other = controllers.make("crossing", env,
+                           crossing_params=crossing.CrossingParams(bias_step=0.01))
+  with pytest.raises(ValueError, match="other CrossingParams: \\['bias_step'\\]"):
+    other.load(path)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"fore_window": (0.05, 0.01)}, "fore_window"),
+    ({"short_mu": 0.0}, "short_mu"),
+    ({"hind_hold": 1}, "hind_hold"),
+    ({"short_travel": 0.08}, "short_travel"),
+])
+def test_bad_crossing_params_are_refused(kwargs, match):
+  with pytest.raises(ValueError, match=match):
+    crossing.CrossingParams(**kwargs)

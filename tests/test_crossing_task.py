@@ -1,0 +1,151 @@
+"""The four-leg tasks: bars across both tracks, trials that end with the robot across,
+per-leg records, the course and the memory experiment's lowering and pause."""
+
+import numpy as np
+import pytest
+
+from stepover_suite import arena as arena_lib
+from stepover_suite import constants as names
+from stepover_suite import controllers
+from stepover_suite import experiment
+from stepover_suite import records
+from stepover_suite import suite
+from stepover_suite.tasks import crossing
+
+FOUR_LEG = ("cross_single_ap", "cross_random_psl_n6", "cross_random_psl_n10000", "course",
+            "memory_removed")
+QUICK = {"num_trials": 2, "base_distance": 0.4, "time_limit": 40.0}
+
+
+def _run_trial(env, ctrl, on_step=None):
+  """Runs the opening walk and one obstacle trial; returns the second's timesteps."""
+  ctrl.reset_learning()
+  for k in range(2):
+    ts = env.reset()
+    ctrl.begin_trial()
+    while not ts.last():
+      ts = env.step(ctrl.step(ts))
+      if k == 1 and on_step is not None:
+        on_step(ts)
+  return env.task.trial_record(), env.task.leg_records()
+
+
+@pytest.mark.parametrize("name", FOUR_LEG)
+def test_four_leg_tasks_have_a_full_width_bar_and_the_pause_observation(name):
+  env = suite.load("stepover", name, task_kwargs={"random": 0, "num_trials": 2})
+  assert names.OBS_PAUSE in env.observation_spec()
+  assert names.OBS_STEPOVER_CUE in env.observation_spec()
+  assert isinstance(env.task, crossing.Crossing)
+  env.reset()
+  env.reset()   # the first obstacle trial
+  bar = env.task.arena.obstacle
+  assert bar["width"] == arena_lib.FULL_WIDTH and bar["y"] == 0.0
+
+
+def test_the_one_leg_learner_takes_the_trailing_legs_into_the_bar():
+  env = suite.load("stepover", "cross_single_ap", task_kwargs=dict(QUICK, random=3))
+  ctrl = controllers.make("learning", env)
+  trial, legs = _run_trial(env, ctrl)
+  assert [r["leg"] for r in legs] == list(names.LEGS)
+  assert set(legs[0]) == set(records.LegRecord.columns())
+  trailing = [r for r in legs if r["leg"] != "RF"]
+  assert any(r["outcome"] == "collision" for r in trailing)
+  assert trial["outcome"] in ("collision", "timeout")
+  assert trial["outcome"] != "clean"
+
+
+def test_a_finished_crossing_has_every_leg_past_the_bar():
+  env = suite.load("stepover", "cross_single_ap", task_kwargs=dict(QUICK, random=4))
+  ctrl = controllers.make("crossing", env)
+  trial, legs = _run_trial(env, ctrl)
+  assert trial["outcome"] in ("clean", "collision")   # neither a fall nor the limit
+  assert all(r["outcome"] in ("clean", "collision") for r in legs)
+  assert (trial["outcome"] == "clean") == all(r["outcome"] == "clean" for r in legs)
+  for r in legs:
+    if r["outcome"] == "clean":
+      assert r["clearance_m"] > 0 and r["height_over_bar_m"] > 0.0085
+  # The controller's rows: one per trailing leg that stepped high, joined by the runner.
+  rows = []
+  experiment.run_trials(env, ctrl, num_trials=1, leg_rows=rows)
+  assert all(set(r) == set(records.LEG_COLUMNS) for r in rows)
+
+
+def test_memory_removed_lowers_the_bar_once_both_fore_paws_are_past_and_pauses():
+  env = suite.load("stepover", "memory_removed",
+                   task_kwargs=dict(QUICK, random=5, pause=0.5))
+  ctrl = controllers.make("crossing", env)
+  paused, trunk = [], []
+  walker = env.task.walker
+
+  def on_step(ts):
+    if ts.observation[names.OBS_PAUSE][0] > 0.5:
+      paused.append(env.physics.data.time)
+      trunk.append(float(walker.trunk_position(env.physics)[0]))
+
+  _, legs = _run_trial(env, ctrl, on_step)
+  assert env.task.arena.obstacle["lowered"]
+  assert all(r["lowered"] for r in legs)
+  assert len(paused) * env.control_timestep() == pytest.approx(0.5, abs=0.02)
+  # The robot stands: its trunk settles back by about a centimetre, then stays.
+  assert max(trunk) - min(trunk) < 0.015
+  assert abs(trunk[-1] - trunk[len(trunk) // 2]) < 0.002
+  by_leg = {r["leg"]: r for r in legs}
+  # The fore legs stepped over the bar; the hind legs' crossing is over its old place.
+  assert by_leg["RF"]["height_over_bar_m"] > 0.0085
+
+
+def test_removed_before_the_fore_legs_reach_it_no_cue_rises():
+  env = suite.load("stepover", "memory_removed",
+                   task_kwargs=dict(QUICK, random=6, lower="before_fore"))
+  ctrl = controllers.make("crossing", env)
+  cues = []
+  trial, legs = _run_trial(env, ctrl,
+                           lambda ts: cues.append(ts.observation["stepover_cue"][0]))
+  assert max(cues) == 0.0
+  assert env.task.arena.obstacle["lowered"]
+  assert trial["outcome"] == "clean" and all(r["outcome"] == "clean" for r in legs)
+  assert not ctrl.memory.bars   # seen, never stepped over: nothing remembered
+
+
+def test_a_course_places_its_bars_at_the_spacing_on_the_floor():
+  env = suite.load("stepover", "course", task_kwargs={"random": 7, "num_trials": 3})
+  env.reset()
+  env.reset()
+  bars = env.task.arena.obstacles
+  assert len(bars) == suite.COURSE_BARS
+  gaps = np.diff([b["x"] for b in bars])
+  assert np.all((gaps >= suite.COURSE_SPACING[0]) & (gaps <= suite.COURSE_SPACING[1]))
+  low, high = env.task.arena.floor_x_range
+  assert bars[-1]["x"] + 0.5 < high
+  env.reset()
+  again = [b["x"] for b in env.task.arena.obstacles]
+  assert again != [b["x"] for b in bars]   # each course is drawn afresh
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"lower": "sideways"}, "lower must be one of"),
+    ({"pause": -1.0}, "pause must be"),
+    ({"pause": 100.0}, "pause must be"),
+])
+def test_bad_memory_options_are_refused(kwargs, match):
+  with pytest.raises(ValueError, match=match):
+    suite.load("stepover", "memory_removed", task_kwargs=dict(kwargs, random=0))
+
+
+def test_memory_options_belong_to_memory_removed_only():
+  with pytest.raises(ValueError, match="options of memory_removed"):
+    suite.load("stepover", "cross_single_ap", task_kwargs={"pause": 2.0})
+
+
+def test_bad_spacing_and_bar_counts_are_refused():
+  arena = arena_lib.StepOverArena(num_obstacles=2)
+  from stepover_suite import quadruped, ir_array
+  from stepover_suite.tasks import schedules
+  make = lambda **kw: crossing.Crossing(quadruped.Quadruped(), ir_array.IRArray(),
+                                        arena_lib.StepOverArena(num_obstacles=2),
+                                        schedules.single_ap(1), **kw)
+  with pytest.raises(ValueError, match="num_bars must be an integer in 1..2"):
+    make(num_bars=3)
+  with pytest.raises(ValueError, match="spacing"):
+    make(num_bars=2, spacing=(0.1, 0.2))
+  del arena

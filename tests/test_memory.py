@@ -1,0 +1,109 @@
+"""The trailing legs' memory: odometry from the paws, IR sightings, remembered bars."""
+
+import numpy as np
+import pytest
+
+from stepover_suite import body_schema
+from stepover_suite import controllers
+from stepover_suite import suite
+from stepover_suite.controllers import memory
+
+
+def test_odometry_integrates_the_stance_paws_backward_motion():
+  odo = memory.Odometry(gain=1.0)
+  hip = np.zeros(4)
+  knee = np.zeros(4)
+  loaded = np.full(4, 1.0)
+  odo.update(hip, knee, loaded)
+  _, sole0 = body_schema.paw_x(hip, knee)
+  # The paws swing back in the trunk frame by d: the trunk went forward by d.
+  for step in range(1, 11):
+    hip_now = np.full(4, -0.01 * step)
+    odo.update(hip_now, knee, loaded)
+  _, sole1 = body_schema.paw_x(np.full(4, -0.1), knee)
+  assert odo.x == pytest.approx(float(np.mean(sole0 - sole1)))
+  # A paw in the air does not count.
+  x = odo.x
+  odo.update(np.full(4, -0.2), knee, np.zeros(4))
+  assert odo.x == x
+
+
+def test_odometry_follows_the_trunk_within_two_percent_on_flat_ground():
+  env = suite.walk(random=60, distance=1.0)
+  ctrl = controllers.make("cpg", env)
+  odo = memory.Odometry()
+  ts = env.reset()
+  ctrl.begin_trial()
+  physics = env.physics
+  trunk = env.task.walker.indices(physics).trunk_body
+  x0 = float(physics.data.xpos[trunk, 0])
+  knee = ctrl.cpg.action[2::3].copy()
+  while not ts.last():
+    odo.update(ts.observation["hip_angles"], knee, ts.observation["sole_touch"])
+    action = ctrl.step(ts)
+    knee = action[2::3].copy()
+    ts = env.step(action)
+  travelled = float(env.physics.data.xpos[trunk, 0]) - x0
+  assert odo.x == pytest.approx(travelled, rel=0.02)
+
+
+def test_sightings_place_a_bar_from_the_reading_jumping_back():
+  sight = memory.Sightings()
+  flat = np.full(10, 0.3)
+  drop = 0.0113   # a 0.85 cm bar shortens a beam by about h / sin(pitch)
+  pitch = body_schema.IR_PITCH
+
+  def near_face(k, x):
+    return (x + body_schema.IR_MOUNT_X + body_schema.IR_HIT_DISTANCES[k]
+            - drop * np.sin(pitch[k]) / np.tan(pitch[k]) - sight.depth)
+
+  # The robot walks on: the bar leaves the farther beam 5 first, then beam 4.
+  x5 = 0.0
+  x4 = near_face(4, x5) - near_face(3, 0.0)
+  t = 0.0
+  for k, x in ((4, x5), (3, x4)):
+    shortened = flat.copy()
+    shortened[k] -= drop
+    sight.update(flat, x, t)
+    sight.update(shortened, x, t + 0.008)
+    assert not [v for v in sight.seen if v[2] == k]   # entering: no jump up
+    sight.update(flat, x, t + 0.016)
+    t += 0.1
+  assert len(sight.seen) == 2
+  np.testing.assert_allclose([v[1] for v in sight.seen], near_face(4, x5))
+  assert sight.bar_between(0.0, 1.0) == pytest.approx(near_face(4, x5))
+  assert sight.bar_between(0.0, 1.0, min_beams=3) is None
+  assert sight.bar_between(0.0, 0.1) is None
+
+
+def test_a_single_noisy_jump_is_not_a_bar_and_sightings_fade():
+  sight = memory.Sightings(lifetime=1.0)
+  sight.update(np.full(10, 0.3), 0.0, 0.0)
+  jump = np.full(10, 0.3)
+  jump[5] += 0.006
+  sight.update(jump, 0.0, 0.008)
+  assert len(sight.seen) == 1 and sight.bar_between(-1, 1) is None
+  sight.update(jump, 0.0, 2.0)
+  assert sight.seen == []
+
+
+def test_bar_memory_gaps_carry_each_legs_bias_and_advance_bar_by_bar():
+  mem = memory.BarMemory()
+  assert mem.gap(2, 0.1) is None
+  mem.remember(0.5)
+  mem.remember(1.3)
+  mem.bias[2] = 0.01
+  assert mem.gap(2, 0.4) == pytest.approx(0.11)
+  mem.crossed(2)
+  assert mem.gap(2, 1.0) == pytest.approx(0.31)
+  mem.crossed(2)
+  assert mem.gap(2, 1.0) is None
+  state = mem.state_dict()
+  other = memory.BarMemory()
+  other.load_state_dict(state)
+  assert other.bars == mem.bars and other.bias[2] == 0.01
+  np.testing.assert_array_equal(other.next_bar, mem.next_bar)
+  mem.forget()
+  assert mem.bars == [] and mem.bias[2] == 0.01
+  mem.reset_learning()
+  assert mem.bias[2] == 0.0
