@@ -21,11 +21,11 @@ PAW_TILT = np.array([0.43633, 0.43633, -0.43633, -0.43633])   # rad: paw about â
 PAW_HALF_LENGTH = 0.01   # m
 PAW_CENTRE_Z = -0.005    # m: the paw box's centre below the paw's origin
 NUM_LEGS = len(constants.LEGS)
-# Odometry scale: the trunk's travel over the stance paws' summed backward motion in
-# the trunk frame (paw bottoms, knee commands for knee angles), measured 0.943-0.952
-# across the three gaits (benchmarks/odometry.py; docs/decisions.md, "Memory of the
-# bar").
-ODOMETRY_GAIN = 1.0 / 0.948
+# Odometry scale: the stance paws' summed backward motion in the trunk frame (paw
+# bottoms, from the hip and knee readings) over the trunk's travel, 0.979-0.990 across
+# the three gaits, mean 0.984, on tuning seeds 50-52 (benchmarks/odometry.py;
+# docs/decisions.md, "Memory of the bar").
+ODOMETRY_GAIN = 1.0 / 0.984
 
 
 # The IR array (xml/ir_array.xml on the trunk's `ir_mount` site): the bracket's x in the

@@ -72,6 +72,7 @@ def paw_touch_sensor(leg, side):
 JOINT_NAMES = tuple(joint_name(l, j) for l in LEGS for j in JOINTS_PER_LEG)
 ACTUATOR_NAMES = tuple(actuator_name(l, j) for l in LEGS for j in JOINTS_PER_LEG)
 HIP_PITCH_JOINTS = tuple(joint_name(l, "hip_pitch") for l in LEGS)
+KNEE_JOINTS = tuple(joint_name(l, "knee") for l in LEGS)
 
 # IR array (xml/ir_array.xml).
 IR_MODEL = "ir_array"
@@ -115,7 +116,9 @@ OBS_PAW_FORE_TOUCH = "paw_fore_touch"
 OBS_PAW_BACK_TOUCH = "paw_back_touch"
 OBS_STEPOVER_CUE = "stepover_cue"
 OBS_GAIT = "gait"
-# The four-leg memory tasks: 1 while the robot is to stand still (a pause), else 0.
+# The four-leg tasks: the knee angle readings (proprioception), rad.
+OBS_KNEE_ANGLES = "knee_angles"
+# The four-leg tasks: 1 while the robot is to stand still (a pause), else 0.
 OBS_PAUSE = "pause"
 # Only with the task option `oracle`: how much the bar shortens each beam, m.
 OBS_ORACLE_BAR = "oracle_bar_shortening"

@@ -270,3 +270,68 @@ def trial_curve(trials, path, window=(None, None)):
                fontsize=9)
   ax.legend(fontsize=7, loc="best")
   return _save(fig, path)
+
+
+# -- The four-leg tasks ---------------------------------------------------------------
+
+
+def four_leg_learning_curves(trials_by_task, path, window=WINDOW):
+  """The share of trials with all four legs clean, moving over `window` trials, per
+  four-leg task (mean over repeats, a band from the lowest to the highest)."""
+  plt = _plt()
+  fig, ax = plt.subplots(figsize=(7, 3.5))
+  for name, trials in trials_by_task.items():
+    curves = []
+    for _, t in trials.sort_values("trial").groupby("repeat"):
+      clean = (t["outcome"] == "clean").astype(float).to_numpy()
+      n = np.minimum(np.arange(1, len(clean) + 1), window)
+      curves.append(np.convolve(clean, np.ones(window))[:len(clean)] / n)
+    length = min(len(c) for c in curves)
+    c = np.array([c[:length] for c in curves])
+    x = np.arange(1, length + 1)
+    ax.plot(x, 100 * c.mean(axis=0), label=name)
+    ax.fill_between(x, 100 * c.min(axis=0), 100 * c.max(axis=0), alpha=0.2)
+  ax.axhline(85, color="k", lw=0.8, ls=":")
+  ax.set_xlabel("obstacle trial")
+  ax.set_ylabel(f"all four legs clean, last {window} (%)")
+  ax.set_ylim(0, 100)
+  ax.legend(fontsize=7)
+  return _save(fig, path)
+
+
+def memory_step_heights(legs_by_condition, path):
+  """The hind paws' peak height over the bar's place in each memory condition, with
+  their ordinary swings' height (the cat papers' step-height comparison)."""
+  plt = _plt()
+  fig, ax = plt.subplots(figsize=(7, 3.5))
+  labels = list(legs_by_condition)
+  over = [1000 * legs_by_condition[k]["height_over_bar_m"].dropna() for k in labels]
+  swing = [1000 * legs_by_condition[k]["swing_height_m"].dropna() for k in labels]
+  pos = np.arange(len(labels))
+  ax.boxplot(over, positions=pos - 0.18, widths=0.3, patch_artist=True,
+             boxprops={"facecolor": "tab:orange"})
+  ax.boxplot(swing, positions=pos + 0.18, widths=0.3, patch_artist=True,
+             boxprops={"facecolor": "tab:gray"})
+  ax.set_xticks(pos)
+  ax.set_xticklabels([k.replace("memory_", "") for k in labels], fontsize=8)
+  ax.set_ylabel("hind paw height (mm)")
+  ax.plot([], [], color="tab:orange", lw=6, label="over the bar's place")
+  ax.plot([], [], color="tab:gray", lw=6, label="ordinary swing peak")
+  ax.axhline(8.5, color="k", lw=0.8, ls=":", label="bar top (0.85 cm)")
+  ax.legend(fontsize=7)
+  return _save(fig, path)
+
+
+def paw_heights(trace, path):
+  """Each paw's lowest height against its toe's distance to the bar over one
+  crossing (`trace`: columns leg, toe_past_bar_m, height_m)."""
+  plt = _plt()
+  fig, ax = plt.subplots(figsize=(7, 3.5))
+  for leg, t in trace.groupby("leg", sort=False):
+    ax.plot(100 * t["toe_past_bar_m"], 1000 * t["height_m"], label=leg, lw=1)
+  ax.axvspan(0.0, 0.3, color="tab:red", alpha=0.3, label="bar (0.3 cm deep)")
+  ax.axhline(8.5, color="tab:red", lw=0.8, ls=":")
+  ax.set_xlabel("toe past the bar's near face (cm)")
+  ax.set_ylabel("paw's lowest point (mm)")
+  ax.legend(fontsize=7)
+  return _save(fig, path)

@@ -2,6 +2,7 @@
 
 Observables (all at least 1-D, legs in LF, RF, LH, RH order):
   hip_angles       (4)  hip pitch ("hip swing") joint angles, rad.
+  knee_angles      (4)  knee joint angles, rad (exported by the four-leg tasks).
   sole_touch       (4)  normal force on each paw's sole touch site, N.
   paw_fore_touch   (4)  normal force on each paw's fore-side touch site, N.
   paw_back_touch   (4)  normal force on each paw's back-side touch sites (back face and
@@ -53,6 +54,7 @@ class Quadruped(composer.Entity):
     self._joints = tuple(find("joint", n) for n in names.JOINT_NAMES)
     self._actuators = tuple(find("actuator", n) for n in names.ACTUATOR_NAMES)
     self._hip_pitch_joints = tuple(find("joint", n) for n in names.HIP_PITCH_JOINTS)
+    self._knee_joints = tuple(find("joint", n) for n in names.KNEE_JOINTS)
     self._paw_geoms = tuple(find("geom", names.paw_geom(leg)) for leg in names.LEGS)
     self._paw_bodies = tuple(find("body", names.paw_body(leg)) for leg in names.LEGS)
     self._touch_sensors = {
@@ -92,6 +94,10 @@ class Quadruped(composer.Entity):
   @property
   def hip_pitch_joints(self):
     return self._hip_pitch_joints
+
+  @property
+  def knee_joints(self):
+    return self._knee_joints
 
   @property
   def paw_geoms(self):
@@ -179,6 +185,11 @@ class Quadruped(composer.Entity):
     """Hip pitch angles, rad (LF, RF, LH, RH)."""
     v = self.indices(physics)
     return v.qpos_view[v.hip_qpos]
+
+  def knee_angles(self, physics):
+    """Knee angles, rad (LF, RF, LH, RH)."""
+    v = self.indices(physics)
+    return v.qpos_view[v.knee_qpos]
 
   def touch(self, physics, side):
     """Normal force on the four paws' `side` touch sensors, N (LF, RF, LH, RH).
@@ -291,6 +302,7 @@ class _Indices:
     self.qpos = np.asarray(bind(walker.joints).qposadr, dtype=int)
     self.qvel = np.asarray(bind(walker.joints).dofadr, dtype=int)
     self.hip_qpos = np.asarray(bind(walker.hip_pitch_joints).qposadr, dtype=int)
+    self.knee_qpos = np.asarray(bind(walker.knee_joints).qposadr, dtype=int)
     self.ctrl = np.asarray(bind(walker.actuators).element_id, dtype=int)
     # The walker's actuators are usually the model's only ones, in order: a slice.
     contiguous = np.array_equal(self.ctrl, self.ctrl[0] + np.arange(self.ctrl.size))
@@ -341,6 +353,10 @@ class QuadrupedObservables(composer.Observables):
   @composer.observable
   def hip_angles(self):
     return observables_lib.FreshGeneric(self._entity.hip_angles)
+
+  @composer.observable
+  def knee_angles(self):
+    return observables_lib.FreshGeneric(self._entity.knee_angles)
 
   @composer.observable
   def sole_touch(self):

@@ -110,7 +110,8 @@ def test_a_state_saved_with_other_crossing_params_is_refused(tmp_path):
 
 
 @pytest.mark.parametrize("kwargs, match", [
-    ({"fore_window": (0.05, 0.01)}, "fore_window"),
+    ({"windows": ((0.05, 0.01),) * 4}, "windows"),
+    ({"windows": ((0.01, 0.05),) * 3}, "windows"),
     ({"short_mu": 0.0}, "short_mu"),
     ({"hind_hold": 1}, "hind_hold"),
     ({"short_travel": 0.08}, "short_travel"),

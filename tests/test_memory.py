@@ -28,8 +28,10 @@ def test_odometry_integrates_the_stance_paws_backward_motion():
   assert odo.x == x
 
 
-def test_odometry_follows_the_trunk_within_two_percent_on_flat_ground():
-  env = suite.walk(random=60, distance=1.0)
+@pytest.mark.parametrize("gait", ["default", "slow"])
+def test_odometry_follows_the_trunk_within_one_percent_on_flat_ground(gait):
+  env = suite.walk(random=60, distance=1.0, gait=gait)   # a report seed
+  env.task.walker.observables.knee_angles.enabled = True
   ctrl = controllers.make("cpg", env)
   odo = memory.Odometry()
   ts = env.reset()
@@ -37,14 +39,12 @@ def test_odometry_follows_the_trunk_within_two_percent_on_flat_ground():
   physics = env.physics
   trunk = env.task.walker.indices(physics).trunk_body
   x0 = float(physics.data.xpos[trunk, 0])
-  knee = ctrl.cpg.action[2::3].copy()
   while not ts.last():
-    odo.update(ts.observation["hip_angles"], knee, ts.observation["sole_touch"])
-    action = ctrl.step(ts)
-    knee = action[2::3].copy()
-    ts = env.step(action)
+    obs = ts.observation
+    odo.update(obs["hip_angles"], obs["quadruped/knee_angles"], obs["sole_touch"])
+    ts = env.step(ctrl.step(ts))
   travelled = float(env.physics.data.xpos[trunk, 0]) - x0
-  assert odo.x == pytest.approx(travelled, rel=0.02)
+  assert odo.x == pytest.approx(travelled, rel=0.01)
 
 
 def test_sightings_place_a_bar_from_the_reading_jumping_back():

@@ -5,7 +5,7 @@ trailing ones (docs/model.md, "Four legs"; docs/decisions.md, "Memory of the bar
   the cue arms its reflex; the learned approach sets the gap).
 - When its reflex swing begins, the bar enters the memory (`memory.BarMemory`): its
   near face `reflex_gap` ahead of the standing right fore toe, in the odometric frame
-  of `memory.Odometry`. From then on each trailing leg (LF, LH, RH) estimates its gap
+  of `memory.Odometry` (hip and knee readings). From then on each trailing leg (LF, LH, RH) estimates its gap
   to the bar at each stance, from its toe's place in that frame plus its bias b_i:
   - gap ≤ `max_gap` (fore or hind): its next swing is a high one
     (`CPG.arm_high_swing`: μ and knee flexion of the leg's kind; a fore leg's hip is
@@ -43,7 +43,8 @@ from stepover_suite.controllers import cpg as cpg_lib
 from stepover_suite.controllers import learning
 from stepover_suite.controllers import memory as memory_lib
 
-REQUIRED_OBSERVATIONS = learning.REQUIRED_OBSERVATIONS + (names.OBS_PAUSE,)
+REQUIRED_OBSERVATIONS = learning.REQUIRED_OBSERVATIONS + (names.OBS_PAUSE,
+                                                           names.OBS_KNEE_ANGLES)
 _RF = names.RIGHT_FORE_INDEX
 TRAILING = tuple(names.LEGS.index(n) for n in ("LF", "LH", "RH"))
 _FORE = {names.LEGS.index(n) for n in names.FORE_LEGS}
@@ -71,11 +72,12 @@ class CrossingParams:
     hind_mu, hind_knee: the hind legs' high swing.
     fore_hold, hind_hold: after the high swing the hip is held until the paw is
       placed (else it runs on at once).
-    fore_window, hind_window: (low, high) gaps from which the high swing is clean, m
-      (`benchmarks/high_swing.py`).
+    windows: per leg (LF, RF, LH, RH; RF's is unused, its step-over is the reflex),
+      the (low, high) gaps from which its high swing is clean in a crossing, m
+      (docs/decisions.md, "The trailing legs' windows").
     short_mu: hip μ of a short swing, deg².
-    ordinary_travel, short_travel: how far an ordinary and a short swing carry the
-      toe before the leg has measured its own (odometry), m.
+    ordinary_travel, short_travel: how far an ordinary and a short swing with a bar
+      ahead carry the toe before the leg has measured its own (odometry), m.
     plan_depth: steps looked ahead by the planner.
     plan_hysteresis: a step is preferred to the high swing now only if it leaves
       this much more margin, m.
@@ -98,11 +100,10 @@ class CrossingParams:
   hind_knee: float = 3.0
   fore_hold: bool = True
   hind_hold: bool = False
-  fore_window: tuple = (0.01, 0.075)
-  hind_window: tuple = (0.01, 0.065)
+  windows: tuple = ((0.012, 0.04), (0.0, 0.0), (0.02, 0.06), (0.025, 0.10))
   short_mu: float = 1.0
-  ordinary_travel: float = 0.072
-  short_travel: float = 0.056
+  ordinary_travel: float = 0.085
+  short_travel: float = 0.07
   plan_depth: int = 3
   plan_hysteresis: float = 0.003
   travel_rate: float = 0.3
@@ -123,11 +124,17 @@ class CrossingParams:
           raise ValueError(f"CrossingParams.{f.name} must be True or False, got "
                            f"{value!r}.")
         continue
-      if f.name in ("fore_window", "hind_window"):
-        if not (len(value) == 2 and 0 <= value[0] < value[1] < 0.2):
-          raise ValueError(f"CrossingParams.{f.name} must be (low, high) m with 0 <= "
-                           f"low < high < 0.2, got {value!r}.")
-        object.__setattr__(self, f.name, (float(value[0]), float(value[1])))
+      if f.name == "windows":
+        try:
+          windows = tuple((float(lo), float(hi)) for lo, hi in value)
+        except (TypeError, ValueError):
+          windows = ()
+        if len(windows) != 4 or not all(0 <= lo < hi < 0.2 for k, (lo, hi) in
+                                        enumerate(windows) if k != _RF):
+          raise ValueError(f"CrossingParams.windows must be 4 (low, high) pairs in m, "
+                           f"LF RF LH RH, with 0 <= low < high < 0.2 (RF's unused), "
+                           f"got {value!r}.")
+        object.__setattr__(self, f.name, windows)
         continue
       if isinstance(value, bool) or not (isinstance(value, (int, float))
                                          and math.isfinite(value) and value >= 0):
@@ -216,13 +223,14 @@ class CrossingPolicy(learning.LearningPolicy):
     self._sighted = False
     self._lift_x = np.full(n, np.nan)        # odometric toe x at the last decision
     self._swing_kind = np.zeros(n, int)      # the Swing decided there
+    self._pending = np.zeros(n, bool)        # a bar was ahead of the leg there
 
   # -- Per step ----------------------------------------------------------------------
 
   def step(self, timestep):
     obs = timestep.observation
-    knee = self._action[2::3].copy()   # the knee commands the readings were taken under
-    self.odometry.update(obs[names.OBS_HIP_ANGLES], knee, obs[names.OBS_SOLE_TOUCH])
+    self.odometry.update(obs[names.OBS_HIP_ANGLES], obs[names.OBS_KNEE_ANGLES],
+                         obs[names.OBS_SOLE_TOUCH])
     if obs[names.OBS_PAUSE][0] > 0.5:   # stand: hold the last targets (the odometry
       return self._action.copy()        # follows any settling of the trunk)
     self.sightings.update(obs[names.OBS_IR_RANGES], self.odometry.x, self._time)
@@ -315,10 +323,7 @@ class CrossingPolicy(learning.LearningPolicy):
     return best
 
   def _window(self, leg):
-    prm = self.crossing_params
-    if leg in _FORE:
-      return prm.fore_window
-    return prm.hind_window
+    return self.crossing_params.windows[leg]
 
   def _arm_high(self, leg, gap):
     prm = self.crossing_params
@@ -332,13 +337,15 @@ class CrossingPolicy(learning.LearningPolicy):
 
   def _measure_travel(self, leg, toe):
     """The step from the last decision point to this one (odometry), averaged per
-    leg and kind of the swing between (not HIGH)."""
+    leg and kind of the swing between (not HIGH), over the swings made with a bar
+    ahead (after the fore legs stepped over, the trunk moves on faster)."""
     last = self._lift_x[leg]
     kind = Swing(self._swing_kind[leg])
     prior = (self.crossing_params.ordinary_travel if kind == Swing.ORDINARY
              else self.crossing_params.short_travel)
+    pending, self._pending[leg] = self._pending[leg], self.memory.gap(leg, 0.0) is not None
     # One swing's step, not two (a stance missed) nor a slip: within half the prior.
-    if math.isfinite(last) and kind in self._travel and (
+    if pending and math.isfinite(last) and kind in self._travel and (
         abs(toe - last - prior) < 0.5 * prior):
       rate = self.crossing_params.travel_rate
       self._travel[kind][leg] += rate * (toe - last - self._travel[kind][leg])
@@ -412,7 +419,7 @@ class CrossingPolicy(learning.LearningPolicy):
     state.update(self.sightings.state_dict())
     state["crossing_legs"] = np.concatenate([
         self._swing, self._decided, self._leg_delta, self._leg_lifted,
-        self._placed_at, self._est_gap, self._measured]).astype(float)
+        self._placed_at, self._est_gap, self._measured, self._pending]).astype(float)
     state["crossing_time"] = np.array([self._time, *self._stride_x,
                                        float(self._cue_was)])
     state["crossing_travel"] = np.stack([self._travel[Swing.ORDINARY],
@@ -430,7 +437,7 @@ class CrossingPolicy(learning.LearningPolicy):
     self.memory.load_state_dict(state)
     self.sightings.load_state_dict(state)
     n = cpg_lib.NUM_LEGS
-    legs = np.asarray(state["crossing_legs"], dtype=float).reshape(7, n)
+    legs = np.asarray(state["crossing_legs"], dtype=float).reshape(8, n)
     self._swing[:] = legs[0].astype(int)
     self._decided[:] = legs[1] > 0.5
     self._leg_delta[:] = legs[2].astype(int)
@@ -438,6 +445,7 @@ class CrossingPolicy(learning.LearningPolicy):
     self._placed_at[:] = legs[4]
     self._est_gap[:] = legs[5]
     self._measured[:] = legs[6] > 0.5
+    self._pending[:] = legs[7] > 0.5
     travel = np.asarray(state["crossing_travel"], dtype=float)
     self._travel[Swing.ORDINARY][:], self._travel[Swing.SHORT][:] = travel[0], travel[1]
     self._lift_x[:], self._swing_kind[:] = travel[2], travel[3].astype(int)

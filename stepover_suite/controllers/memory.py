@@ -4,8 +4,8 @@ The IR array cannot see under the trunk, so the trailing legs step over from a m
 (docs/model.md, "Four legs"; docs/decisions.md, "Memory of the bar"):
 
 - `Odometry`: the trunk's travel, integrated from the stance paws' backward motion in
-  the trunk frame, from the hip angle readings and the CPG's own knee commands
-  (proprioception and efference copy; `body_schema`), never from the simulator.
+  the trunk frame, from the hip and knee angle readings (proprioception;
+  `body_schema`), never from the simulator.
 - `Sightings`: where the IR beams last saw a bar. A beam's reading jumps back up to
   the floor's once the bar's far top edge passes under the beam (the ray then misses
   the bar's back); from the jump's size (the bar's height over the beam's sine) and
@@ -45,7 +45,7 @@ class Odometry:
     self._fresh = True
 
   def update(self, hip, knee, sole):
-    """One control step: hip readings (rad), knee commands (rad), sole loads (N)."""
+    """One control step: hip and knee readings (rad), sole loads (N)."""
     toe, sole_x = body_schema.paw_x(hip, knee)
     stance = np.asarray(sole) > self._th
     if not self._fresh:

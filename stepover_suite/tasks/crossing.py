@@ -9,7 +9,8 @@ The cue is the right fore paw's, per bar: it rises when RF stands within `d_trig
 the bar ahead, and falls `settle_time` after RF's reflex swing touches down; with
 several bars (`course`) the next bar's approach begins then. Nothing else tells the
 controller where a bar is: the trailing legs must step over it from what the robot
-remembers (docs/decisions.md, "Memory of the bar").
+remembers (docs/decisions.md, "Memory of the bar"). The four-leg tasks also observe
+`knee_angles` (proprioception, with the hip readings' noise) and `pause`.
 
 McVea & Pearson's experiment (`lower`): the bar is sunk into the floor once both fore
 paws stand past it (`Lower.AFTER_FORE`), or once the right fore toe is within
@@ -32,6 +33,7 @@ import math
 import numpy as np
 
 from stepover_suite import constants as names
+from stepover_suite import noise as noise_lib
 from stepover_suite import observables as observables_lib
 from stepover_suite import records
 from stepover_suite.tasks import base
@@ -94,6 +96,14 @@ class Crossing(stepover_lib.StepOver):
     reading = observables_lib.FreshGeneric(lambda physics: self._pause_obs.copy())
     reading.enabled = True
     self._task_observables[names.OBS_PAUSE] = reading
+    # The knees' proprioception, with the hip readings' noise (the trailing legs'
+    # odometry needs the loaded knees' real angles: docs/decisions.md, "Memory").
+    knees = walker.observables.knee_angles
+    if self._noise.hip_rad > 0:
+      knees.corruptor = noise_lib.GaussianStream(self._noise.hip_rad,
+                                                 len(walker.knee_joints)).corruptor()
+    knees.enabled = True
+    self._exported[names.OBS_KNEE_ANGLES] = knees
 
   @property
   def num_bars(self):

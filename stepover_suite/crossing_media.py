@@ -1,0 +1,106 @@
+"""One clean four-leg crossing and one memory trial: paw traces, a figure, two mp4s.
+
+`make(output_dir, seed)` trains a `crossing` controller on `cross_random_psl_n6`
+(`TRAIN_TRIALS` trials after the opening walk), then runs further trials until one is
+clean for all four legs (at most `MAX_TRIES`). Of that trial it writes, from the
+simulator (this is analysis: the controller never sees it), each paw's lowest height
+against its toe's place relative to the bar (`four_legs_paw_trace.csv`,
+`figures/four_legs_paw_heights.png`) and films it (`videos/clean_crossing.mp4`);
+then, with the same learner, one `memory_removed` trial (bar lowered after the fore
+legs, a 2 s pause), filmed (`videos/memory_trial.mp4`). Videos need the `video`
+extra and an offscreen OpenGL; without them the figure is still made and the reason
+printed.
+"""
+
+import os
+
+import numpy as np
+import pandas as pd
+
+from stepover_suite import constants as names
+from stepover_suite import controllers
+from stepover_suite import figures
+from stepover_suite import suite
+from stepover_suite import video
+
+TRAIN_TRIALS = 100
+MAX_TRIES = 30
+_BASE = 1.0355
+
+
+def _trial(env, ctrl, writer=None, trace=None):
+  ts = env.reset()
+  ctrl.begin_trial()
+  walker, physics = env.task.walker, env.physics
+  while not ts.last():
+    ts = env.step(ctrl.step(ts))
+    if writer is not None:
+      writer.frame(env.physics)
+    if trace is not None:
+      bar = env.task.arena.obstacle["x"]
+      for leg, name in enumerate(names.LEGS):
+        trace.append({"t_s": float(physics.data.time), "leg": name,
+                      "toe_past_bar_m": walker.toe_x(physics, leg) - bar,
+                      "height_m": walker.paw_height(physics, leg)})
+  return env.task.trial_record()
+
+
+def _writer(env, path):
+  """(writer, None) filming one trial of `env` to `path`, or (None, the reason)."""
+  recorder = video.TrialRecorder({0}, os.path.dirname(path))
+  try:
+    writer = recorder.open(0, env)
+  except Exception as e:  # pylint: disable=broad-except
+    return None, f"no video ({type(e).__name__}: {e})"
+  writer.path = recorder.paths[-1]
+  return writer, None
+
+
+def make(output_dir, seed=70):
+  """Writes the trace, the figure and the videos; returns what it wrote."""
+  env = suite.load("stepover", "cross_random_psl_n6", task_kwargs={
+      "random": seed, "num_trials": TRAIN_TRIALS + MAX_TRIES, "base_distance": _BASE})
+  ctrl = controllers.make("crossing", env)
+  ctrl.reset_learning()
+  for _ in range(TRAIN_TRIALS + 1):
+    _trial(env, ctrl)
+  wrote, why = [], None
+  videos = os.path.join(output_dir, "videos")
+  for _ in range(MAX_TRIES):
+    writer, why = _writer(env, os.path.join(videos, "candidate.mp4"))
+    trace = []
+    record = _trial(env, ctrl, writer, trace)
+    if writer is not None:
+      writer.close()
+    if record["outcome"] == "clean":
+      break
+    if writer is not None:
+      os.remove(writer.path)
+  else:
+    print(f"No clean crossing in {MAX_TRIES} trials after {TRAIN_TRIALS} of learning.")
+    return wrote
+  table = pd.DataFrame(trace)
+  table = table[np.abs(table["toe_past_bar_m"]) < 0.25]
+  csv = os.path.join(output_dir, "four_legs_paw_trace.csv")
+  table.to_csv(csv, index=False)
+  wrote += [csv, figures.paw_heights(
+      table, os.path.join(output_dir, "figures", "four_legs_paw_heights.png"))]
+  if why:
+    print(why)
+    return wrote
+  clean = os.path.join(videos, "clean_crossing.mp4")
+  os.replace(writer.path, clean)
+  wrote.append(clean)
+  memory = suite.load("stepover", "memory_removed", task_kwargs={
+      "random": seed + 1, "num_trials": 1, "base_distance": _BASE, "pause": 2.0})
+  memory.reset()   # the schedule's opening walk: skipped, the learner is trained
+  writer, why = _writer(memory, os.path.join(videos, "memory.mp4"))
+  if why:
+    print(why)
+    return wrote
+  record = _trial(memory, ctrl, writer)
+  writer.close()
+  path = os.path.join(videos, "memory_trial.mp4")
+  os.replace(writer.path, path)
+  wrote.append(f"{path} (outcome {record['outcome']})")
+  return wrote
