@@ -42,6 +42,9 @@ _SEED = flags.DEFINE_integer("seed", 70, "Root seed (70: no parameter was chosen
                              "it).", lower_bound=0)
 _MEDIA = flags.DEFINE_bool("media", True, "Also the paw-height figure and the mp4s.")
 _REPORT_ONLY = flags.DEFINE_bool("report_only", False, "Only (re)write the report.")
+_SCALE = flags.DEFINE_float("scale", 1.0, "Fraction of every experiment's trials (a "
+                            "quick look; the report says so).", lower_bound=0.001,
+                            upper_bound=1.0)
 
 BASE_DISTANCE = 1.0355   # m: the reproduce's start, 2 m − 13 nominal strides
 BASELINE_TRIALS = 50
@@ -53,6 +56,7 @@ MEMORY_CONDITIONS = {"memory_after_pause0": ("after_fore", 0.0),
                      "memory_before_pause2": ("before_fore", 2.0)}
 MEMORY_TRIALS = 40
 LAST = 50   # the block of trials "after learning"
+MEMORY_SKIP = 10   # memory trials left out of its summary: the learner still learning
 HIND = ("LH", "RH")
 
 
@@ -63,17 +67,19 @@ class Experiment:
   spec: run_lib.BatchSpec
 
 
-def experiments(repeats, seed):
+def experiments(repeats, seed, scale=1.0):
+  """The run directories' names and specs (`scale`: a fraction of every count)."""
+  n = lambda count: max(2, int(round(scale * count)))
   out = [Experiment(task, run_lib.BatchSpec(
-      task=task, controller="crossing", repeats=repeats, trials=n, seed=seed,
-      base_distance=BASE_DISTANCE)) for task, n in TRIALS.items()]
+      task=task, controller="crossing", repeats=repeats, trials=n(count), seed=seed,
+      base_distance=BASE_DISTANCE)) for task, count in TRIALS.items()]
   out.append(Experiment("baseline_learning_cross_random_psl_n6", run_lib.BatchSpec(
       task="cross_random_psl_n6", controller="learning", repeats=1,
-      trials=BASELINE_TRIALS, seed=seed, base_distance=BASE_DISTANCE)))
+      trials=n(BASELINE_TRIALS), seed=seed, base_distance=BASE_DISTANCE)))
   for name, (lower, pause) in MEMORY_CONDITIONS.items():
     out.append(Experiment(name, run_lib.BatchSpec(
         task="memory_removed", controller="crossing", repeats=repeats,
-        trials=MEMORY_TRIALS, seed=seed, base_distance=BASE_DISTANCE,
+        trials=n(MEMORY_TRIALS), seed=seed, base_distance=BASE_DISTANCE,
         task_options=f"lower={lower},pause={pause:g}")))
   return out
 
@@ -106,7 +112,7 @@ def crossing_summary(run_dir, last=LAST):
   return pd.DataFrame(rows)
 
 
-def memory_summary(run_dir, skip=10):
+def memory_summary(run_dir, skip=MEMORY_SKIP):
   """The hind paws over the bar's old place, per trial after the first `skip`:
   height over it, the leg's ordinary swing height and their ratio."""
   legs = _legs(run_dir)
@@ -151,7 +157,8 @@ def report(output_dir):
       memory[name] = memory_summary(run_dir)
   if memory:
     lines += ["## The memory experiment (hind paws over the bar's place)", "",
-              "Trials after the first 10 of each repeat (a trained learner).", "",
+              f"Trials after the first {MEMORY_SKIP} of each repeat (a trained "
+              "learner).", "",
               "| condition | hind steps | median height over the place | median "
               "ordinary swing | median ratio | share ≥ 2× |", "|---|---|---|---|---|---|"]
     for name, m in memory.items():
@@ -178,7 +185,7 @@ def main(argv):
   out = _OUT.value
   if not _REPORT_ONLY.value:
     batches = [(e.spec, os.path.join(out, e.name))
-               for e in experiments(_REPEATS.value, _SEED.value)]
+               for e in experiments(_REPEATS.value, _SEED.value, _SCALE.value)]
     resume = any(tables.is_run_dir(d) for _, d in batches)
     run_lib.run_batches(batches, resume=resume, workers=_WORKERS.value)
     if _MEDIA.value:

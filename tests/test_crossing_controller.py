@@ -104,8 +104,8 @@ def test_a_state_saved_with_other_crossing_params_is_refused(tmp_path):
   path = str(tmp_path / "crossing.npz")
   ctrl.save(path)
   other = controllers.make("crossing", env,
-                           crossing_params=crossing.CrossingParams(bias_step=0.01))
-  with pytest.raises(ValueError, match="other CrossingParams: \\['bias_step'\\]"):
+                           crossing_params=crossing.CrossingParams(bias_step=0.005))
+  with pytest.raises(ValueError, match="other CrossingParams: \\[.bias_step.\\]"):
     other.load(path)
 
 

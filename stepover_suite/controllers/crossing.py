@@ -110,7 +110,7 @@ class CrossingParams:
   sight_behind: float = 0.02
   sight_ahead: float = 0.12
   reflex_gap: float = dataclasses.field(default_factory=_default_reflex_gap)
-  bias_step: float = 0.005
+  bias_step: float = 0.0
   max_bias: float = 0.015
   behind: float = 0.05
   settle_window: float = 0.3

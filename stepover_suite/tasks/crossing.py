@@ -186,17 +186,7 @@ class Crossing(stepover_lib.StepOver):
     if bar["lowered"]:
       self._next_rf_bar(physics)
       return
-    gap = self.gap(physics)
-    if gap < 0.05 or self._phase in (TrialPhase.REFLEX, TrialPhase.SETTLE):
-      self._check_contact(physics)
-    self._track_reflex_paw(physics)
-    if (self._phase == TrialPhase.APPROACH and gap <= self._d_trig
-        and self._rf_sole(physics) > base.TOUCH_THRESHOLD):
-      self._phase = TrialPhase.CUED
-      self._cue[0] = 1.0
-      self._standing_gap = gap
-      self._standing_toe = self._toe_x(physics)
-      self._rf.reset(physics, standing=True)
+    self._step_reflex(physics)
     if (self._phase == TrialPhase.SETTLE
         and self._sim_time - self._touchdown_time >= self._settle - 1e-9):
       if self._rf_bar == 0:

@@ -252,6 +252,13 @@ class StepOver(base.StepOverTask):
       if self._xpos[self._trunk_body, 0] >= self._walk_end_x:
         self._finish(records.Outcome.NONE)
       return
+    self._step_reflex(physics)
+    if (self._phase == TrialPhase.SETTLE
+        and self._sim_time - self._touchdown_time >= self._settle - 1e-9):
+      self._finish(self._placement_outcome(physics))
+
+  def _step_reflex(self, physics):
+    """RF's contacts with the obstacle, its reflex swing, and the cue."""
     gap = self.gap(physics)
     # Contacts first: a paw that lands on the obstacle touched it from the air.
     if gap < 0.05 or self._phase in (TrialPhase.REFLEX, TrialPhase.SETTLE):
@@ -264,9 +271,6 @@ class StepOver(base.StepOverTask):
       self._standing_gap = gap
       self._standing_toe = self._toe_x(physics)
       self._rf.reset(physics, standing=True)
-    if (self._phase == TrialPhase.SETTLE
-        and self._sim_time - self._touchdown_time >= self._settle - 1e-9):
-      self._finish(self._placement_outcome(physics))
 
   def _track_reflex_paw(self, physics):
     """The reflex swing from the RF paw itself: its lift-off after the cue (the gap
