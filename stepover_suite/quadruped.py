@@ -26,6 +26,7 @@ added, written to the position servos.
 import functools
 import math
 
+import numba
 import numpy as np
 from dm_control import composer
 from dm_control import mjcf
@@ -258,6 +259,14 @@ class Quadruped(composer.Entity):
     return float(v.geom_xpos[geom, 2]
                  - abs(m[6]) * h[0] - abs(m[7]) * h[1] - abs(m[8]) * h[2])
 
+  def paw_toes_and_heights(self, physics, out=None):
+    """(toe x, lowest corner height) of the four paws, m, in one call (`toe_x` and
+    `paw_height` of each leg); `out`: an optional (2, 4) array to fill."""
+    v = self.indices(physics)
+    out = np.empty((2, len(names.LEGS))) if out is None else out
+    _paw_geometry(v.geom_xpos, v.geom_xmat, v.geom_size, v.paw_geoms, out)
+    return out[0], out[1]
+
   def paw_height_over(self, physics, leg, x0, x1):
     """Lowest height above z = 0 of paw `leg`'s box (its x-z outline) over the span
     x0 <= x <= x1, m; +inf if the paw is not over the span."""
@@ -292,6 +301,16 @@ class Quadruped(composer.Entity):
     """The trunk's z axis in world coordinates (a unit vector; z > 0 when upright)."""
     v = self.indices(physics)
     return v.xmat[v.trunk_body].reshape(3, 3)[:, 2].copy()
+
+
+@numba.njit(cache=True)
+def _paw_geometry(xpos, xmat, size, geoms, out):
+  """Toe x (front face centre) and lowest corner z of each paw box into `out`."""
+  for k in range(geoms.shape[0]):
+    g = geoms[k]
+    out[0, k] = xpos[g, 0] + size[g, 0] * xmat[g, 0]
+    out[1, k] = (xpos[g, 2] - abs(xmat[g, 6]) * size[g, 0] - abs(xmat[g, 7]) * size[g, 1]
+                 - abs(xmat[g, 8]) * size[g, 2])
 
 
 class _Indices:

@@ -142,7 +142,8 @@ class LegRecord(_Record):
       the paw was over the bar, m (NaN if it never was; negative: it touched).
     height_over_bar_m: highest the paw's lowest corner was while over the bar's place,
       m (the memory experiment's step height; the bar may be lowered).
-    swing_height_m: median peak height of the leg's other swings in the trial, m.
+    swing_height_m: median peak height of the leg's other swings within 40 cm of a
+      bar (those that passed over none), m.
     gap_at_swing_m: toe to the bar's near face where the paw lifted off for the swing
       that first carried it over the bar, m (NaN if it was not in the air then).
     lowered: the bar was sunk into the floor during the trial.

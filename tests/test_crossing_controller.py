@@ -114,7 +114,7 @@ def test_a_state_saved_with_other_crossing_params_is_refused(tmp_path):
     ({"windows": ((0.01, 0.05),) * 3}, "windows"),
     ({"short_mu": 0.0}, "short_mu"),
     ({"hind_hold": 1}, "hind_hold"),
-    ({"short_travel": 0.08}, "short_travel"),
+    ({"short_travel": 0.09}, "short_travel"),
 ])
 def test_bad_crossing_params_are_refused(kwargs, match):
   with pytest.raises(ValueError, match=match):

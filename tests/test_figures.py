@@ -43,6 +43,23 @@ def test_each_figure_makes_a_png(tmp_path):
   _png(figures.trial_curve(synthetic.trials(11), str(tmp_path / "5.png"), (0.05, 0.066)))
 
 
+def test_the_four_leg_figures_make_pngs(tmp_path):
+  trials = synthetic.trials(60)
+  _png(figures.four_leg_learning_curves({"cross": trials, "course": trials},
+                                        str(tmp_path / "learning.png")))
+  legs = pd.DataFrame({"leg": ["LH", "RH"] * 10,
+                       "height_over_bar_m": RNG.uniform(0.01, 0.03, 20),
+                       "swing_height_m": RNG.uniform(0.005, 0.007, 20)})
+  _png(figures.memory_step_heights({"memory_after_pause0": legs,
+                                    "memory_before_pause2": legs},
+                                   str(tmp_path / "memory.png")))
+  x = np.linspace(-0.2, 0.2, 50)
+  trace = pd.DataFrame({"leg": np.repeat(["LF", "RF", "LH", "RH"], 50),
+                        "toe_past_bar_m": np.tile(x, 4),
+                        "height_m": np.tile(0.01 * np.exp(-x ** 2 / 0.001), 4)})
+  _png(figures.paw_heights(trace, str(tmp_path / "paws.png")))
+
+
 def test_moving_count_and_jaccard():
   t = synthetic.trials(n=10, repeats=1)
   t["delta"] = [0, 1, 0, -1, 0, 0, 0, 0, 0, 1]

@@ -227,6 +227,20 @@ def test_batches_on_one_pool_give_each_batch_its_own_rows(reference, tmp_path):
   pd.testing.assert_frame_equal(strides, ref_strides)
 
 
+def test_a_four_leg_batch_writes_the_legs_table(tmp_path):
+  out = str(tmp_path / "cross")
+  run.run_batch({"task": "cross_single_ap", "controller": "crossing", "repeats": 2,
+                 "trials": 1, "seed": 7, "base_distance": 0.4}, out, workers=2)
+  legs = pd.read_parquet(os.path.join(out, "legs.parquet"))
+  assert list(legs.columns) == list(experiment.LEG_COLUMNS)
+  # Two repeats, one obstacle trial each (the opening walk has no bar), four legs.
+  assert len(legs) == 2 * 4 and set(legs["trial"]) == {1}
+  assert set(legs["outcome"]) <= {"clean", "collision", "short"}
+  one_leg = str(tmp_path / "one")
+  run.run_batch(dict(FLAGS, repeats=1), one_leg, workers=1)
+  assert not os.path.exists(os.path.join(one_leg, "legs.parquet"))
+
+
 def test_batch_spec_parses_and_refuses_with_what_is_allowed():
   spec = run.BatchSpec("single_ap", trace_cell="9,11", video_trials="5,1")
   assert spec.trace_cell == (9, 11) and spec.video_trials == frozenset({1, 5})

@@ -63,6 +63,10 @@ class Swing(enum.IntEnum):
   SHORT = 2
 
 
+# Plain ints for the per-step path (an enum member lookup costs a function call).
+_ORDINARY, _HIGH, _SHORT = int(Swing.ORDINARY), int(Swing.HIGH), int(Swing.SHORT)
+
+
 @dataclasses.dataclass(frozen=True)
 class CrossingParams:
   """Parameters of the trailing legs (docs/decisions.md, "Memory of the bar").
@@ -188,8 +192,8 @@ class CrossingPolicy(learning.LearningPolicy):
     self.memory = memory_lib.BarMemory()
     self.sightings = memory_lib.Sightings()
     prm = self.crossing_params
-    self._travel = {Swing.ORDINARY: np.full(cpg_lib.NUM_LEGS, prm.ordinary_travel),
-                    Swing.SHORT: np.full(cpg_lib.NUM_LEGS, prm.short_travel)}
+    self._travel = {_ORDINARY: np.full(cpg_lib.NUM_LEGS, prm.ordinary_travel),
+                    _SHORT: np.full(cpg_lib.NUM_LEGS, prm.short_travel)}
     super().__init__(observation_spec, action_spec, control_timestep, params=params,
                      cpg_params=cpg_params, trace=trace)
 
@@ -199,8 +203,8 @@ class CrossingPolicy(learning.LearningPolicy):
     self.memory.reset_learning()
     prm = self.crossing_params
     # Each leg's measured travel per swing kind, m (odometry; starts at the priors).
-    self._travel = {Swing.ORDINARY: np.full(cpg_lib.NUM_LEGS, prm.ordinary_travel),
-                    Swing.SHORT: np.full(cpg_lib.NUM_LEGS, prm.short_travel)}
+    self._travel = {_ORDINARY: np.full(cpg_lib.NUM_LEGS, prm.ordinary_travel),
+                    _SHORT: np.full(cpg_lib.NUM_LEGS, prm.short_travel)}
     super().reset_learning()
 
   def begin_trial(self):
@@ -260,6 +264,10 @@ class CrossingPolicy(learning.LearningPolicy):
     self.memory.crossed(_RF)
 
   def _trailing(self, obs):
+    memory = self.memory
+    if not memory.bars or all(memory.next_bar[leg] >= len(memory.bars)
+                              for leg in TRAILING):
+      return   # nothing remembered, or every trailing leg across every bar
     prm = self.crossing_params
     sole = obs[names.OBS_SOLE_TOUCH]
     fore, back = obs[names.OBS_PAW_FORE_TOUCH], obs[names.OBS_PAW_BACK_TOUCH]
@@ -272,10 +280,10 @@ class CrossingPolicy(learning.LearningPolicy):
       if (state == cpg_lib.REFLEX_LANDING and (sole[leg] > th or not hold)) or (
           state == cpg_lib.REFLEX_DONE):   # placed, or the hold ran out
         self.cpg.place_high_swing(leg)
-        if self._swing[leg] == Swing.HIGH:
+        if self._swing[leg] == _HIGH:
           self._placed_at[leg] = self._time
         state = cpg_lib.REFLEX_IDLE
-      if self._swing[leg] == Swing.HIGH and math.isfinite(self._placed_at[leg]) and (
+      if self._swing[leg] == _HIGH and math.isfinite(self._placed_at[leg]) and (
           self._time - self._placed_at[leg] > prm.settle_window):
         self._end_crossing(leg)
       # Standing: the CPG in stance and the paw loaded (its toe fixed on the floor).
@@ -292,7 +300,7 @@ class CrossingPolicy(learning.LearningPolicy):
         self._measured[leg] = True
         self._measure_travel(leg, toe)
       if self._decided[leg] or state != cpg_lib.REFLEX_IDLE or (
-          self._swing[leg] == Swing.HIGH):
+          self._swing[leg] == _HIGH):
         continue
       gap = self.memory.gap(leg, toe)
       if gap is None:
@@ -306,19 +314,19 @@ class CrossingPolicy(learning.LearningPolicy):
     prm = self.crossing_params
     if gap < -prm.behind:   # the bar well behind the paw's heel: it is past
       self.memory.crossed(leg)
-      return Swing.ORDINARY
+      return _ORDINARY
     low, high = self._window(leg)
-    travels = {Swing.ORDINARY: self._travel[Swing.ORDINARY][leg],
-               Swing.SHORT: self._travel[Swing.SHORT][leg]}
+    travels = {_ORDINARY: self._travel[_ORDINARY][leg],
+               _SHORT: self._travel[_SHORT][leg]}
     now = min(gap - low, high - gap)
-    best, value = Swing.HIGH, now
+    best, value = _HIGH, now
     for kind, travel in travels.items():
       v = _plan_value(gap - travel, low, high, travels, prm.plan_depth - 1)
       if v > value + prm.plan_hysteresis:
         best, value = kind, v
-    if best == Swing.HIGH:
+    if best == _HIGH:
       return self._arm_high(leg, gap)
-    if best == Swing.SHORT:
+    if best == _SHORT:
       self.cpg.arm_high_swing(leg, prm.short_mu, 1.0)
     return best
 
@@ -333,15 +341,15 @@ class CrossingPolicy(learning.LearningPolicy):
                             prm.fore_knee if fore else prm.hind_knee)
     self._leg_lifted[leg] = False
     self._placed_at[leg] = np.nan
-    return Swing.HIGH
+    return _HIGH
 
   def _measure_travel(self, leg, toe):
     """The step from the last decision point to this one (odometry), averaged per
     leg and kind of the swing between (not HIGH), over the swings made with a bar
     ahead (after the fore legs stepped over, the trunk moves on faster)."""
     last = self._lift_x[leg]
-    kind = Swing(self._swing_kind[leg])
-    prior = (self.crossing_params.ordinary_travel if kind == Swing.ORDINARY
+    kind = int(self._swing_kind[leg])
+    prior = (self.crossing_params.ordinary_travel if kind == _ORDINARY
              else self.crossing_params.short_travel)
     pending, self._pending[leg] = self._pending[leg], self.memory.gap(leg, 0.0) is not None
     # One swing's step, not two (a stance missed) nor a slip: within half the prior.
@@ -351,8 +359,8 @@ class CrossingPolicy(learning.LearningPolicy):
       self._travel[kind][leg] += rate * (toe - last - self._travel[kind][leg])
     self._lift_x[leg] = toe
     self._swing_kind[leg] = self._swing[leg]
-    if self._swing[leg] != Swing.HIGH:
-      self._swing[leg] = Swing.ORDINARY   # until this stance decides otherwise
+    if self._swing[leg] != _HIGH:
+      self._swing[leg] = _ORDINARY   # until this stance decides otherwise
 
   def _observe_leg(self, leg, state, sole, fore, back):
     """δ_i from leg `leg`'s touches while a bar is ahead of it (one per bar)."""
@@ -364,7 +372,7 @@ class CrossingPolicy(learning.LearningPolicy):
       self._leg_lifted[leg] = False
     elif not self._leg_lifted[leg]:   # in the air once all its touches read 0
       self._leg_lifted[leg] = sole <= th and fore <= th and back <= th
-    elif self._swing[leg] != Swing.HIGH:
+    elif self._swing[leg] != _HIGH:
       if fore > th:
         self._learn(leg, -1)   # an ordinary or short swing ran into it
     elif fore > th:
@@ -373,7 +381,7 @@ class CrossingPolicy(learning.LearningPolicy):
       self._learn(leg, -1 if self.cpg.u[leg] < 0.0 else +1)
     elif back > th or (sole > th and state == cpg_lib.REFLEX_ACTIVE):
       self._learn(leg, +1)   # its back, or its sole before the swing's end: on the bar
-    if (self._swing[leg] == Swing.HIGH and math.isfinite(self._placed_at[leg])
+    if (self._swing[leg] == _HIGH and math.isfinite(self._placed_at[leg])
         and not swinging and (fore > th or back > th)):
       self._learn(leg, +1)
 
@@ -393,7 +401,7 @@ class CrossingPolicy(learning.LearningPolicy):
   def _end_crossing(self, leg):
     self._leg_rows.append(self._leg_row(leg))
     self.memory.crossed(leg)
-    self._swing[leg] = Swing.ORDINARY
+    self._swing[leg] = _ORDINARY
     self._placed_at[leg] = np.nan
     self._leg_delta[leg] = 0
 
@@ -404,7 +412,7 @@ class CrossingPolicy(learning.LearningPolicy):
     `records.ControllerLegRecord` fields."""
     rows = [dict(r) for r in self._leg_rows]
     for leg in TRAILING:   # a high swing still in its settle window at the trial's end
-      if self._swing[leg] == Swing.HIGH and math.isfinite(self._placed_at[leg]):
+      if self._swing[leg] == _HIGH and math.isfinite(self._placed_at[leg]):
         rows.append(self._leg_row(leg))
     return rows
 
@@ -422,8 +430,8 @@ class CrossingPolicy(learning.LearningPolicy):
         self._placed_at, self._est_gap, self._measured, self._pending]).astype(float)
     state["crossing_time"] = np.array([self._time, *self._stride_x,
                                        float(self._cue_was)])
-    state["crossing_travel"] = np.stack([self._travel[Swing.ORDINARY],
-                                         self._travel[Swing.SHORT], self._lift_x,
+    state["crossing_travel"] = np.stack([self._travel[_ORDINARY],
+                                         self._travel[_SHORT], self._lift_x,
                                          self._swing_kind.astype(float)])
     return state
 
@@ -447,7 +455,7 @@ class CrossingPolicy(learning.LearningPolicy):
     self._measured[:] = legs[6] > 0.5
     self._pending[:] = legs[7] > 0.5
     travel = np.asarray(state["crossing_travel"], dtype=float)
-    self._travel[Swing.ORDINARY][:], self._travel[Swing.SHORT][:] = travel[0], travel[1]
+    self._travel[_ORDINARY][:], self._travel[_SHORT][:] = travel[0], travel[1]
     self._lift_x[:], self._swing_kind[:] = travel[2], travel[3].astype(int)
     t = np.asarray(state["crossing_time"], dtype=float)
     self._time, self._stride_x, self._cue_was = float(t[0]), [float(t[1]),

@@ -18,11 +18,42 @@ The IR array cannot see under the trunk, so the trailing legs step over from a m
   touches.
 """
 
+import math
+
+import numba
 import numpy as np
 
 from stepover_suite import body_schema
 
 NUM_LEGS = body_schema.NUM_LEGS
+# The body schema as one vector for the kernel: hip x, shank x, shank z, paw tilt.
+_SCHEMA = np.concatenate([body_schema.HIP_X, body_schema.SHANK[:, 0],
+                          body_schema.SHANK[:, 1], body_schema.PAW_TILT])
+
+
+@numba.njit(cache=True)
+def _odometry_step(hip, knee, sole, th, schema, thigh, centre_z, half_length, toe,
+                   sole_x, stance, fresh):
+  """`body_schema.paw_x` of each leg into toe/sole_x and the stance paws' mean
+  backward motion since the last step (0 if none or `fresh`), in one call (hot path;
+  the same arithmetic as `body_schema.paw_x`)."""
+  total, count = 0.0, 0
+  for i in range(4):
+    a = hip[i]
+    b = a + knee[i]
+    c = b + schema[12 + i]
+    x = schema[i] + thigh * math.sin(a)
+    x = x + schema[4 + i] * math.cos(b) - schema[8 + i] * math.sin(b)
+    sin_c = math.sin(c)
+    new_sole = x - 2.0 * centre_z * sin_c
+    toe[i] = x - centre_z * sin_c + half_length * math.cos(c)
+    now = sole[i] > th
+    if not fresh and now and stance[i]:
+      total += new_sole - sole_x[i]
+      count += 1
+    sole_x[i] = new_sole
+    stance[i] = now
+  return total / count if count else 0.0
 
 
 class Odometry:
@@ -46,16 +77,13 @@ class Odometry:
 
   def update(self, hip, knee, sole):
     """One control step: hip and knee readings (rad), sole loads (N)."""
-    toe, sole_x = body_schema.paw_x(hip, knee)
-    stance = np.asarray(sole) > self._th
-    if not self._fresh:
-      both = stance & self._stance
-      if both.any():
-        self.x -= self.gain * float(np.mean(sole_x[both] - self._sole_x[both]))
+    moved = _odometry_step(
+        np.asarray(hip, dtype=float), np.asarray(knee, dtype=float),
+        np.asarray(sole, dtype=float), self._th, _SCHEMA, body_schema.THIGH,
+        body_schema.PAW_CENTRE_Z, body_schema.PAW_HALF_LENGTH, self.toe, self._sole_x,
+        self._stance, self._fresh)
+    self.x -= self.gain * moved
     self._fresh = False
-    self.toe[:] = toe
-    self._sole_x[:] = sole_x
-    self._stance[:] = stance
 
   def toe_world(self, leg):
     """Toe `leg`'s x in the odometric frame, m."""
@@ -95,6 +123,10 @@ class Sightings:
     pitch = body_schema.IR_PITCH[self.beams]
     self._sin, self._tan = np.sin(pitch), np.tan(pitch)
     self._ahead = body_schema.IR_MOUNT_X + body_schema.IR_HIT_DISTANCES[self.beams]
+    # Plain floats for the per-step loop (a few beams: cheaper than numpy there).
+    self._beam_list = [int(b) for b in self.beams]
+    self._geometry = [(float(a), float(si), float(ta)) for a, si, ta in
+                      zip(self._ahead, self._sin, self._tan)]
     self._last = None
     self.seen = []   # (time s, near face x m, beam)
 
@@ -104,13 +136,15 @@ class Sightings:
 
   def update(self, ranges, x, time):
     """One control step: the IR readings (m), the odometric trunk x (m), time (s)."""
-    r = np.asarray(ranges, dtype=float)[self.beams]
-    if self._last is not None:
-      rise = r - self._last
-      for k in np.flatnonzero((rise >= self.jump) & (rise <= self.max_jump)):
-        height = rise[k] * self._sin[k]
-        far = self._ahead[k] - height / self._tan[k]
-        self.seen.append((time, x + far - self.depth, int(self.beams[k])))
+    r = [float(ranges[b]) for b in self._beam_list]
+    last = self._last
+    if last is not None:
+      for k, (now, before) in enumerate(zip(r, last)):
+        rise = now - before
+        if self.jump <= rise <= self.max_jump:
+          ahead, sin_k, tan_k = self._geometry[k]
+          far = ahead - rise * sin_k / tan_k
+          self.seen.append((time, x + far - self.depth, self._beam_list[k]))
     self._last = r
     if self.seen and (time - self.seen[0][0] > self.lifetime
                       or len(self.seen) > self.MAX):
@@ -131,13 +165,13 @@ class Sightings:
     if self.seen:
       seen[:len(self.seen)] = np.array(self.seen[-self.MAX:], dtype=float)
     last = np.full(self.beams.size, np.nan) if self._last is None else self._last
-    return {"sightings": seen, "sightings_last": np.asarray(last, dtype=float).copy()}
+    return {"sightings": seen, "sightings_last": np.array(last, dtype=float)}
 
   def load_state_dict(self, state):
     seen = np.asarray(state["sightings"], dtype=float)
     self.seen = [(float(t), float(x), int(b)) for t, x, b in seen if np.isfinite(t)]
     last = np.asarray(state["sightings_last"], dtype=float)
-    self._last = None if not np.all(np.isfinite(last)) else last.copy()
+    self._last = None if not np.all(np.isfinite(last)) else [float(v) for v in last]
 
 
 class BarMemory:

@@ -44,6 +44,8 @@ TrialPhase = stepover_lib.TrialPhase
 # beams (8-30 cm ahead) have seen it for several strides; no cue has risen (d_trig 9.3).
 BEFORE_FORE_GAP = 0.15
 MAX_PAUSE = 60.0          # s
+_REGION = 0.40            # m: paws this close to a bar are tracked (lift-offs, peaks)
+_NEAR = 0.08              # m: a paw this close to a bar's x span may touch it (or its shank)
 _STRIDES_AFTER = 2        # LF lift-offs after all paws are past: one whole stride
 
 
@@ -152,12 +154,14 @@ class Crossing(stepover_lib.StepOver):
     self._swing_peak = np.zeros(n_legs)          # of the current swing
     self._swing_over = np.zeros(n_legs, bool)    # the current swing passed a bar's place
     self._swing_peaks = [[] for _ in range(n_legs)]   # of swings over no bar
-    for paw in self._paws:
-      paw.reset(physics, standing=None)
     self._all_past_liftoffs = None
     self._lowered_at = None
     self._pause_obs[:] = 0.0
     self._paw_len = self._walker.paw_length(physics, 0)
+    views = self._walker.indices(physics)
+    self._sensordata, self._sole_adr = views.sensordata, views.sole_adr
+    self._paw_buffer = np.empty((2, len(names.LEGS)))
+    self._active = False
 
   # -- Per step ----------------------------------------------------------------------
 
@@ -207,48 +211,73 @@ class Crossing(stepover_lib.StepOver):
 
   def _update_legs(self, physics):
     """Contacts with the bars, the paws over them, past them, and swing peaks."""
-    contact = physics.data.contact
-    if contact.geom.shape[0]:
-      g = contact.geom
-      bar0, bar1 = self._geom_bar[g[:, 0]], self._geom_bar[g[:, 1]]
-      hits = np.flatnonzero((bar0 >= 0) | (bar1 >= 0))
-      for h in hits:
-        a, b = g[h]
-        bar = bar0[h] if bar0[h] >= 0 else bar1[h]
-        other = b if bar0[h] >= 0 else a
-        leg = self._geom_leg[other]
-        if leg >= 0 and bar < len(self._bars) and self._leg_contact[bar, leg] is None:
-          self._leg_contact[bar, leg] = self._region(physics, leg, other,
-                                                     contact.pos[h])
     walker = self._walker
+    toes, heights = walker.paw_toes_and_heights(physics, self._paw_buffer)
+    # Far from every bar (the approach's start, the walk on after the last) nothing
+    # is recorded: the paws' trackers start afresh on entering the region.
+    lo, hi = float(toes.min()), float(toes.max())
+    active = any(hi >= bar["x"] - _REGION and lo <= bar["x"] + _REGION
+                 for bar in self._bars)
+    if not active:
+      self._active = False
+      if self._all_past_liftoffs is None and self._past.all():
+        self._all_past_liftoffs = len(self._strides)
+      return
+    if not self._active:
+      self._active = True
+      for paw in self._paws:
+        paw.reset(physics, standing=None)
+      self._swing_peak[:] = 0.0
+      self._swing_over[:] = True   # a swing under way when entering is not counted
+    heels = toes - self._paw_len
+    # Only a paw near a bar can touch it: the contact list is read then only.
+    near = [k for k, bar in enumerate(self._bars)
+            if hi >= bar["x"] - _NEAR and lo - self._paw_len <= bar["x"] + _NEAR]
+    if near and self._mjdata.ncon:
+      self._check_bar_contacts(physics)
+    peaks = self._swing_peak
     for leg, paw in enumerate(self._paws):
       event = paw.update()
-      height = walker.paw_height(physics, leg)
-      toe = walker.toe_x(physics, leg)
-      heel = toe - self._paw_len
       if event == base.PawEvent.LIFTOFF:
-        self._swing_peak[leg], self._swing_over[leg] = 0.0, False
+        peaks[leg], self._swing_over[leg] = 0.0, False
       elif event == base.PawEvent.TOUCHDOWN and not self._swing_over[leg]:
-        self._swing_peaks[leg].append(self._swing_peak[leg])
-      if not paw.standing:
-        self._swing_peak[leg] = max(self._swing_peak[leg], height)
-      loaded = walker.sole_load(physics, leg) > base.TOUCH_THRESHOLD
-      for k, bar in enumerate(self._bars):
-        far = bar["x"] + bar["depth"]
-        if toe >= bar["x"] and heel <= far:
+        self._swing_peaks[leg].append(peaks[leg])
+      if not paw.standing and heights[leg] > peaks[leg]:
+        peaks[leg] = heights[leg]
+    if not near:
+      return
+    loaded = self._sensordata[self._sole_adr] > base.TOUCH_THRESHOLD
+    for k in near:
+      bar = self._bars[k]
+      x, far = bar["x"], bar["x"] + bar["depth"]
+      for leg in range(len(names.LEGS)):
+        if toes[leg] >= x and heels[leg] <= far:
+          paw = self._paws[leg]
           if not self._over[k, leg]:
             self._over[k, leg] = True
             if not paw.standing and paw.air_start is not None:
-              self._gap_at_swing[k, leg] = bar["x"] - paw.air_start[1]
+              self._gap_at_swing[k, leg] = x - paw.air_start[1]
           self._swing_over[leg] = True
-          low = self._walker.paw_height_over(physics, leg, bar["x"], far)
+          low = walker.paw_height_over(physics, leg, x, far)
           if math.isfinite(low):
             self._min_height[k, leg] = min(self._min_height[k, leg], low)
             self._max_height[k, leg] = max(self._max_height[k, leg], low)
-        if not self._past[k, leg] and loaded and heel > far:
+        if not self._past[k, leg] and loaded[leg] and heels[leg] > far:
           self._past[k, leg] = True
     if self._all_past_liftoffs is None and self._past.all():
       self._all_past_liftoffs = len(self._strides)
+
+  def _check_bar_contacts(self, physics):
+    contact = physics.data.contact
+    g = contact.geom
+    bar0, bar1 = self._geom_bar[g[:, 0]], self._geom_bar[g[:, 1]]
+    for h in np.flatnonzero((bar0 >= 0) | (bar1 >= 0)):
+      a, b = g[h]
+      bar = bar0[h] if bar0[h] >= 0 else bar1[h]
+      other = b if bar0[h] >= 0 else a
+      leg = self._geom_leg[other]
+      if leg >= 0 and bar < len(self._bars) and self._leg_contact[bar, leg] is None:
+        self._leg_contact[bar, leg] = self._region(physics, leg, other, contact.pos[h])
 
   def _region(self, physics, leg, geom, pos):
     """Where leg `leg`'s geom `geom` touched a bar: the paw's sides or the limb."""

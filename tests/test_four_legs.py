@@ -1,0 +1,39 @@
+"""The four-leg experiments runner: its runs, FOUR_LEGS.md and figures at a tiny scale."""
+
+import os
+import subprocess
+import sys
+
+import pytest
+
+pytest.importorskip("matplotlib")
+
+from stepover_suite import four_legs  # pylint: disable=g-import-not-at-top
+
+
+def test_the_experiments_cover_every_task_and_memory_condition():
+  names = [e.name for e in four_legs.experiments(3, 70)]
+  assert {"cross_random_psl_n6", "cross_random_psl_n10000", "course"} <= set(names)
+  assert set(four_legs.MEMORY_CONDITIONS) <= set(names)
+  specs = {e.name: e.spec for e in four_legs.experiments(3, 70)}
+  assert specs["cross_random_psl_n6"].trials == 200
+  assert specs["memory_after_pause10"].task_options == "lower=after_fore,pause=10"
+  assert specs["memory_before_pause2"].task_options == "lower=before_fore,pause=2"
+  assert specs["baseline_learning_cross_random_psl_n6"].controller == "learning"
+  assert all(s.controller == "crossing" for n, s in specs.items()
+             if not n.startswith("baseline"))
+
+
+def test_a_tiny_run_writes_the_report_and_figures(tmp_path):
+  out = str(tmp_path / "fl")
+  done = subprocess.run(
+      [sys.executable, "-m", "stepover_suite.four_legs", f"--output_dir={out}",
+       "--workers=2", "--repeats=1", "--scale=0.01", "--media=false"],
+      capture_output=True, text=True, timeout=600, check=False)
+  assert done.returncode == 0, done.stderr[-2000:]
+  report = open(os.path.join(out, "FOUR_LEGS.md")).read()
+  for name in ("cross_random_psl_n6", "course", "memory_after_pause10",
+               "memory_before_pause2"):
+    assert f"| {name} |" in report
+  for png in ("four_legs_learning.png", "four_legs_memory.png"):
+    assert os.path.getsize(os.path.join(out, "figures", png)) > 1000
