@@ -142,6 +142,25 @@ def _sampler(kind, seed, number, n_dims):
                                       warn_independent_sampling=False)
 
 
+def repair_journal(path):
+  """Makes a journal left by a killed search readable again: drops a last record cut
+  short by the kill (a line without its newline: optuna refuses the whole file once
+  anything follows it) and a lock the dead writer still held. Returns what it did."""
+  done = []
+  lock = path + ".lock"
+  if os.path.lexists(lock):
+    os.remove(lock)
+    done.append("removed a stale lock")
+  if os.path.exists(path):
+    with open(path, "rb+") as f:
+      data = f.read()
+      if data and not data.endswith(b"\n"):
+        keep = data.rfind(b"\n") + 1
+        f.truncate(keep)
+        done.append(f"dropped a cut record of {len(data) - keep} bytes")
+  return done
+
+
 class Search:
   """An ask-and-tell search whose state lives in its journal file."""
 
@@ -158,8 +177,10 @@ class Search:
     self.seeds, self.sampler, self.seed = tuple(seeds), sampler, int(seed)
     self.scale = scale
     self.resumed_at = None   # evaluations done when `run` started
+    journal = os.path.join(output_dir, "study.journal")
+    repair_journal(journal)   # only this process writes it: a lock or a cut line is stale
     storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(
-        os.path.join(output_dir, "study.journal")))
+        journal))
     self.study = optuna.create_study(study_name="search", storage=storage,
                                      direction="minimize", load_if_exists=True)
     self._optuna = optuna

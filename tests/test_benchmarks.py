@@ -38,3 +38,31 @@ def test_perception_benchmark_sees_the_bar_after_one_walk():
   assert result.returncode == 0, result.stdout + result.stderr[-2000:]
   row = [l for l in result.stdout.splitlines() if l.startswith("default")][0]
   assert row.endswith("ok") and "PASS" in result.stdout
+
+
+def _script(name, *args, timeout=300):
+  result = subprocess.run([sys.executable, os.path.join(_ROOT, "benchmarks", name),
+                           *args], capture_output=True, text=True, timeout=timeout)
+  assert result.returncode == 0, result.stdout + result.stderr[-2000:]
+  return result.stdout
+
+
+def test_high_swing_benchmark_finds_a_clean_window_for_a_hind_leg():
+  out = _script("high_swing.py", "--legs=LH", "--mus=625", "--knees=3", "--holds=0",
+                "--step=0.01", "--max_gap=0.05")
+  row = [l for l in out.splitlines() if l.startswith("LH")][0]
+  assert "o" in row.split()[-3] and "window none" not in row
+
+
+def test_odometry_benchmark_reads_the_trunk_travel_within_two_percent():
+  out = _script("odometry.py", "--seeds=60", "--distance=0.6")
+  gained = [float(l.split()[3]) for l in out.splitlines()
+            if l.split() and l.split()[0] in ("default", "fast", "slow")]
+  assert len(gained) == 3 and all(abs(g - 1) < 0.02 for g in gained)
+
+
+def test_crossing_cost_benchmark_prints_a_ratio_per_four_leg_task():
+  out = _script("crossing_cost.py", "--trials=1", "--rounds=1", timeout=600)
+  for task in ("cross_random_psl_n6", "course", "memory_removed"):
+    assert any(l.startswith(task) for l in out.splitlines())
+  assert "worst four-leg ratio" in out

@@ -120,3 +120,15 @@ def test_an_existing_search_is_resumed_only_with_its_own_flags(uninterrupted):
     search.run_search(uninterrupted, SPACE, WEIGHTS, 4, [1], quick=True)
   with pytest.raises(app.UsageError, match="other flags.*evaluations"):
     search.run_search(uninterrupted, SPACE, WEIGHTS, 6, [1], quick=True, resume=True)
+
+
+def test_a_journal_cut_by_a_kill_is_repaired_on_resume(tmp_path):
+  path = str(tmp_path / "study.journal")
+  with open(path, "wb") as f:
+    f.write(b'{"op_code":0}\n{"op_code":1}\n{"op_code":5,"tri')
+  os.symlink(path, path + ".lock")
+  done = search.repair_journal(path)
+  assert open(path, "rb").read() == b'{"op_code":0}\n{"op_code":1}\n'
+  assert not os.path.lexists(path + ".lock")
+  assert len(done) == 2
+  assert search.repair_journal(path) == []   # a whole journal is left alone
