@@ -106,6 +106,10 @@ def crossing_summary(run_dir, last=LAST):
            "all_clean": float((block["outcome"] == "clean").mean())}
     if legs is not None:
       lb = legs[(legs["repeat"] == repeat) & legs["trial"].isin(block["trial"])]
+      per_bar = lb.groupby(["trial", "bar"])["outcome"].apply(
+          lambda o: bool((o == "clean").all()))
+      row["bars_clean"] = float(per_bar.mean()) if len(per_bar) else float("nan")
+      row["timeouts"] = int((block["outcome"] == "timeout").sum())
       for leg in names.LEGS:
         row[leg] = float((lb.loc[lb["leg"] == leg, "outcome"] == "clean").mean())
     rows.append(row)
@@ -130,8 +134,8 @@ def report(output_dir):
            "Made by `python -m stepover_suite.four_legs`; every figure below is "
            "computed from the tables in this directory.", ""]
   lines += ["## All four legs clean, last 50 trials", "",
-            "| experiment | repeats | all four clean | LF | RF | LH | RH |",
-            "|---|---|---|---|---|---|---|"]
+            "| experiment | repeats | all four clean | bars with all four clean | LF | "
+            "RF | LH | RH | time-outs |", "|---|---|---|---|---|---|---|---|---|"]
   curves = {}
   for name in list(TRIALS) + ["baseline_learning_cross_random_psl_n6"]:
     run_dir = os.path.join(output_dir, name)
@@ -141,11 +145,15 @@ def report(output_dir):
     mean, lo, hi = tables.bootstrap_ci(s["all_clean"].to_numpy())
     per_leg = " | ".join(f"{100 * s[leg].mean():.0f}%" for leg in names.LEGS)
     lines.append(f"| {name} | {len(s)} | {100 * mean:.1f}% [{100 * lo:.0f}, "
-                 f"{100 * hi:.0f}] | {per_leg} |")
+                 f"{100 * hi:.0f}] | {100 * s['bars_clean'].mean():.1f}% | {per_leg} | "
+                 f"{int(s['timeouts'].sum())} |")
     curves[name] = _obstacle_trials(run_dir)
-  lines += ["", "Brackets: a bootstrap 95% interval over repeats. Per leg: the share "
-            "of (trial, bar) pairs in the block where that leg never touched the bar.",
-            ""]
+  lines += ["", "All four clean: the trial's outcome (every leg clean at every bar), "
+            "per repeat, mean and a bootstrap 95% interval over repeats. Bars with all "
+            "four clean: the share of (trial, bar) pairs where no leg touched the bar "
+            "(a course has 5 bars per trial). Per leg: the share of (trial, bar) pairs "
+            "where that leg never touched the bar. Time-outs: trials of the block cut "
+            "by the time limit.", ""]
   if curves:
     figures.four_leg_learning_curves(curves, os.path.join(figs,
                                                           "four_legs_learning.png"))

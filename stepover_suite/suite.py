@@ -262,6 +262,10 @@ for _order in ("rising", "falling"):
 
 COURSE_BARS = 5              # bars of `course`
 COURSE_SPACING = (0.6, 1.0)  # m between successive bars' near faces
+# s: 5 bars up to 1 m apart, at the slowest adapted stride (≈ 2.3 cm/s), in the limit
+# of a one-bar trial each; 120 s cut 83 of 150 courses short (docs/decisions.md,
+# "Four legs: results").
+_COURSE_TIME_LIMIT = 300.0
 
 
 def crossing_environment(schedule, random=None, base_distance=2.0, noise=True,
@@ -290,7 +294,8 @@ _CROSS_DOC = _COMMON_DOC + """    {extra}
 """
 
 
-def _register_crossing(name, tags, build, num_trials_doc, extra="", **fixed):
+def _register_crossing(name, tags, build, num_trials_doc, extra="",
+                       default_time_limit=_TRIAL_TIME_LIMIT, **fixed):
   """Registers a four-leg task whose schedule is `build(n, height, rng)`."""
   memory = name == "memory_removed"
 
@@ -298,7 +303,8 @@ def _register_crossing(name, tags, build, num_trials_doc, extra="", **fixed):
               obstacle_height=schedules.PAPER_HEIGHT, noise=True,
               d_trig=stepover_lib.DEFAULT_D_TRIG,
               physics_timestep=base.DEFAULT_PHYSICS_TIMESTEP,
-              control_timestep=base.DEFAULT_CONTROL_TIMESTEP, time_limit=_TRIAL_TIME_LIMIT,
+              control_timestep=base.DEFAULT_CONTROL_TIMESTEP,
+              time_limit=default_time_limit,
               environment_kwargs=None, nominal_stride=None,
               start_jitter=stepover_lib.DEFAULT_START_JITTER, oracle=False,
               lower=crossing_lib.Lower.AFTER_FORE, pause=0.0):
@@ -343,7 +349,7 @@ def _course(n, h, rng):
 
 _register_crossing("course", ("four_legs",), _course,
                    "courses after the opening walk (50).", num_bars=COURSE_BARS,
-                   spacing=COURSE_SPACING)
+                   spacing=COURSE_SPACING, default_time_limit=_COURSE_TIME_LIMIT)
 
 
 def _memory(n, h, rng):

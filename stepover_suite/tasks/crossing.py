@@ -47,6 +47,7 @@ MAX_PAUSE = 60.0          # s
 _REGION = 0.40            # m: paws this close to a bar are tracked (lift-offs, peaks)
 _NEAR = 0.08              # m: a paw this close to a bar's x span may touch it (or its shank)
 _STRIDES_AFTER = 2        # LF lift-offs after all paws are past: one whole stride
+_LIFTOFF, _TOUCHDOWN = base.PawEvent.LIFTOFF, base.PawEvent.TOUCHDOWN
 
 
 class Lower(str, enum.Enum):
@@ -162,6 +163,9 @@ class Crossing(stepover_lib.StepOver):
     self._sensordata, self._sole_adr = views.sensordata, views.sole_adr
     self._paw_buffer = np.empty((2, len(names.LEGS)))
     self._active = False
+    self._bar_x = [float(b["x"]) for b in self._bars]
+    self._bar_far = [float(b["x"] + b["depth"]) for b in self._bars]
+    self._sole_adr = [int(a) for a in self._sole_adr]
 
   # -- Per step ----------------------------------------------------------------------
 
@@ -212,13 +216,13 @@ class Crossing(stepover_lib.StepOver):
   def _update_legs(self, physics):
     """Contacts with the bars, the paws over them, past them, and swing peaks."""
     walker = self._walker
-    toes, heights = walker.paw_toes_and_heights(physics, self._paw_buffer)
+    toes_a, heights_a = walker.paw_toes_and_heights(physics, self._paw_buffer)
+    toes, heights = toes_a.tolist(), heights_a.tolist()   # floats: cheaper per leg
+    lo, hi = min(toes), max(toes)
+    bar_x = self._bar_x
     # Far from every bar (the approach's start, the walk on after the last) nothing
     # is recorded: the paws' trackers start afresh on entering the region.
-    lo, hi = float(toes.min()), float(toes.max())
-    active = any(hi >= bar["x"] - _REGION and lo <= bar["x"] + _REGION
-                 for bar in self._bars)
-    if not active:
+    if not any(hi >= x - _REGION and lo <= x + _REGION for x in bar_x):
       self._active = False
       if self._all_past_liftoffs is None and self._past.all():
         self._all_past_liftoffs = len(self._strides)
@@ -229,40 +233,42 @@ class Crossing(stepover_lib.StepOver):
         paw.reset(physics, standing=None)
       self._swing_peak[:] = 0.0
       self._swing_over[:] = True   # a swing under way when entering is not counted
-    heels = toes - self._paw_len
-    # Only a paw near a bar can touch it: the contact list is read then only.
-    near = [k for k, bar in enumerate(self._bars)
-            if hi >= bar["x"] - _NEAR and lo - self._paw_len <= bar["x"] + _NEAR]
+    paw_len = self._paw_len
+    near = [k for k, x in enumerate(bar_x)
+            if hi >= x - _NEAR and lo - paw_len <= x + _NEAR]
     if near and self._mjdata.ncon:
       self._check_bar_contacts(physics)
-    peaks = self._swing_peak
-    for leg, paw in enumerate(self._paws):
+    peaks, over_now, paws = self._swing_peak, self._swing_over, self._paws
+    for leg in range(4):
+      paw = paws[leg]
       event = paw.update()
-      if event == base.PawEvent.LIFTOFF:
-        peaks[leg], self._swing_over[leg] = 0.0, False
-      elif event == base.PawEvent.TOUCHDOWN and not self._swing_over[leg]:
+      if event == _LIFTOFF:
+        peaks[leg], over_now[leg] = 0.0, False
+      elif event == _TOUCHDOWN and not over_now[leg]:
         self._swing_peaks[leg].append(peaks[leg])
       if not paw.standing and heights[leg] > peaks[leg]:
         peaks[leg] = heights[leg]
     if not near:
       return
-    loaded = self._sensordata[self._sole_adr] > base.TOUCH_THRESHOLD
+    sole = self._sensordata
     for k in near:
-      bar = self._bars[k]
-      x, far = bar["x"], bar["x"] + bar["depth"]
-      for leg in range(len(names.LEGS)):
-        if toes[leg] >= x and heels[leg] <= far:
-          paw = self._paws[leg]
+      x, far = bar_x[k], self._bar_far[k]
+      for leg in range(4):
+        toe = toes[leg]
+        heel = toe - paw_len
+        if toe >= x and heel <= far:
+          paw = paws[leg]
           if not self._over[k, leg]:
             self._over[k, leg] = True
             if not paw.standing and paw.air_start is not None:
               self._gap_at_swing[k, leg] = x - paw.air_start[1]
-          self._swing_over[leg] = True
+          over_now[leg] = True
           low = walker.paw_height_over(physics, leg, x, far)
           if math.isfinite(low):
             self._min_height[k, leg] = min(self._min_height[k, leg], low)
             self._max_height[k, leg] = max(self._max_height[k, leg], low)
-        if not self._past[k, leg] and loaded[leg] and heels[leg] > far:
+        if (heel > far and not self._past[k, leg]
+            and sole[self._sole_adr[leg]] > base.TOUCH_THRESHOLD):
           self._past[k, leg] = True
     if self._all_past_liftoffs is None and self._past.all():
       self._all_past_liftoffs = len(self._strides)
