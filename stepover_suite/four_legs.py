@@ -33,19 +33,6 @@ from stepover_suite import batch as run_lib
 from stepover_suite import constants as names
 from stepover_suite import tables
 
-_OUT = flags.DEFINE_string("output_dir", None, "Where everything goes.")
-_WORKERS = flags.DEFINE_integer("workers", os.cpu_count() or 1, "Parallel repeats.",
-                                lower_bound=1)
-_REPEATS = flags.DEFINE_integer("repeats", 3, "Repeats of every experiment.",
-                                lower_bound=1)
-_SEED = flags.DEFINE_integer("seed", 70, "Root seed (70: no parameter was chosen on "
-                             "it).", lower_bound=0)
-_MEDIA = flags.DEFINE_bool("media", True, "Also the paw-height figure and the mp4s.")
-_REPORT_ONLY = flags.DEFINE_bool("report_only", False, "Only (re)write the report.")
-_SCALE = flags.DEFINE_float("scale", 1.0, "Fraction of every experiment's trials (a "
-                            "quick look; the report says so).", lower_bound=0.001,
-                            upper_bound=1.0)
-
 BASE_DISTANCE = 1.0355   # m: the reproduce's start, 2 m − 13 nominal strides
 BASELINE_TRIALS = 50
 TRIALS = {"cross_random_psl_n6": 200, "cross_random_psl_n10000": 200, "course": 50}
@@ -186,21 +173,38 @@ def report(output_dir):
   return "\n".join(lines)
 
 
+def _define_flags():
+  """The command line's flags (defined only when run as a program: the module is
+  also imported beside `reproduce`, whose flags share names)."""
+  flags.DEFINE_string("output_dir", None, "Where everything goes.")
+  flags.DEFINE_integer("workers", os.cpu_count() or 1, "Parallel repeats.",
+                       lower_bound=1)
+  flags.DEFINE_integer("repeats", 3, "Repeats of every experiment.", lower_bound=1)
+  flags.DEFINE_integer("seed", 70, "Root seed (70: no parameter was chosen on it).",
+                       lower_bound=0)
+  flags.DEFINE_bool("media", True, "Also the paw-height figure and the mp4s.")
+  flags.DEFINE_bool("report_only", False, "Only (re)write the report.")
+  flags.DEFINE_float("scale", 1.0, "Fraction of every experiment's trials (a quick "
+                     "look).", lower_bound=0.001, upper_bound=1.0)
+
+
 def main(argv):
   del argv
-  if not _OUT.value:
+  f = flags.FLAGS
+  if not f.output_dir:
     raise app.UsageError("--output_dir is required.")
-  out = _OUT.value
-  if not _REPORT_ONLY.value:
+  out = f.output_dir
+  if not f.report_only:
     batches = [(e.spec, os.path.join(out, e.name))
-               for e in experiments(_REPEATS.value, _SEED.value, _SCALE.value)]
+               for e in experiments(f.repeats, f.seed, f.scale)]
     resume = any(tables.is_run_dir(d) for _, d in batches)
-    run_lib.run_batches(batches, resume=resume, workers=_WORKERS.value)
-    if _MEDIA.value:
+    run_lib.run_batches(batches, resume=resume, workers=f.workers)
+    if f.media:
       from stepover_suite import crossing_media   # pylint: disable=import-outside-toplevel
-      crossing_media.make(out, seed=_SEED.value)
+      crossing_media.make(out, seed=f.seed)
   print(report(out))
 
 
 if __name__ == "__main__":
+  _define_flags()
   app.run(main)

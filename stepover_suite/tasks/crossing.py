@@ -23,8 +23,9 @@ Per leg and bar the task records (`records.LegRecord`, `leg_records()`): the out
 it; short: not past it when the trial ended), the clearance (the least height of the
 paw's lowest corner above the bar's top while the paw was over the bar, m), the peak
 height of the paw over the bar's place (lowered or not) and the median peak of the
-leg's other swings. The trial's outcome is clean only if every leg is clean at every
-bar.
+leg's other swings within 40 cm of a bar (paws are tracked only there: the per-step
+cost, docs/decisions.md "The per-step path"). The trial's outcome is clean only if
+every leg is clean at every bar.
 """
 
 import enum
