@@ -31,7 +31,7 @@ DEFAULT_DEPTH = 0.003
 DEFAULT_WIDTH = 0.08
 RIGHT_TRACK_Y = -0.075
 FULL_WIDTH = 0.30      # m: across both tracks (|y| = 7.5 cm) and the paws' width
-# A lowered bar's top is this far below the floor, m (docs/decisions.md, "Memory").
+# A lowered bar's top is this far below the floor, m: no paw or beam reaches it.
 _LOWERED_DEPTH = 0.002
 # Where an absent obstacle is parked: beyond the floor's end, out of every beam.
 _PARKED_X = 100.0

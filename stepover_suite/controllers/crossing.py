@@ -3,23 +3,25 @@ trailing ones (docs/model.md, "Four legs"; docs/decisions.md, "Memory of the bar
 
 - The right fore leg approaches and steps over as in the paper (`LearningPolicy`:
   the cue arms its reflex; the learned approach sets the gap).
-- When its reflex swing begins, the bar enters the memory (`memory.BarMemory`): its
-  near face `reflex_gap` ahead of the standing right fore toe, in the odometric frame
-  of `memory.Odometry` (hip and knee readings). From then on each trailing leg (LF, LH, RH) estimates its gap
-  to the bar at each stance, from its toe's place in that frame plus its bias b_i:
-  - gap ≤ `max_gap` (fore or hind): its next swing is a high one
-    (`CPG.arm_high_swing`: μ and knee flexion of the leg's kind; a fore leg's hip is
-    then held until the paw is placed, a hind leg's runs on); the leg has crossed;
-  - else, if an ordinary stride would leave the next stance closer than `min_gap`:
-    a short swing (μ `short_mu`, ordinary knee) when it lands at least `min_gap`
-    before the bar (it travels `short_travel`), else a high swing;
-  - the bar already behind the heel: crossed.
-- Each trailing leg learns its bias from its own touches (δ_i, at most one per bar):
-  a fore-side touch in an ordinary or short swing, or in the rising half of its high
-  swing (the hip behind its centre), −1 (the bar was nearer than it thought); a
-  fore-side touch in the falling half, a back touch, a sole touch before the swing's
-  end, or a fore or back touch within `settle_window` after it, +1 (farther);
-  b_i += `bias_step` · δ_i.
+- When its reflex swing begins, the bar enters the memory (`memory.BarMemory`): where
+  the IR beams last saw it (`memory.Sightings`), or with no sighting `reflex_gap`
+  ahead of the standing right fore toe, in the odometric frame of `memory.Odometry`
+  (hip and knee readings).
+- From then on each trailing leg (LF, LH, RH) estimates its gap to the bar at each
+  stance's first loaded step, from its toe's place in that frame plus its bias b_i,
+  and chooses its next swing: a high one if the gap lies in its window (`windows`;
+  `CPG.arm_high_swing` with the μ and knee flexion of its kind, a fore leg's hip then
+  held until the paw is placed, a hind leg's running on), else the ordinary or short
+  step (μ `short_mu`, ordinary knee) whose landing leaves the largest margin in the
+  window within `plan_depth` steps, from its own measured step travels. After its
+  high swing, or with the bar estimated `behind` its toe, the leg has crossed.
+- δ_i from each trailing leg's own touches (at most one per bar): a fore-side touch
+  in an ordinary or short swing, or in the rising half of its high swing (the hip
+  behind its centre), −1 (the bar was nearer than it thought); a fore-side touch in
+  the falling half, a back touch, a sole touch before the swing's end, or a fore or
+  back touch within `settle_window` after it, +1 (farther). It is recorded; b_i +=
+  `bias_step` · δ_i, with `bias_step` 0 by default (docs/decisions.md, "The trailing
+  legs' learning signal").
 - While the `pause` observation is 1 the controller stands: the CPG and the learner
   are not stepped and the last joint targets are held; the odometry goes on.
 - With several bars (`course`) the reflex is re-armed for the next bar once the cue
@@ -78,7 +80,7 @@ class CrossingParams:
       placed (else it runs on at once).
     windows: per leg (LF, RF, LH, RH; RF's is unused, its step-over is the reflex),
       the (low, high) gaps from which its high swing is clean in a crossing, m
-      (docs/decisions.md, "The trailing legs' windows").
+      (docs/decisions.md, "The trailing legs' windows and steps").
     short_mu: hip μ of a short swing, deg².
     ordinary_travel, short_travel: how far an ordinary and a short swing with a bar
       ahead carry the toe before the leg has measured its own (odometry), m.
@@ -351,7 +353,8 @@ class CrossingPolicy(learning.LearningPolicy):
     kind = int(self._swing_kind[leg])
     prior = (self.crossing_params.ordinary_travel if kind == _ORDINARY
              else self.crossing_params.short_travel)
-    pending, self._pending[leg] = self._pending[leg], self.memory.gap(leg, 0.0) is not None
+    pending = self._pending[leg]
+    self._pending[leg] = self.memory.gap(leg, 0.0) is not None
     # One swing's step, not two (a stance missed) nor a slip: within half the prior.
     if pending and math.isfinite(last) and kind in self._travel and (
         abs(toe - last - prior) < 0.5 * prior):

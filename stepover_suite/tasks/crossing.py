@@ -46,7 +46,7 @@ TrialPhase = stepover_lib.TrialPhase
 BEFORE_FORE_GAP = 0.15
 MAX_PAUSE = 60.0          # s
 _REGION = 0.40            # m: paws this close to a bar are tracked (lift-offs, peaks)
-_NEAR = 0.08              # m: a paw this close to a bar's x span may touch it (or its shank)
+_NEAR = 0.08              # m: a paw this close to a bar may touch it (or its shank)
 _STRIDES_AFTER = 2        # LF lift-offs after all paws are past: one whole stride
 _LIFTOFF, _TOUCHDOWN = base.PawEvent.LIFTOFF, base.PawEvent.TOUCHDOWN
 
@@ -101,7 +101,8 @@ class Crossing(stepover_lib.StepOver):
     reading.enabled = True
     self._task_observables[names.OBS_PAUSE] = reading
     # The knees' proprioception, with the hip readings' noise (the trailing legs'
-    # odometry needs the loaded knees' real angles: docs/decisions.md, "Memory").
+    # odometry needs the loaded knees' real angles; docs/decisions.md, "Memory of
+    # the bar").
     knees = walker.observables.knee_angles
     if self._noise.hip_rad > 0:
       knees.corruptor = noise_lib.GaussianStream(self._noise.hip_rad,
