@@ -196,6 +196,19 @@ class Search:
       suggest(trial, d)
     return trial.number
 
+  def _complete(self, frozen):
+    """Suggests a trial's missing parameters as the uninterrupted search drew them:
+    the same sampler, and the same order of independent draws (each parameter it
+    already has is drawn again and discarded)."""
+    sampler = _sampler(self.sampler, self.seed, frozen.number, len(self.dimensions))
+    self.study.sampler = sampler
+    trial = self._optuna.trial.Trial(self.study, frozen._trial_id)  # pylint: disable=protected-access
+    for d in self.dimensions:
+      if d.name not in frozen.params:
+        suggest(trial, d)
+      elif d.name not in trial.relative_params:
+        sampler.sample_independent(self.study, frozen, d.name, frozen.distributions[d.name])
+
   def run(self, pool, batch, progress=None):
     """Runs the evaluations still to do, `batch` at a time, on `pool`."""
     running = self._optuna.trial.TrialState.RUNNING
@@ -211,6 +224,10 @@ class Search:
       last = min(first + batch, self.evaluations)
       for number in range(len(trials), last):   # ask what the batch still lacks
         self._ask(number)
+      trials = self._states()
+      for t in trials[first:last]:   # a kill between an ask and its last suggest
+        if t.state == running and any(d.name not in t.params for d in self.dimensions):
+          self._complete(t)
       trials = self._states()
       todo = [t for t in trials[first:last] if t.state == running]
       jobs = [(t.number, t.params, tuple(self.weights), s, self.scale) for t in todo

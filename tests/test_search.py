@@ -132,3 +132,20 @@ def test_a_journal_cut_by_a_kill_is_repaired_on_resume(tmp_path):
   assert not os.path.lexists(path + ".lock")
   assert len(done) == 2
   assert search.repair_journal(path) == []   # a whole journal is left alone
+
+
+def test_a_trial_cut_between_its_ask_and_its_suggests_is_completed_as_drawn(tmp_path):
+  dims = [search.parse_space(s) for s in SPACE]
+  (tmp_path / "full").mkdir()
+  (tmp_path / "cut").mkdir()
+  full = search.Search(str(tmp_path / "full"), dims, {"single_ap_failed": 1.0}, 3, (20,))
+  full._ask(0)   # pylint: disable=protected-access
+  want = full._states()[0].params   # pylint: disable=protected-access
+  cut = search.Search(str(tmp_path / "cut"), dims, {"single_ap_failed": 1.0}, 3, (20,))
+  cut.study.sampler = search._sampler("cmaes", 0, 0, len(dims))   # pylint: disable=protected-access
+  trial = cut.study.ask()
+  search.suggest(trial, dims[0])   # killed here: the second parameter never written
+  partial = cut._states()[0]   # pylint: disable=protected-access
+  assert set(partial.params) == {dims[0].name}
+  cut._complete(partial)   # pylint: disable=protected-access
+  assert cut._states()[0].params == want   # pylint: disable=protected-access
