@@ -54,8 +54,7 @@ def run_one(leg, mu, knee, gap, seed, height, carry=0.0, hold=True):
   walker = task.walker
   paw = task_base.PawTracker(walker, leg)
   paw.reset(physics, standing=None)
-  geoms = {int(physics.bind(g).element_id) for g in
-           walker.mjcf_model.find("body", f"{names.LEGS[leg]}_hip").find_all("geom")}
+  geoms = {int(physics.bind(g).element_id) for g in walker.leg_geoms(leg)}
   paw_geom = int(walker.indices(physics).paw_geoms[leg])
   bar_geom = int(physics.bind(task.arena.obstacle_geom).element_id)
   y = arena_lib.RIGHT_TRACK_Y * (1 if names.LEGS[leg][0] == "R" else -1)

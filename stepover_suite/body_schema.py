@@ -10,6 +10,9 @@ Frames: x forward along the trunk, z up; a positive hip or knee angle swings the
 distal segment forward (both joints turn about −y).
 """
 
+import math
+
+import numba
 import numpy as np
 
 from stepover_suite import constants
@@ -36,30 +39,24 @@ IR_HIT_DISTANCES = np.linspace(0.08, 0.30, constants.NUM_IR_SENSORS)
 IR_PITCH = np.arctan2(IR_MOUNT_HEIGHT, IR_HIT_DISTANCES)   # rad below horizontal
 
 
+@numba.njit(cache=True)
+def paw_x_into(hip, knee, toe, sole):
+  """Each paw's toe x (the front face, as `Quadruped.toe_x`) and sole-centre x in the
+  trunk frame into `toe` and `sole`, m, from (4,) hip pitch and knee angles, rad
+  (LF, RF, LH, RH). R(a) (x, z) = (x cos a − z sin a, x sin a + z cos a)."""
+  for i in range(4):
+    a = hip[i]
+    b = a + knee[i]
+    c = b + PAW_TILT[i]
+    x = HIP_X[i] + THIGH * math.sin(a)
+    x = x + SHANK[i, 0] * math.cos(b) - SHANK[i, 1] * math.sin(b)
+    sin_c = math.sin(c)
+    sole[i] = x - 2.0 * PAW_CENTRE_Z * sin_c
+    toe[i] = x - PAW_CENTRE_Z * sin_c + PAW_HALF_LENGTH * math.cos(c)
+
+
 def paw_x(hip, knee):
-  """(toe x, sole-centre x) of each paw in the trunk frame, m; see `toe_x`."""
-  hip = np.asarray(hip, dtype=float)
-  shank = hip + np.asarray(knee, dtype=float)
-  paw = shank + PAW_TILT
-  x = HIP_X + THIGH * np.sin(hip)
-  x = x + SHANK[:, 0] * np.cos(shank) - SHANK[:, 1] * np.sin(shank)
-  sin_paw = np.sin(paw)
-  return (x - PAW_CENTRE_Z * sin_paw + PAW_HALF_LENGTH * np.cos(paw),
-          x - 2.0 * PAW_CENTRE_Z * sin_paw)
-
-
-def toe_x(hip, knee):
-  """Each toe's x in the trunk frame, m (the front face of the paw, as
-  `Quadruped.toe_x`).
-
-  Args:
-    hip: (4,) hip pitch angles, rad (LF, RF, LH, RH).
-    knee: (4,) knee angles, rad.
-  """
-  hip = np.asarray(hip, dtype=float)
-  shank = hip + np.asarray(knee, dtype=float)
-  paw = shank + PAW_TILT
-  # R(a) (x, z) = (x cos a − z sin a, x sin a + z cos a).
-  x = HIP_X + THIGH * np.sin(hip)
-  x = x + SHANK[:, 0] * np.cos(shank) - SHANK[:, 1] * np.sin(shank)
-  return x - PAW_CENTRE_Z * np.sin(paw) + PAW_HALF_LENGTH * np.cos(paw)
+  """(toe x, sole-centre x) of each paw in the trunk frame, m (`paw_x_into`)."""
+  toe, sole = np.empty(NUM_LEGS), np.empty(NUM_LEGS)
+  paw_x_into(np.asarray(hip, dtype=float), np.asarray(knee, dtype=float), toe, sole)
+  return toe, sole

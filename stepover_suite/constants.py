@@ -39,6 +39,11 @@ def actuator_name(leg, joint):
   return f"{leg}_{joint}"
 
 
+def hip_body(leg):
+  """The body of a leg's hip: the leg's root (its geoms are all below it)."""
+  return f"{leg}_hip"
+
+
 def paw_body(leg):
   return f"{leg}_paw"
 

@@ -72,13 +72,11 @@ def experiments(repeats, seed, scale=1.0):
 
 
 def _legs(run_dir):
-  path = os.path.join(run_dir, "legs.parquet")
-  return pd.read_parquet(path) if os.path.exists(path) else None
+  return tables.read(*os.path.split(run_dir), kind="legs")
 
 
 def _obstacle_trials(run_dir):
-  trials = pd.read_parquet(os.path.join(run_dir, "trials.parquet"))
-  return trials[trials["obstacle_height_m"] > 0].sort_values(["repeat", "trial"])
+  return tables.obstacle_trials(tables.read(*os.path.split(run_dir)))
 
 
 def crossing_summary(run_dir, last=LAST):

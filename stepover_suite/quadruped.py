@@ -100,6 +100,10 @@ class Quadruped(composer.Entity):
   def knee_joints(self):
     return self._knee_joints
 
+  def leg_geoms(self, leg):
+    """Every geom of leg `leg` (index in LF, RF, LH, RH): hip, thigh, shank, paw."""
+    return self._mjcf_root.find("body", names.hip_body(names.LEGS[leg])).find_all("geom")
+
   @property
   def paw_geoms(self):
     """The colliding paw boxes, LF, RF, LH, RH."""

@@ -8,9 +8,12 @@ from stepover_suite import arena as arena_lib
 from stepover_suite import constants as names
 from stepover_suite import controllers
 from stepover_suite import experiment
+from stepover_suite import ir_array
+from stepover_suite import quadruped
 from stepover_suite import records
 from stepover_suite import suite
 from stepover_suite.tasks import crossing
+from stepover_suite.tasks import schedules
 
 FOUR_LEG = ("cross_single_ap", "cross_random_psl_n6", "cross_random_psl_n10000", "course",
             "memory_removed")
@@ -64,9 +67,11 @@ def test_a_finished_crossing_has_every_leg_past_the_bar():
   for r in legs:
     if r["outcome"] == "clean":
       assert r["clearance_m"] > 0 and r["height_over_bar_m"] > 0.0085
-  # The controller's rows: one per trailing leg that stepped high, joined by the runner.
+  # The runner joins the controller's rows (its trailing legs' δ_i, estimated gap)
+  # to the task's: the schedule's next two trials, its opening walk and a bar.
   rows = []
-  experiment.run_trials(env, ctrl, num_trials=1, leg_rows=rows)
+  experiment.run_trials(env, ctrl, num_trials=2, leg_rows=rows)
+  assert len(rows) == len(names.LEGS)
   assert all(set(r) == set(records.LEG_COLUMNS) for r in rows)
 
 
@@ -138,14 +143,11 @@ def test_memory_options_belong_to_memory_removed_only():
 
 
 def test_bad_spacing_and_bar_counts_are_refused():
-  arena = arena_lib.StepOverArena(num_obstacles=2)
-  from stepover_suite import quadruped, ir_array
-  from stepover_suite.tasks import schedules
-  make = lambda **kw: crossing.Crossing(quadruped.Quadruped(), ir_array.IRArray(),
-                                        arena_lib.StepOverArena(num_obstacles=2),
-                                        schedules.single_ap(1), **kw)
+  def make(**kwargs):
+    return crossing.Crossing(quadruped.Quadruped(), ir_array.IRArray(),
+                             arena_lib.StepOverArena(num_obstacles=2),
+                             schedules.single_ap(1), **kwargs)
   with pytest.raises(ValueError, match="num_bars must be an integer in 1..2"):
     make(num_bars=3)
   with pytest.raises(ValueError, match="spacing"):
     make(num_bars=2, spacing=(0.1, 0.2))
-  del arena

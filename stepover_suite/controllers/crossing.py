@@ -19,8 +19,8 @@ trailing ones (docs/model.md, "Four legs"; docs/decisions.md, "Memory of the bar
   in an ordinary or short swing, or in the rising half of its high swing (the hip
   behind its centre), −1 (the bar was nearer than it thought); a fore-side touch in
   the falling half, a back touch, a sole touch before the swing's end, or a fore or
-  back touch within `settle_window` after it, +1 (farther). It is recorded; b_i +=
-  `bias_step` · δ_i, with `bias_step` 0 by default (docs/decisions.md, "The trailing
+  back touch within the learner's `settle_window` after it, +1 (farther). It is
+  recorded; b_i += `bias_step` · δ_i, with `bias_step` 0 by default (docs/decisions.md, "The trailing
   legs' learning signal").
 - While the `pause` observation is 1 the controller stands: the CPG and the learner
   are not stepped and the last joint targets are held; the odometry goes on.
@@ -44,6 +44,7 @@ from stepover_suite import records
 from stepover_suite.controllers import cpg as cpg_lib
 from stepover_suite.controllers import learning
 from stepover_suite.controllers import memory as memory_lib
+from stepover_suite.controllers import params as params_lib
 
 REQUIRED_OBSERVATIONS = learning.REQUIRED_OBSERVATIONS + (names.OBS_PAUSE,
                                                            names.OBS_KNEE_ANGLES)
@@ -96,9 +97,9 @@ class CrossingParams:
     max_bias: |b_i| is kept within this, m.
     behind: a bar estimated this far behind the toe is taken as crossed without a
       high swing, m (paw 2 cm, plus the estimate's error).
-    settle_window: after a high swing is placed, how long a fore or back touch still
-      gives δ_i = +1, s.
-    touch_threshold: a touch reading above this is a contact, N.
+
+  The touch threshold and the settle window after a high swing are the learner's
+  (`LearningParams.touch_threshold`, `settle_window`).
   """
   fore_mu: float = 625.0
   fore_knee: float = 3.0
@@ -119,8 +120,6 @@ class CrossingParams:
   bias_step: float = 0.0
   max_bias: float = 0.015
   behind: float = 0.05
-  settle_window: float = 0.3
-  touch_threshold: float = 0.05
 
   def __post_init__(self):
     for f in dataclasses.fields(self):
@@ -189,24 +188,25 @@ class CrossingPolicy(learning.LearningPolicy):
                        "controller needs a four-leg task (cross_*, course, "
                        "memory_removed).")
     self.crossing_params = crossing_params or CrossingParams()
-    self.odometry = memory_lib.Odometry(
-        touch_threshold=self.crossing_params.touch_threshold)
+    touch = (params or params_lib.LearningParams()).touch_threshold
+    self.odometry = memory_lib.Odometry(touch_threshold=touch)
     self.memory = memory_lib.BarMemory()
     self.sightings = memory_lib.Sightings()
-    prm = self.crossing_params
-    self._travel = {_ORDINARY: np.full(cpg_lib.NUM_LEGS, prm.ordinary_travel),
-                    _SHORT: np.full(cpg_lib.NUM_LEGS, prm.short_travel)}
+    self._travel = self._prior_travels()
     super().__init__(observation_spec, action_spec, control_timestep, params=params,
                      cpg_params=cpg_params, trace=trace)
 
   # -- Episodes --------------------------------------------------------------------
 
+  def _prior_travels(self):
+    """Each leg's travel per kind of step before it has measured any, m."""
+    prm = self.crossing_params
+    return {_ORDINARY: np.full(cpg_lib.NUM_LEGS, prm.ordinary_travel),
+            _SHORT: np.full(cpg_lib.NUM_LEGS, prm.short_travel)}
+
   def reset_learning(self):
     self.memory.reset_learning()
-    prm = self.crossing_params
-    # Each leg's measured travel per swing kind, m (odometry; starts at the priors).
-    self._travel = {_ORDINARY: np.full(cpg_lib.NUM_LEGS, prm.ordinary_travel),
-                    _SHORT: np.full(cpg_lib.NUM_LEGS, prm.short_travel)}
+    self._travel = self._prior_travels()   # measured again by the odometry
     super().reset_learning()
 
   def begin_trial(self):
@@ -222,7 +222,6 @@ class CrossingPolicy(learning.LearningPolicy):
     self._leg_lifted = np.zeros(n, bool)
     self._placed_at = np.full(n, np.nan)    # odometric time of the high swing's placing
     self._time = 0.0
-    self._stride_x = [0.0, float("nan")]    # x̂ at the last stride start, last stride
     self._cue_was = False
     self._leg_rows = []                      # per bar crossed by a trailing leg
     self._est_gap = np.full(n, np.nan)
@@ -242,11 +241,7 @@ class CrossingPolicy(learning.LearningPolicy):
     self.sightings.update(obs[names.OBS_IR_RANGES], self.odometry.x, self._time)
     action = super().step(timestep)
     self._time += self._dt
-    events = self.last_events
-    if events & cpg_lib.EVENT_STRIDE:
-      x = self.odometry.x
-      self._stride_x = [x, x - self._stride_x[0]]
-    if events & cpg_lib.EVENT_REFLEX_START:
+    if self.last_events & cpg_lib.EVENT_REFLEX_START:
       self._commit_bar()
     self._trailing(obs)
     cue = obs[names.OBS_STEPOVER_CUE][0] > 0.5
@@ -267,16 +262,15 @@ class CrossingPolicy(learning.LearningPolicy):
 
   def _trailing(self, obs):
     memory = self.memory
-    if not memory.bars or all(memory.next_bar[leg] >= len(memory.bars)
-                              for leg in TRAILING):
+    if not any(memory.pending(leg) for leg in TRAILING):
       return   # nothing remembered, or every trailing leg across every bar
     prm = self.crossing_params
     sole = obs[names.OBS_SOLE_TOUCH]
     fore, back = obs[names.OBS_PAW_FORE_TOUCH], obs[names.OBS_PAW_BACK_TOUCH]
-    th = prm.touch_threshold
+    th = self.params.touch_threshold
     for leg in TRAILING:
       state = self.cpg.high_swing_state(leg)
-      if self.memory.gap(leg, 0.0) is not None:   # a bar still ahead of this leg
+      if memory.pending(leg):
         self._observe_leg(leg, state, sole[leg], fore[leg], back[leg])
       hold = prm.fore_hold if leg in _FORE else prm.hind_hold
       if (state == cpg_lib.REFLEX_LANDING and (sole[leg] > th or not hold)) or (
@@ -286,7 +280,7 @@ class CrossingPolicy(learning.LearningPolicy):
           self._placed_at[leg] = self._time
         state = cpg_lib.REFLEX_IDLE
       if self._swing[leg] == _HIGH and math.isfinite(self._placed_at[leg]) and (
-          self._time - self._placed_at[leg] > prm.settle_window):
+          self._time - self._placed_at[leg] > self.params.settle_window):
         self._end_crossing(leg)
       # Standing: the CPG in stance and the paw loaded (its toe fixed on the floor).
       in_stance = self.cpg.z[leg] < 0.0
@@ -317,7 +311,7 @@ class CrossingPolicy(learning.LearningPolicy):
     if gap < -prm.behind:   # the bar well behind the paw's heel: it is past
       self.memory.crossed(leg)
       return _ORDINARY
-    low, high = self._window(leg)
+    low, high = prm.windows[leg]
     travels = {_ORDINARY: self._travel[_ORDINARY][leg],
                _SHORT: self._travel[_SHORT][leg]}
     now = min(gap - low, high - gap)
@@ -331,9 +325,6 @@ class CrossingPolicy(learning.LearningPolicy):
     if best == _SHORT:
       self.cpg.arm_high_swing(leg, prm.short_mu, 1.0)
     return best
-
-  def _window(self, leg):
-    return self.crossing_params.windows[leg]
 
   def _arm_high(self, leg, gap):
     prm = self.crossing_params
@@ -354,7 +345,7 @@ class CrossingPolicy(learning.LearningPolicy):
     prior = (self.crossing_params.ordinary_travel if kind == _ORDINARY
              else self.crossing_params.short_travel)
     pending = self._pending[leg]
-    self._pending[leg] = self.memory.gap(leg, 0.0) is not None
+    self._pending[leg] = self.memory.pending(leg)
     # One swing's step, not two (a stance missed) nor a slip: within half the prior.
     if pending and math.isfinite(last) and kind in self._travel and (
         abs(toe - last - prior) < 0.5 * prior):
@@ -367,7 +358,7 @@ class CrossingPolicy(learning.LearningPolicy):
 
   def _observe_leg(self, leg, state, sole, fore, back):
     """δ_i from leg `leg`'s touches while a bar is ahead of it (one per bar)."""
-    th = self.crossing_params.touch_threshold
+    th = self.params.touch_threshold
     if self._leg_delta[leg]:
       return
     swinging = self.cpg.z[leg] > 0.0 or state == cpg_lib.REFLEX_LANDING
@@ -431,8 +422,7 @@ class CrossingPolicy(learning.LearningPolicy):
     state["crossing_legs"] = np.concatenate([
         self._swing, self._decided, self._leg_delta, self._leg_lifted,
         self._placed_at, self._est_gap, self._measured, self._pending]).astype(float)
-    state["crossing_time"] = np.array([self._time, *self._stride_x,
-                                       float(self._cue_was)])
+    state["crossing_time"] = np.array([self._time, float(self._cue_was)])
     state["crossing_travel"] = np.stack([self._travel[_ORDINARY],
                                          self._travel[_SHORT], self._lift_x,
                                          self._swing_kind.astype(float)])
@@ -461,5 +451,4 @@ class CrossingPolicy(learning.LearningPolicy):
     self._travel[_ORDINARY][:], self._travel[_SHORT][:] = travel[0], travel[1]
     self._lift_x[:], self._swing_kind[:] = travel[2], travel[3].astype(int)
     t = np.asarray(state["crossing_time"], dtype=float)
-    self._time, self._stride_x, self._cue_was = float(t[0]), [float(t[1]),
-                                                               float(t[2])], bool(t[3])
+    self._time, self._cue_was = float(t[0]), bool(t[1])

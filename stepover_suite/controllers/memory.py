@@ -18,40 +18,28 @@ The IR array cannot see under the trunk, so the trailing legs step over from a m
   touches.
 """
 
-import math
-
 import numba
 import numpy as np
 
 from stepover_suite import body_schema
 
 NUM_LEGS = body_schema.NUM_LEGS
-# The body schema as one vector for the kernel: hip x, shank x, shank z, paw tilt.
-_SCHEMA = np.concatenate([body_schema.HIP_X, body_schema.SHANK[:, 0],
-                          body_schema.SHANK[:, 1], body_schema.PAW_TILT])
+_paw_x_into = body_schema.paw_x_into
 
 
 @numba.njit(cache=True)
-def _odometry_step(hip, knee, sole, th, schema, thigh, centre_z, half_length, toe,
-                   sole_x, stance, fresh):
-  """`body_schema.paw_x` of each leg into toe/sole_x and the stance paws' mean
-  backward motion since the last step (0 if none or `fresh`), in one call (hot path;
-  the same arithmetic as `body_schema.paw_x`)."""
+def _odometry_step(hip, knee, sole, th, toe, sole_x, new_sole, stance, fresh):
+  """Each paw's place (`body_schema.paw_x_into`) into toe/sole_x, and the stance
+  paws' mean backward motion since the last step (0 if none or `fresh`): one call on
+  the hot path."""
+  _paw_x_into(hip, knee, toe, new_sole)
   total, count = 0.0, 0
   for i in range(4):
-    a = hip[i]
-    b = a + knee[i]
-    c = b + schema[12 + i]
-    x = schema[i] + thigh * math.sin(a)
-    x = x + schema[4 + i] * math.cos(b) - schema[8 + i] * math.sin(b)
-    sin_c = math.sin(c)
-    new_sole = x - 2.0 * centre_z * sin_c
-    toe[i] = x - centre_z * sin_c + half_length * math.cos(c)
     now = sole[i] > th
     if not fresh and now and stance[i]:
-      total += new_sole - sole_x[i]
+      total += new_sole[i] - sole_x[i]
       count += 1
-    sole_x[i] = new_sole
+    sole_x[i] = new_sole[i]
     stance[i] = now
   return total / count if count else 0.0
 
@@ -65,6 +53,7 @@ class Odometry:
     self.x = 0.0
     self.toe = np.zeros(NUM_LEGS)        # toe x in the trunk frame, m
     self._sole_x = np.zeros(NUM_LEGS)
+    self._new_sole = np.zeros(NUM_LEGS)   # scratch for the kernel
     self._stance = np.zeros(NUM_LEGS, bool)
     self._fresh = True
 
@@ -79,9 +68,8 @@ class Odometry:
     """One control step: hip and knee readings (rad), sole loads (N)."""
     moved = _odometry_step(
         np.asarray(hip, dtype=float), np.asarray(knee, dtype=float),
-        np.asarray(sole, dtype=float), self._th, _SCHEMA, body_schema.THIGH,
-        body_schema.PAW_CENTRE_Z, body_schema.PAW_HALF_LENGTH, self.toe, self._sole_x,
-        self._stance, self._fresh)
+        np.asarray(sole, dtype=float), self._th, self.toe, self._sole_x,
+        self._new_sole, self._stance, self._fresh)
     self.x -= self.gain * moved
     self._fresh = False
 
@@ -210,6 +198,10 @@ class BarMemory:
     if k >= len(self.bars):
       return None
     return self.bars[k] - toe + self.bias[leg]
+
+  def pending(self, leg):
+    """Whether a remembered bar lies ahead of leg `leg` (not yet crossed)."""
+    return self.next_bar[leg] < len(self.bars)
 
   def crossed(self, leg):
     self.next_bar[leg] += 1

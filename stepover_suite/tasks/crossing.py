@@ -125,9 +125,8 @@ class Crossing(stepover_lib.StepOver):
     model = physics.model
     # geom id → leg index (any geom of the leg: thigh, shank, paw), −1 otherwise.
     self._geom_leg = np.full(model.ngeom, -1, dtype=int)
-    for leg, name in enumerate(names.LEGS):
-      hip = self._walker.mjcf_model.find("body", f"{name}_hip")
-      for geom in hip.find_all("geom"):
+    for leg in range(len(names.LEGS)):
+      for geom in self._walker.leg_geoms(leg):
         self._geom_leg[physics.bind(geom).element_id] = leg
     self._geom_bar = np.full(model.ngeom, -1, dtype=int)
     for k, geom in enumerate(self._arena.obstacle_geoms):
@@ -162,12 +161,12 @@ class Crossing(stepover_lib.StepOver):
     self._pause_obs[:] = 0.0
     self._paw_len = self._walker.paw_length(physics, 0)
     views = self._walker.indices(physics)
-    self._sensordata, self._sole_adr = views.sensordata, views.sole_adr
+    self._sensordata = views.sensordata
+    self._sole_adr = [int(a) for a in views.sole_adr]   # ints: read per leg
     self._paw_buffer = np.empty((2, len(names.LEGS)))
     self._active = False
     self._bar_x = [float(b["x"]) for b in self._bars]
     self._bar_far = [float(b["x"] + b["depth"]) for b in self._bars]
-    self._sole_adr = [int(a) for a in self._sole_adr]
 
   # -- Per step ----------------------------------------------------------------------
 
@@ -183,6 +182,8 @@ class Crossing(stepover_lib.StepOver):
       return
     self._update_pause()
     self._update_legs(physics)
+    if self._all_past_liftoffs is None and self._past.all():
+      self._all_past_liftoffs = len(self._strides)
     if self._rf_bar is not None:
       self._update_rf(physics)
     self._update_lowering(physics)
@@ -226,8 +227,6 @@ class Crossing(stepover_lib.StepOver):
     # is recorded: the paws' trackers start afresh on entering the region.
     if not any(hi >= x - _REGION and lo <= x + _REGION for x in bar_x):
       self._active = False
-      if self._all_past_liftoffs is None and self._past.all():
-        self._all_past_liftoffs = len(self._strides)
       return
     if not self._active:
       self._active = True
@@ -272,8 +271,6 @@ class Crossing(stepover_lib.StepOver):
         if (heel > far and not self._past[k, leg]
             and sole[self._sole_adr[leg]] > base.TOUCH_THRESHOLD):
           self._past[k, leg] = True
-    if self._all_past_liftoffs is None and self._past.all():
-      self._all_past_liftoffs = len(self._strides)
 
   def _check_bar_contacts(self, physics):
     contact = physics.data.contact
@@ -292,15 +289,7 @@ class Crossing(stepover_lib.StepOver):
     paw = int(self._walker.indices(physics).paw_geoms[leg])
     if geom != paw:
       return records.Contact.LIMB
-    body = physics.model.geom_bodyid[paw]
-    local = physics.data.xmat[body].reshape(3, 3).T @ (pos - physics.data.xpos[body])
-    if local[2] < stepover_lib._SOLE_Z:   # pylint: disable=protected-access
-      return records.Contact.SOLE
-    if local[0] > stepover_lib._SIDE_X:   # pylint: disable=protected-access
-      return records.Contact.FORE
-    if local[0] < -stepover_lib._SIDE_X:   # pylint: disable=protected-access
-      return records.Contact.BACK
-    return records.Contact.SOLE
+    return stepover_lib.paw_contact_region(physics, paw, pos)
 
   def _update_lowering(self, physics):
     if self._lower == Lower.NEVER or self._lowered_at is not None:

@@ -53,6 +53,20 @@ _SOLE_Z = -0.0085            # m: z below this (paw frame) is a sole contact
 _REWARD = {records.Outcome.CLEAN: 1.0, records.Outcome.COLLISION: -1.0}
 
 
+def paw_contact_region(physics, paw_geom, pos):
+  """Where a contact at world point `pos` lies on paw geom `paw_geom`, a
+  `records.Contact`: from the point in the paw body's frame (the touch sites' frame)."""
+  body = physics.model.geom_bodyid[paw_geom]
+  local = physics.data.xmat[body].reshape(3, 3).T @ (pos - physics.data.xpos[body])
+  if local[2] < _SOLE_Z:
+    return records.Contact.SOLE
+  if local[0] > _SIDE_X:
+    return records.Contact.FORE
+  if local[0] < -_SIDE_X:
+    return records.Contact.BACK
+  return records.Contact.SOLE
+
+
 class TrialPhase(enum.Enum):
   """Where a trial with an obstacle is, from the simulator's view."""
   APPROACH = "approach"   # walking towards the obstacle
@@ -300,18 +314,7 @@ class StepOver(base.StepOverTask):
                           | ((g[:, 1] == self._paw_geom) & (g[:, 0] == self._obstacle_geom)))
     if not hits.size:
       return
-    pos = contact.pos[hits[0]]
-    # Contact point in the paw body's frame (the touch sites' frame).
-    body = physics.model.geom_bodyid[self._paw_geom]
-    local = physics.data.xmat[body].reshape(3, 3).T @ (pos - physics.data.xpos[body])
-    if local[2] < _SOLE_Z:
-      self._contact = records.Contact.SOLE
-    elif local[0] > _SIDE_X:
-      self._contact = records.Contact.FORE
-    elif local[0] < -_SIDE_X:
-      self._contact = records.Contact.BACK
-    else:
-      self._contact = records.Contact.SOLE
+    self._contact = paw_contact_region(physics, self._paw_geom, contact.pos[hits[0]])
     self._contact_in_air = self._phase in (TrialPhase.APPROACH, TrialPhase.CUED,
                                            TrialPhase.REFLEX)
 

@@ -1,0 +1,38 @@
+"""The controller's body schema agrees with the robot it describes."""
+
+import numpy as np
+import pytest
+
+from stepover_suite import body_schema
+from stepover_suite import constants as names
+from stepover_suite import suite
+
+
+def test_toe_places_match_the_model_for_any_joint_angles():
+  env = suite.walk(random=0)
+  env.reset()
+  physics, walker = env.physics, env.task.walker
+  views = walker.indices(physics)
+  rng = np.random.default_rng(0)
+  for _ in range(5):
+    hip, knee = rng.uniform(-0.5, 0.5, 4), rng.uniform(-0.3, 0.3, 4)
+    qpos = physics.data.qpos[views.qpos].copy()
+    qpos[1::3], qpos[2::3] = hip, knee
+    physics.data.qpos[views.qpos] = qpos
+    walker.set_pose(physics, position=[0.0, 0.0, 0.5], quaternion=[1.0, 0.0, 0.0, 0.0])
+    physics.forward()
+    toe, _ = body_schema.paw_x(hip, knee)
+    trunk_x = float(physics.data.xpos[views.trunk_body, 0])
+    model = [walker.toe_x(physics, leg) - trunk_x for leg in range(len(names.LEGS))]
+    np.testing.assert_allclose(toe, model, atol=1e-9)
+
+
+def test_the_beams_hit_where_the_schema_says():
+  env = suite.walk(random=0)
+  env.reset()
+  origins, directions = env.task.ir_array.beams(env.physics)
+  # A beam's pitch below the horizontal, as the schema has it.
+  pitch = np.arcsin(-directions[:, 2])
+  np.testing.assert_allclose(pitch, body_schema.IR_PITCH, atol=2e-4)
+  mount = env.task.walker.mjcf_model.find("site", names.IR_MOUNT_SITE)
+  assert mount.pos[0] == pytest.approx(body_schema.IR_MOUNT_X)
