@@ -20,8 +20,8 @@ trailing ones (docs/model.md, "Four legs"; docs/decisions.md, "Memory of the bar
   behind its centre), −1 (the bar was nearer than it thought); a fore-side touch in
   the falling half, a back touch, a sole touch before the swing's end, or a fore or
   back touch within the learner's `settle_window` after it, +1 (farther). It is
-  recorded; b_i += `bias_step` · δ_i, with `bias_step` 0 by default (docs/decisions.md, "The trailing
-  legs' learning signal").
+  recorded; b_i += `bias_step` · δ_i, with `bias_step` 0 by default
+  (docs/decisions.md, "The trailing legs' learning signal").
 - While the `pause` observation is 1 the controller stands: the CPG and the learner
   are not stepped and the last joint targets are held; the odometry goes on.
 - With several bars (`course`) the reflex is re-armed for the next bar once the cue
