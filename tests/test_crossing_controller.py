@@ -73,6 +73,17 @@ def test_the_planner_prefers_a_step_that_lands_inside_the_window():
   assert crossing._plan_value(0.11, 0.01, 0.065, travels, 1) == pytest.approx(0.027)
 
 
+def test_a_long_step_reaches_a_window_that_ordinary_and_short_steps_miss():
+  # The right hind leg's travels after the fore legs' step-over, measured on tuning
+  # seeds (ordinary 9.5 cm, short 7.7 cm), and its window in the estimate.
+  two = {crossing.Swing.ORDINARY: 0.095, crossing.Swing.SHORT: 0.077}
+  three = {**two, crossing.Swing.LONG: 0.115}
+  # From 18.5 cm: ordinary to 9 cm and short to 10.8 cm both miss 2.5-8.5 cm; two short
+  # steps reach 3.1 cm (0.6 cm inside); a long step lands at 7 cm (1.5 cm inside).
+  assert crossing._plan_value(0.185, 0.025, 0.085, two, 2) == pytest.approx(0.006)
+  assert crossing._plan_value(0.185, 0.025, 0.085, three, 2) == pytest.approx(0.015)
+
+
 def test_state_round_trip_gives_identical_actions(tmp_path):
   env = _env()
   ctrl = controllers.make("crossing", env)
@@ -115,6 +126,8 @@ def test_a_state_saved_with_other_crossing_params_is_refused(tmp_path):
     ({"short_mu": 0.0}, "short_mu"),
     ({"hind_hold": 1}, "hind_hold"),
     ({"short_travel": 0.09}, "short_travel"),
+    ({"long_travel": 0.08}, "long_travel"),
+    ({"long_mu": -1.0}, "long_mu"),
 ])
 def test_bad_crossing_params_are_refused(kwargs, match):
   with pytest.raises(ValueError, match=match):

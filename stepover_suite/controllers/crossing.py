@@ -11,12 +11,13 @@ trailing ones (docs/model.md, "Four legs"; docs/decisions.md, "Memory of the bar
   stance's first loaded step, from its toe's place in that frame plus its bias b_i,
   and chooses its next swing: a high one if the gap lies in its window (`windows`;
   `CPG.arm_high_swing` with the μ and knee flexion of its kind, a fore leg's hip then
-  held until the paw is placed, a hind leg's running on), else the ordinary or short
-  step (μ `short_mu`, ordinary knee) whose landing leaves the largest margin in the
-  window within `plan_depth` steps, from its own measured step travels. After its
+  held until the paw is placed, a hind leg's running on), else the ordinary, short
+  or long step (μ `short_mu` or `long_mu`, ordinary knee) whose landing leaves the
+  largest margin in the window within `plan_depth` steps, from its own measured step
+  travels (docs/decisions.md, "The trailing legs' windows and steps"). After its
   high swing, or with the bar estimated `behind` its toe, the leg has crossed.
 - δ_i from each trailing leg's own touches (at most one per bar): a fore-side touch
-  in an ordinary or short swing, or in the rising half of its high swing (the hip
+  in an ordinary, short or long swing, or in the rising half of its high swing (the hip
   behind its centre), −1 (the bar was nearer than it thought); a fore-side touch in
   the falling half, a back touch, a sole touch before the swing's end, or a fore or
   back touch within the learner's `settle_window` after it, +1 (farther). It is
@@ -64,10 +65,12 @@ class Swing(enum.IntEnum):
   ORDINARY = 0
   HIGH = 1
   SHORT = 2
+  LONG = 3
 
 
 # Plain ints for the per-step path (an enum member lookup costs a function call).
-_ORDINARY, _HIGH, _SHORT = int(Swing.ORDINARY), int(Swing.HIGH), int(Swing.SHORT)
+_ORDINARY, _HIGH, _SHORT, _LONG = (int(Swing.ORDINARY), int(Swing.HIGH),
+                                    int(Swing.SHORT), int(Swing.LONG))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -82,9 +85,10 @@ class CrossingParams:
     windows: per leg (LF, RF, LH, RH; RF's is unused, its step-over is the reflex),
       the (low, high) gaps from which its high swing is clean in a crossing, m
       (docs/decisions.md, "The trailing legs' windows and steps").
-    short_mu: hip μ of a short swing, deg².
-    ordinary_travel, short_travel: how far an ordinary and a short swing with a bar
-      ahead carry the toe before the leg has measured its own (odometry), m.
+    short_mu, long_mu: hip μ of a short and of a long swing (ordinary knee), deg².
+    ordinary_travel, short_travel, long_travel: how far an ordinary, a short and a
+      long swing with a bar ahead carry the toe before the leg has measured its own
+      (odometry), m.
     plan_depth: steps looked ahead by the planner.
     plan_hysteresis: a step is preferred to the high swing now only if it leaves
       this much more margin, m.
@@ -109,8 +113,10 @@ class CrossingParams:
   hind_hold: bool = False
   windows: tuple = ((0.012, 0.04), (0.0, 0.0), (0.02, 0.06), (0.025, 0.10))
   short_mu: float = 1.0
+  long_mu: float = 400.0
   ordinary_travel: float = 0.085
   short_travel: float = 0.07
+  long_travel: float = 0.105
   plan_depth: int = 3
   plan_hysteresis: float = 0.003
   travel_rate: float = 0.3
@@ -145,12 +151,14 @@ class CrossingParams:
                                          and math.isfinite(value) and value >= 0):
         raise ValueError(f"CrossingParams.{f.name} must be a number >= 0, got "
                          f"{value!r}.")
-    for name in ("fore_mu", "hind_mu", "short_mu"):
+    for name in ("fore_mu", "hind_mu", "short_mu", "long_mu"):
       if getattr(self, name) <= 0:
         raise ValueError(f"CrossingParams.{name} must be > 0 deg², got "
                          f"{getattr(self, name)!r}.")
-    if not self.short_travel < self.ordinary_travel:
-      raise ValueError("CrossingParams.short_travel must be below ordinary_travel.")
+    if not self.short_travel < self.ordinary_travel < self.long_travel:
+      raise ValueError("CrossingParams' travels must be short_travel < ordinary_travel "
+                       f"< long_travel, got {self.short_travel!r}, "
+                       f"{self.ordinary_travel!r}, {self.long_travel!r}.")
     if int(self.plan_depth) != self.plan_depth or self.plan_depth < 1:
       raise ValueError(f"CrossingParams.plan_depth must be an integer >= 1, got "
                        f"{self.plan_depth!r}.")
@@ -202,7 +210,8 @@ class CrossingPolicy(learning.LearningPolicy):
     """Each leg's travel per kind of step before it has measured any, m."""
     prm = self.crossing_params
     return {_ORDINARY: np.full(cpg_lib.NUM_LEGS, prm.ordinary_travel),
-            _SHORT: np.full(cpg_lib.NUM_LEGS, prm.short_travel)}
+            _SHORT: np.full(cpg_lib.NUM_LEGS, prm.short_travel),
+            _LONG: np.full(cpg_lib.NUM_LEGS, prm.long_travel)}
 
   def reset_learning(self):
     self.memory.reset_learning()
@@ -305,15 +314,15 @@ class CrossingPolicy(learning.LearningPolicy):
       self._swing[leg] = self._decide(leg, gap)
 
   def _decide(self, leg, gap):
-    """The next swing from an estimated gap (m): high now, or the step (ordinary or
-    short) whose landing leaves the most margin inside the high swing's window."""
+    """The next swing from an estimated gap (m): high now, or the step (ordinary,
+    short or long) whose landing leaves the most margin inside the high swing's
+    window."""
     prm = self.crossing_params
     if gap < -prm.behind:   # the bar well behind the paw's heel: it is past
       self.memory.crossed(leg)
       return _ORDINARY
     low, high = prm.windows[leg]
-    travels = {_ORDINARY: self._travel[_ORDINARY][leg],
-               _SHORT: self._travel[_SHORT][leg]}
+    travels = {kind: t[leg] for kind, t in self._travel.items()}
     now = min(gap - low, high - gap)
     best, value = _HIGH, now
     for kind, travel in travels.items():
@@ -324,6 +333,8 @@ class CrossingPolicy(learning.LearningPolicy):
       return self._arm_high(leg, gap)
     if best == _SHORT:
       self.cpg.arm_high_swing(leg, prm.short_mu, 1.0)
+    elif best == _LONG:
+      self.cpg.arm_high_swing(leg, prm.long_mu, 1.0)
     return best
 
   def _arm_high(self, leg, gap):
@@ -342,8 +353,9 @@ class CrossingPolicy(learning.LearningPolicy):
     ahead (after the fore legs stepped over, the trunk moves on faster)."""
     last = self._lift_x[leg]
     kind = int(self._swing_kind[leg])
-    prior = (self.crossing_params.ordinary_travel if kind == _ORDINARY
-             else self.crossing_params.short_travel)
+    prm = self.crossing_params
+    prior = {_ORDINARY: prm.ordinary_travel, _SHORT: prm.short_travel,
+             _LONG: prm.long_travel}.get(kind, prm.ordinary_travel)
     pending = self._pending[leg]
     self._pending[leg] = self.memory.pending(leg)
     # One swing's step, not two (a stance missed) nor a slip: within half the prior.
@@ -368,7 +380,7 @@ class CrossingPolicy(learning.LearningPolicy):
       self._leg_lifted[leg] = sole <= th and fore <= th and back <= th
     elif self._swing[leg] != _HIGH:
       if fore > th:
-        self._learn(leg, -1)   # an ordinary or short swing ran into it
+        self._learn(leg, -1)   # an ordinary, short or long swing ran into it
     elif fore > th:
       # Rising (the hip behind its centre, efference copy): it started too close;
       # coming down: too far.
@@ -425,7 +437,8 @@ class CrossingPolicy(learning.LearningPolicy):
     state["crossing_time"] = np.array([self._time, float(self._cue_was)])
     state["crossing_travel"] = np.stack([self._travel[_ORDINARY],
                                          self._travel[_SHORT], self._lift_x,
-                                         self._swing_kind.astype(float)])
+                                         self._swing_kind.astype(float),
+                                         self._travel[_LONG]])
     return state
 
   def _load_extra(self, state, path):
@@ -450,5 +463,7 @@ class CrossingPolicy(learning.LearningPolicy):
     travel = np.asarray(state["crossing_travel"], dtype=float)
     self._travel[_ORDINARY][:], self._travel[_SHORT][:] = travel[0], travel[1]
     self._lift_x[:], self._swing_kind[:] = travel[2], travel[3].astype(int)
+    if len(travel) > 4:   # saved before the long step: its prior
+      self._travel[_LONG][:] = travel[4]
     t = np.asarray(state["crossing_time"], dtype=float)
     self._time, self._cue_was = float(t[0]), bool(t[1])
