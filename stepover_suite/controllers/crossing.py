@@ -51,6 +51,7 @@ REQUIRED_OBSERVATIONS = learning.REQUIRED_OBSERVATIONS + (names.OBS_PAUSE,
                                                            names.OBS_KNEE_ANGLES)
 _RF = names.RIGHT_FORE_INDEX
 TRAILING = tuple(names.LEGS.index(n) for n in ("LF", "LH", "RH"))
+_LF, _LH, _RH = TRAILING
 _FORE = {names.LEGS.index(n) for n in names.FORE_LEGS}
 _PHYSICS_STEP = 0.004   # s: the calibration row of the reflex's clean window
 
@@ -269,9 +270,18 @@ class CrossingPolicy(learning.LearningPolicy):
     self.memory.remember(seen if seen is not None else toe + prm.reflex_gap)
     self.memory.crossed(_RF)
 
+  def _trailing_pending(self):
+    """Whether a remembered bar lies ahead of any trailing leg (`BarMemory.pending`
+    of each, unrolled: the per-step path)."""
+    n = len(self.memory.bars)
+    if not n:
+      return False
+    nb = self.memory.next_bar
+    return nb[_LF] < n or nb[_LH] < n or nb[_RH] < n
+
   def _trailing(self, obs):
     memory = self.memory
-    if not any(memory.pending(leg) for leg in TRAILING):
+    if not self._trailing_pending():
       return   # nothing remembered, or every trailing leg across every bar
     prm = self.crossing_params
     sole = obs[names.OBS_SOLE_TOUCH]

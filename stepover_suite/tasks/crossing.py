@@ -149,6 +149,7 @@ class Crossing(stepover_lib.StepOver):
     shape = (len(self._bars), n_legs)
     self._leg_contact = np.full(shape, None, dtype=object)
     self._past = np.zeros(shape, bool)
+    self._n_past = 0                             # of self._past (the per-step check)
     self._min_height = np.full(shape, np.inf)    # paw's lowest corner over the bar
     self._max_height = np.full(shape, -np.inf)
     self._gap_at_swing = np.full(shape, np.nan)
@@ -182,7 +183,7 @@ class Crossing(stepover_lib.StepOver):
       return
     self._update_pause()
     self._update_legs(physics)
-    if self._all_past_liftoffs is None and self._past.all():
+    if self._all_past_liftoffs is None and self._n_past == self._past.size:
       self._all_past_liftoffs = len(self._strides)
     if self._rf_bar is not None:
       self._update_rf(physics)
@@ -271,9 +272,10 @@ class Crossing(stepover_lib.StepOver):
         if (heel > far and not self._past[k, leg]
             and sole[self._sole_adr[leg]] > base.TOUCH_THRESHOLD):
           self._past[k, leg] = True
+          self._n_past += 1
 
   def _check_bar_contacts(self, physics):
-    contact = physics.data.contact
+    contact = self._mjdata.contact   # mujoco's own struct: cheaper than the wrapper's
     g = contact.geom
     bar0, bar1 = self._geom_bar[g[:, 0]], self._geom_bar[g[:, 1]]
     for h in np.flatnonzero((bar0 >= 0) | (bar1 >= 0)):
