@@ -168,10 +168,13 @@ class ControllerLegRecord(_Record):
     memory_gap_m: the gap the leg estimated from its memory when it chose its high
       swing, m (NaN: no high swing there).
     bias_m: the leg's learned bias b_i afterwards, m.
+    window_low_m, window_high_m: the leg's learned window afterwards, m.
   """
   delta: int = 0
   memory_gap_m: float = float("nan")
   bias_m: float = float("nan")
+  window_low_m: float = float("nan")
+  window_high_m: float = float("nan")
 
 
 RUN_COLUMNS = ("task", "repeat", "seed", "trial")

@@ -84,6 +84,26 @@ def test_a_long_step_reaches_a_window_that_ordinary_and_short_steps_miss():
   assert crossing._plan_value(0.185, 0.025, 0.085, three, 2) == pytest.approx(0.015)
 
 
+def test_a_high_swings_touch_moves_its_window_edge_past_the_gap():
+  env = _env()
+  prm = crossing.CrossingParams(window_step=0.003, window_relax=0.5, min_window=0.02)
+  ctrl = controllers.make("crossing", env, crossing_params=prm)
+  rh = names.LEGS.index("RH")
+  low, high = prm.windows[rh]   # 2.5-10 cm
+  ctrl._learn_window(rh, +1, 0.08)    # too far from 8 cm: the high edge to 7.7 cm
+  assert tuple(ctrl.window[rh]) == pytest.approx((low, 0.077))
+  ctrl._learn_window(rh, +1, 0.095)   # from beyond the edge (a forced swing): kept
+  assert ctrl.window[rh, 1] == pytest.approx(0.077)
+  ctrl._learn_window(rh, -1, 0.06)    # too close from 6 cm: kept 2 cm wide
+  assert tuple(ctrl.window[rh]) == pytest.approx((0.057, 0.077))
+  ctrl._relax_window(rh)              # half way back to the given window
+  assert tuple(ctrl.window[rh]) == pytest.approx(((0.057 + low) / 2, (0.077 + high) / 2))
+  other = names.LEGS.index("LH")
+  assert tuple(ctrl.window[other]) == pytest.approx(prm.windows[other])
+  ctrl.reset_learning()
+  np.testing.assert_allclose(ctrl.window, np.array(prm.windows))
+
+
 def test_state_round_trip_gives_identical_actions(tmp_path):
   env = _env()
   ctrl = controllers.make("crossing", env)
@@ -128,6 +148,7 @@ def test_a_state_saved_with_other_crossing_params_is_refused(tmp_path):
     ({"short_travel": 0.09}, "short_travel"),
     ({"long_travel": 0.08}, "long_travel"),
     ({"long_mu": -1.0}, "long_mu"),
+    ({"window_relax": 1.5}, "window_relax"),
 ])
 def test_bad_crossing_params_are_refused(kwargs, match):
   with pytest.raises(ValueError, match=match):

@@ -100,6 +100,12 @@ class CrossingParams:
       ahead of RF's toe, m (the centre of the reflex's clean window).
     bias_step: change of b_i per δ_i, m.
     max_bias: |b_i| is kept within this, m.
+    window_step: a δ_i of the leg's high swing from an estimated gap g moves the
+      window's edge past g by this much (+1: its high edge to g − step; −1: its low
+      edge to g + step), m; 0: the windows stay as given.
+    window_relax: after each high swing without a touch each edge moves back this
+      fraction of the way to its given value.
+    min_window: the learned window is kept at least this wide, m.
     behind: a bar estimated this far behind the toe is taken as crossed without a
       high swing, m (paw 2 cm, plus the estimate's error).
 
@@ -126,6 +132,9 @@ class CrossingParams:
   reflex_gap: float = dataclasses.field(default_factory=_default_reflex_gap)
   bias_step: float = 0.0
   max_bias: float = 0.015
+  window_step: float = 0.0
+  window_relax: float = 0.0
+  min_window: float = 0.02
   behind: float = 0.05
 
   def __post_init__(self):
@@ -160,6 +169,9 @@ class CrossingParams:
       raise ValueError("CrossingParams' travels must be short_travel < ordinary_travel "
                        f"< long_travel, got {self.short_travel!r}, "
                        f"{self.ordinary_travel!r}, {self.long_travel!r}.")
+    if self.window_relax > 1:
+      raise ValueError(f"CrossingParams.window_relax is a fraction in [0, 1], got "
+                       f"{self.window_relax!r}.")
     if int(self.plan_depth) != self.plan_depth or self.plan_depth < 1:
       raise ValueError(f"CrossingParams.plan_depth must be an integer >= 1, got "
                        f"{self.plan_depth!r}.")
@@ -202,6 +214,8 @@ class CrossingPolicy(learning.LearningPolicy):
     self.memory = memory_lib.BarMemory()
     self.sightings = memory_lib.Sightings()
     self._travel = self._prior_travels()
+    self._prior_window = np.array(self.crossing_params.windows, dtype=float)
+    self.window = self._prior_window.copy()   # (LF RF LH RH) × (low, high), m: learned
     super().__init__(observation_spec, action_spec, control_timestep, params=params,
                      cpg_params=cpg_params, trace=trace)
 
@@ -215,6 +229,7 @@ class CrossingPolicy(learning.LearningPolicy):
             _LONG: np.full(cpg_lib.NUM_LEGS, prm.long_travel)}
 
   def reset_learning(self):
+    self.window = self._prior_window.copy()
     self.memory.reset_learning()
     self._travel = self._prior_travels()   # measured again by the odometry
     super().reset_learning()
@@ -331,7 +346,7 @@ class CrossingPolicy(learning.LearningPolicy):
     if gap < -prm.behind:   # the bar well behind the paw's heel: it is past
       self.memory.crossed(leg)
       return _ORDINARY
-    low, high = prm.windows[leg]
+    low, high = self.window[leg]
     travels = {kind: t[leg] for kind, t in self._travel.items()}
     now = min(gap - low, high - gap)
     best, value = _HIGH, now
@@ -406,15 +421,37 @@ class CrossingPolicy(learning.LearningPolicy):
     self._leg_delta[leg] = delta
     self.memory.bias[leg] = float(np.clip(self.memory.bias[leg] + prm.bias_step * delta,
                                           -prm.max_bias, prm.max_bias))
+    if prm.window_step and self._swing[leg] == _HIGH:
+      self._learn_window(leg, delta, self._est_gap[leg])
+
+  def _learn_window(self, leg, delta, gap):
+    """Moves leg `leg`'s window edge past the gap (m) its high swing failed from
+    (docs/decisions.md, "The trailing legs' learning signal")."""
+    prm = self.crossing_params
+    low, high = self.window[leg]
+    step, width = prm.window_step, prm.min_window
+    if delta > 0 and gap <= high + step:     # too far: the high edge below it
+      self.window[leg, 1] = max(gap - step, low + width)
+    elif delta < 0 and gap >= low - step:    # too close: the low edge above it
+      self.window[leg, 0] = min(gap + step, high - width)
+
+  def _relax_window(self, leg):
+    rate = self.crossing_params.window_relax
+    if rate:
+      self.window[leg] += rate * (self._prior_window[leg] - self.window[leg])
 
   def _leg_row(self, leg):
     return {"bar": int(self.memory.next_bar[leg]), "leg": names.LEGS[leg],
             **records.ControllerLegRecord(
                 delta=int(self._leg_delta[leg]),
                 memory_gap_m=float(self._est_gap[leg]),
-                bias_m=float(self.memory.bias[leg])).as_row()}
+                bias_m=float(self.memory.bias[leg]),
+                window_low_m=float(self.window[leg, 0]),
+                window_high_m=float(self.window[leg, 1])).as_row()}
 
   def _end_crossing(self, leg):
+    if not self._leg_delta[leg]:
+      self._relax_window(leg)
     self._leg_rows.append(self._leg_row(leg))
     self.memory.crossed(leg)
     self._swing[leg] = _ORDINARY
@@ -445,6 +482,7 @@ class CrossingPolicy(learning.LearningPolicy):
         self._swing, self._decided, self._leg_delta, self._leg_lifted,
         self._placed_at, self._est_gap, self._measured, self._pending]).astype(float)
     state["crossing_time"] = np.array([self._time, float(self._cue_was)])
+    state["crossing_window"] = self.window.copy()
     state["crossing_travel"] = np.stack([self._travel[_ORDINARY],
                                          self._travel[_SHORT], self._lift_x,
                                          self._swing_kind.astype(float),
@@ -473,7 +511,7 @@ class CrossingPolicy(learning.LearningPolicy):
     travel = np.asarray(state["crossing_travel"], dtype=float)
     self._travel[_ORDINARY][:], self._travel[_SHORT][:] = travel[0], travel[1]
     self._lift_x[:], self._swing_kind[:] = travel[2], travel[3].astype(int)
-    if len(travel) > 4:   # saved before the long step: its prior
-      self._travel[_LONG][:] = travel[4]
+    self._travel[_LONG][:] = travel[4]
     t = np.asarray(state["crossing_time"], dtype=float)
     self._time, self._cue_was = float(t[0]), bool(t[1])
+    self.window[:] = state["crossing_window"]
