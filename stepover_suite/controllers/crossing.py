@@ -20,9 +20,12 @@ trailing ones (docs/model.md, "Four legs"; docs/decisions.md, "Memory of the bar
   in an ordinary, short or long swing, or in the rising half of its high swing (the hip
   behind its centre), −1 (the bar was nearer than it thought); a fore-side touch in
   the falling half, a back touch, a sole touch before the swing's end, or a fore or
-  back touch within the learner's `settle_window` after it, +1 (farther). It is
-  recorded; b_i += `bias_step` · δ_i, with `bias_step` 0 by default
-  (docs/decisions.md, "The trailing legs' learning signal").
+  back touch within the learner's `settle_window` after it, +1 (farther). A δ_i of a
+  high swing from estimated gap g moves the leg's window edge past g (+1: its high
+  edge to g − `window_step`; −1: its low edge to g + `window_step`); each high swing
+  without a touch relaxes the edges `window_relax` of the way back to `windows`. The
+  bias b_i += `bias_step` · δ_i is off (`bias_step` 0) by default (docs/decisions.md,
+  "The trailing legs' learning signal").
 - While the `pause` observation is 1 the controller stands: the CPG and the learner
   are not stepped and the last joint targets are held; the odometry goes on.
 - With several bars (`course`) the reflex is re-armed for the next bar once the cue
@@ -114,7 +117,7 @@ class CrossingParams:
   """
   fore_mu: float = 625.0
   fore_knee: float = 3.0
-  hind_mu: float = 625.0
+  hind_mu: float = 900.0
   hind_knee: float = 3.0
   fore_hold: bool = True
   hind_hold: bool = False
@@ -132,8 +135,8 @@ class CrossingParams:
   reflex_gap: float = dataclasses.field(default_factory=_default_reflex_gap)
   bias_step: float = 0.0
   max_bias: float = 0.015
-  window_step: float = 0.0
-  window_relax: float = 0.0
+  window_step: float = 0.003
+  window_relax: float = 0.05
   min_window: float = 0.02
   behind: float = 0.05
 
