@@ -149,6 +149,7 @@ def test_a_state_saved_with_other_crossing_params_is_refused(tmp_path):
     ({"long_travel": 0.08}, "long_travel"),
     ({"long_mu": -1.0}, "long_mu"),
     ({"window_relax": 1.5}, "window_relax"),
+    ({"min_window": 0.05}, "narrower than min_window"),
 ])
 def test_bad_crossing_params_are_refused(kwargs, match):
   with pytest.raises(ValueError, match=match):

@@ -172,6 +172,11 @@ class CrossingParams:
       raise ValueError("CrossingParams' travels must be short_travel < ordinary_travel "
                        f"< long_travel, got {self.short_travel!r}, "
                        f"{self.ordinary_travel!r}, {self.long_travel!r}.")
+    narrow = [names.LEGS[k] for k, (lo, hi) in enumerate(self.windows)
+              if k != _RF and hi - lo < self.min_window]
+    if narrow:
+      raise ValueError(f"CrossingParams.windows of {narrow} are narrower than "
+                       f"min_window ({self.min_window!r} m).")
     if self.window_relax > 1:
       raise ValueError(f"CrossingParams.window_relax is a fraction in [0, 1], got "
                        f"{self.window_relax!r}.")
