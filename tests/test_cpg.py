@@ -229,6 +229,29 @@ def test_a_high_swing_uses_its_mu_and_knee_for_one_swing_of_its_leg(leg):
   assert np.rad2deg(abs(c.action[3 * leg + 2])) in (0.0, pytest.approx(10.0))
 
 
+def _swing_end_amplitude(mu, rate, leg=3):
+  c = cpg_lib.CPG()
+  _run(c, 2.0)
+  while c.z[leg] > 0:
+    c.step(1)
+  c.arm_high_swing(leg, mu, 1.0, rate=rate)
+  while c.high_swing_state(leg) != cpg_lib.REFLEX_ACTIVE:
+    c.step(1)
+  while c.high_swing_state(leg) == cpg_lib.REFLEX_ACTIVE:
+    c.step(1)
+  return c.amplitude[leg]
+
+
+def test_a_faster_rate_makes_a_short_swing_short_within_the_swing():
+  ordinary = _swing_end_amplitude(100.0, 1.0)   # the nominal 10 deg
+  slow, fast = _swing_end_amplitude(1.0, 1.0), _swing_end_amplitude(1.0, 20.0)
+  # At alpha's own rate the amplitude only partly relaxes within one swing; 20x
+  # faster it is near sqrt(1) = 1 deg when the paw lands.
+  assert fast < 3.0 < slow < ordinary
+  # A long swing's growth is fast already: 20 deg at its end at alpha's own rate.
+  assert _swing_end_amplitude(400.0, 1.0) == pytest.approx(20.0, abs=0.5)
+
+
 def test_high_swings_are_refused_for_rf_and_bad_values():
   c = cpg_lib.CPG()
   with pytest.raises(ValueError, match="other than RF"):

@@ -104,6 +104,25 @@ def test_a_high_swings_touch_moves_its_window_edge_past_the_gap():
   np.testing.assert_allclose(ctrl.window, np.array(prm.windows))
 
 
+def test_a_steps_travel_is_credited_to_the_kind_of_that_step():
+  env = _env()
+  ctrl = controllers.make("crossing", env)
+  ctrl.begin_trial()
+  rh = names.LEGS.index("RH")
+  ctrl.memory.remember(1.0)   # a bar far ahead
+  prm = ctrl.crossing_params
+  ctrl._measure_travel(rh, 0.0)            # a stance: decides a short step next
+  ctrl._swing[rh] = crossing.Swing.SHORT
+  ctrl._measure_travel(rh, 0.06)           # the next stance, 6 cm on
+  rate = prm.travel_rate
+  assert ctrl._travel[crossing.Swing.SHORT][rh] == pytest.approx(
+      prm.short_travel + rate * (0.06 - prm.short_travel))
+  assert ctrl._travel[crossing.Swing.ORDINARY][rh] == prm.ordinary_travel
+  ctrl._measure_travel(rh, 0.15)           # an ordinary step of 9 cm
+  assert ctrl._travel[crossing.Swing.ORDINARY][rh] == pytest.approx(
+      prm.ordinary_travel + rate * (0.09 - prm.ordinary_travel))
+
+
 def test_state_round_trip_gives_identical_actions(tmp_path):
   env = _env()
   ctrl = controllers.make("crossing", env)

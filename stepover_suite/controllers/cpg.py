@@ -160,8 +160,8 @@ def _integrate(u, z, s, p, cos_t, sin_t, substeps, action, lower, upper, legs, l
 
   `legs` holds the high-swing state of each leg other than RF (a `ReflexState`, ints
   0-4) in [0:4] and its hold timer in [4:8]; `leg_p` each leg's high-swing μ in [0:4],
-  knee factor in [4:8] and carry time in [8:12] (the knee stays flexed that long into
-  the hold).
+  knee factor in [4:8], carry time in [8:12] (the knee stays flexed that long into
+  the hold) and relaxation rate factor in [12:16] (× α in its swing).
 
   Returns the OR of the EVENT_* bits that occurred.
   """
@@ -194,10 +194,12 @@ def _integrate(u, z, s, p, cos_t, sin_t, substeps, action, lower, upper, legs, l
         dz[i] = 0.0
         continue
       mu = mu_adapted
+      rate = 1.0
       if i == RF and reflex == REFLEX_ACTIVE:
         mu = p[_P_MUREF]
       elif i != RF and legs[i] == REFLEX_ACTIVE:
         mu = leg_p[i]
+        rate = leg_p[12 + i]
       r2 = u[i] * u[i] + z[i] * z[i]
       bz = b * z[i]
       if bz > 50.0:
@@ -212,6 +214,8 @@ def _integrate(u, z, s, p, cos_t, sin_t, substeps, action, lower, upper, legs, l
         cu += cos_t[i, j] * ur[j] - sin_t[i, j] * zr[j]
         cz += sin_t[i, j] * ur[j] + cos_t[i, j] * zr[j]
       g = alpha * (mu - r2)
+      if rate != 1.0:
+        g *= rate   # a high swing's faster relaxation to its μ
       du[i] = g * u[i] - w * z[i] + gain * cu
       dz[i] = g * z[i] + w * u[i] + gain * cz
     z_lf_old = z[0]
@@ -307,7 +311,7 @@ class CPG:
     self._lower = np.full(3 * NUM_LEGS, -np.inf)
     self._upper = np.full(3 * NUM_LEGS, np.inf)
     self._legs = np.zeros(2 * NUM_LEGS)     # high-swing state, hold timer per leg
-    self._leg_p = np.zeros(3 * NUM_LEGS)    # high-swing μ, knee factor, carry per leg
+    self._leg_p = np.zeros(4 * NUM_LEGS)    # high-swing μ, knee factor, carry, rate
     self.gait = None
     self._set_static_params()
     self.set_gait(gait)
@@ -398,26 +402,30 @@ class CPG:
       return True
     return False
 
-  def arm_high_swing(self, leg, mu, knee_factor, carry=0.0):
+  def arm_high_swing(self, leg, mu, knee_factor, carry=0.0, rate=1.0):
     """Makes leg `leg`'s next swing a high one (a leg other than RF, whose high swing
     is the reflex): μ `mu` (deg²) on its oscillator and knee flexion `knee_factor` ·
-    θ_sw for that swing; its hip is then held, as RF's after the reflex, its knee
-    still flexed for the first `carry` s (the trunk carries the paw on), until
-    `place_high_swing` or `carry` + `reflex_hold_max`. A no-op unless the leg is IDLE
-    or DONE.
+    θ_sw for that swing, its oscillator relaxing towards μ at `rate` · α (a step's
+    length changes within the swing); its hip is then held, as RF's after the reflex,
+    its knee still flexed for the first `carry` s (the trunk carries the paw on),
+    until `place_high_swing` or `carry` + `reflex_hold_max`. A no-op unless the leg
+    is IDLE or DONE.
     """
     leg = int(leg)
     if leg == RF or not 0 <= leg < NUM_LEGS:
       raise ValueError(f"arm_high_swing takes a leg index other than RF ({RF}) in "
                        f"0..{NUM_LEGS - 1}, got {leg!r}.")
     if not (math.isfinite(mu) and mu > 0 and math.isfinite(knee_factor)
-            and knee_factor >= 0 and math.isfinite(carry) and carry >= 0):
-      raise ValueError(f"A high swing needs mu > 0 (deg²), knee_factor >= 0 and "
-                       f"carry >= 0 (s), got {mu!r}, {knee_factor!r}, {carry!r}.")
+            and knee_factor >= 0 and math.isfinite(carry) and carry >= 0
+            and math.isfinite(rate) and rate > 0):
+      raise ValueError(f"A high swing needs mu > 0 (deg²), knee_factor >= 0, carry >= 0 "
+                       f"(s) and rate > 0, got {mu!r}, {knee_factor!r}, {carry!r}, "
+                       f"{rate!r}.")
     if self._legs[leg] in (REFLEX_IDLE, REFLEX_DONE):
       self._legs[leg] = REFLEX_ARMED
       self._leg_p[leg], self._leg_p[NUM_LEGS + leg] = mu, knee_factor
       self._leg_p[2 * NUM_LEGS + leg] = carry
+      self._leg_p[3 * NUM_LEGS + leg] = rate
 
   def place_high_swing(self, leg):
     """Leg `leg`'s high-swing paw is placed: its held oscillator runs on and the leg
@@ -509,6 +517,8 @@ class CPG:
         target[:] = 0.0
         continue
       value = np.asarray(state[key], dtype=float)
+      if key == "cpg_leg_p" and value.shape == (3 * NUM_LEGS,):
+        value = np.concatenate([value, np.ones(NUM_LEGS)])   # saved before the rate
       if value.shape != target.shape or not np.all(np.isfinite(value)):
         raise ValueError(f"CPG state {key!r}: expected {target.shape} finite values, got "
                          f"shape {value.shape}.")

@@ -93,6 +93,8 @@ class CrossingParams:
     ordinary_travel, short_travel, long_travel: how far an ordinary, a short and a
       long swing with a bar ahead carry the toe before the leg has measured its own
       (odometry), m.
+    step_rate: in a short or long swing the hip's oscillator relaxes towards its μ
+      at this multiple of the CPG's α.
     plan_depth: steps looked ahead by the planner.
     plan_hysteresis: a step is preferred to the high swing now only if it leaves
       this much more margin, m.
@@ -127,6 +129,7 @@ class CrossingParams:
   ordinary_travel: float = 0.085
   short_travel: float = 0.07
   long_travel: float = 0.105
+  step_rate: float = 1.0
   plan_depth: int = 3
   plan_hysteresis: float = 0.003
   travel_rate: float = 0.3
@@ -164,6 +167,8 @@ class CrossingParams:
                                          and math.isfinite(value) and value >= 0):
         raise ValueError(f"CrossingParams.{f.name} must be a number >= 0, got "
                          f"{value!r}.")
+    if self.step_rate <= 0:
+      raise ValueError(f"CrossingParams.step_rate must be > 0, got {self.step_rate!r}.")
     for name in ("fore_mu", "hind_mu", "short_mu", "long_mu"):
       if getattr(self, name) <= 0:
         raise ValueError(f"CrossingParams.{name} must be > 0 deg², got "
@@ -260,7 +265,6 @@ class CrossingPolicy(learning.LearningPolicy):
     self._est_gap = np.full(n, np.nan)
     self._sighted = False
     self._lift_x = np.full(n, np.nan)        # odometric toe x at the last decision
-    self._swing_kind = np.zeros(n, int)      # the Swing decided there
     self._pending = np.zeros(n, bool)        # a bar was ahead of the leg there
 
   # -- Per step ----------------------------------------------------------------------
@@ -365,9 +369,9 @@ class CrossingPolicy(learning.LearningPolicy):
     if best == _HIGH:
       return self._arm_high(leg, gap)
     if best == _SHORT:
-      self.cpg.arm_high_swing(leg, prm.short_mu, 1.0)
+      self.cpg.arm_high_swing(leg, prm.short_mu, 1.0, rate=prm.step_rate)
     elif best == _LONG:
-      self.cpg.arm_high_swing(leg, prm.long_mu, 1.0)
+      self.cpg.arm_high_swing(leg, prm.long_mu, 1.0, rate=prm.step_rate)
     return best
 
   def _arm_high(self, leg, gap):
@@ -385,7 +389,7 @@ class CrossingPolicy(learning.LearningPolicy):
     leg and kind of the swing between (not HIGH), over the swings made with a bar
     ahead (after the fore legs stepped over, the trunk moves on faster)."""
     last = self._lift_x[leg]
-    kind = int(self._swing_kind[leg])
+    kind = int(self._swing[leg])   # decided at the last stance: the swing just made
     prm = self.crossing_params
     prior = {_ORDINARY: prm.ordinary_travel, _SHORT: prm.short_travel,
              _LONG: prm.long_travel}.get(kind, prm.ordinary_travel)
@@ -397,7 +401,6 @@ class CrossingPolicy(learning.LearningPolicy):
       rate = self.crossing_params.travel_rate
       self._travel[kind][leg] += rate * (toe - last - self._travel[kind][leg])
     self._lift_x[leg] = toe
-    self._swing_kind[leg] = self._swing[leg]
     if self._swing[leg] != _HIGH:
       self._swing[leg] = _ORDINARY   # until this stance decides otherwise
 
@@ -492,9 +495,8 @@ class CrossingPolicy(learning.LearningPolicy):
     state["crossing_time"] = np.array([self._time, float(self._cue_was)])
     state["crossing_window"] = self.window.copy()
     state["crossing_travel"] = np.stack([self._travel[_ORDINARY],
-                                         self._travel[_SHORT], self._lift_x,
-                                         self._swing_kind.astype(float),
-                                         self._travel[_LONG]])
+                                         self._travel[_SHORT], self._travel[_LONG],
+                                         self._lift_x])
     return state
 
   def _load_extra(self, state, path):
@@ -518,8 +520,7 @@ class CrossingPolicy(learning.LearningPolicy):
     self._pending[:] = legs[7] > 0.5
     travel = np.asarray(state["crossing_travel"], dtype=float)
     self._travel[_ORDINARY][:], self._travel[_SHORT][:] = travel[0], travel[1]
-    self._lift_x[:], self._swing_kind[:] = travel[2], travel[3].astype(int)
-    self._travel[_LONG][:] = travel[4]
+    self._travel[_LONG][:], self._lift_x[:] = travel[2], travel[3]
     t = np.asarray(state["crossing_time"], dtype=float)
     self._time, self._cue_was = float(t[0]), bool(t[1])
     self.window[:] = state["crossing_window"]
