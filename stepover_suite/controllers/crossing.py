@@ -23,9 +23,10 @@ trailing ones (docs/model.md, "Four legs"; docs/decisions.md, "Memory of the bar
   back touch within the learner's `settle_window` after it, +1 (farther). A δ_i of a
   high swing from estimated gap g moves the leg's window edge past g (+1: its high
   edge to g − `window_step`; −1: its low edge to g + `window_step`); each high swing
-  without a touch relaxes the edges `window_relax` of the way back to `windows`. The
-  bias b_i += `bias_step` · δ_i is off (`bias_step` 0) by default (docs/decisions.md,
-  "The trailing legs' learning signal").
+  without a touch relaxes the edges `window_relax` of the way back to `windows`; the
+  bias b_i += `bias_step` · δ_i. Both are off by default (`window_step`, `bias_step`
+  0: measured, neither helped; docs/decisions.md, "The trailing legs' learning
+  signal"), and δ_i is recorded.
 - While the `pause` observation is 1 the controller stands: the CPG and the learner
   are not stepped and the last joint targets are held; the odometry goes on.
 - With several bars (`course`) the reflex is re-armed for the next bar once the cue
@@ -119,7 +120,7 @@ class CrossingParams:
   """
   fore_mu: float = 625.0
   fore_knee: float = 3.0
-  hind_mu: float = 900.0
+  hind_mu: float = 625.0
   hind_knee: float = 3.0
   fore_hold: bool = True
   hind_hold: bool = False
@@ -138,7 +139,7 @@ class CrossingParams:
   reflex_gap: float = dataclasses.field(default_factory=_default_reflex_gap)
   bias_step: float = 0.0
   max_bias: float = 0.015
-  window_step: float = 0.003
+  window_step: float = 0.0
   window_relax: float = 0.05
   min_window: float = 0.02
   behind: float = 0.05
