@@ -271,6 +271,18 @@ def test_a_state_without_high_swings_loads_with_every_leg_idle():
   assert c.high_swing_state(2) == cpg_lib.REFLEX_IDLE
 
 
+def test_a_state_saved_before_the_swing_rate_loads_with_rate_one():
+  c = cpg_lib.CPG()
+  c.arm_high_swing(2, 400.0, 2.0, carry=0.01, rate=5.0)
+  state = c.state_dict()
+  state["cpg_leg_p"] = state["cpg_leg_p"][:3 * cpg_lib.NUM_LEGS]   # the older layout
+  other = cpg_lib.CPG()
+  other.load_state_dict(state)
+  assert other.high_swing_state(2) == cpg_lib.REFLEX_ARMED
+  np.testing.assert_array_equal(other.state_dict()["cpg_leg_p"][3 * cpg_lib.NUM_LEGS:],
+                                np.ones(cpg_lib.NUM_LEGS))
+
+
 def test_reflex_hold_ends_after_its_maximum():
   c = cpg_lib.CPG(cpg_lib.CPGParams(reflex_hold_max=0.1))
   _to_reflex_end(c)
