@@ -7,7 +7,12 @@ one run is what counts), rounds of `--trials` learning trials of the one-leg
 and prints the wall time per simulated second of each and its ratio to the one-leg
 task's in the same round (median over rounds). The target: ≤ 1.2.
 
-  python benchmarks/crossing_cost.py [--trials=4] [--seed=50] [--rounds=8]
+  python benchmarks/crossing_cost.py [--trials=4] [--seed=50] [--rounds=8] [--breakdown]
+
+`--breakdown` then runs each task once more alone, timing per control step the
+controller, the task's `after_step` and the physics (the rest of `env.step`: the
+observations and dm_control's bookkeeping), and prints each four-leg task's excess
+over the one-leg task per part: where the cost is.
 """
 
 from stepover_suite import rendering
@@ -28,6 +33,8 @@ _TRIALS = flags.DEFINE_integer("trials", 4, "Learning trials per task and round.
 _SEED = flags.DEFINE_integer("seed", 50, "Task seed.")
 _ROUNDS = flags.DEFINE_integer("rounds", 8, "Interleaved rounds (the ratio is their "
                                "median: the machines are shared).")
+_BREAKDOWN = flags.DEFINE_bool("breakdown", False, "Also time the parts of a control "
+                                "step per task (a separate run: the timers cost).")
 _BASE = 1.0355   # m: the reproduce's start distance
 TASKS = (("random_psl_n6", "learning"), ("cross_random_psl_n6", "crossing"),
          ("cross_random_psl_n10000", "crossing"), ("course", "crossing"),
@@ -55,6 +62,43 @@ class Runner:
       ts = env.step(ctrl.step(ts))
     wall = time.perf_counter() - start
     return None if opening else (wall, env.task.trial_record()["sim_time_s"])
+
+
+def _timed(fn, totals, key):
+  def wrapper(*args, **kwargs):
+    start = time.perf_counter()
+    try:
+      return fn(*args, **kwargs)
+    finally:
+      totals[key] += time.perf_counter() - start
+  return wrapper
+
+
+def breakdown(task, controller, seed, trials):
+  """µs per control step of the controller, the task's after_step, the physics and
+  the rest of env.step, over `trials` learning trials after the opening walk."""
+  runner = Runner(task, controller, seed, trials + 1)
+  runner.trial()   # the opening walk (and compilation)
+  env, ctrl = runner.env, runner.ctrl
+  totals = {"controller": 0.0, "env.step": 0.0, "task.after_step": 0.0, "physics": 0.0}
+  env.task.after_step = _timed(env.task.after_step, totals, "task.after_step")
+  env._step_physics = _timed(env._step_physics, totals, "physics")  # pylint: disable=protected-access
+  steps = 0
+  for _ in range(trials):
+    ts = env.reset()
+    ctrl.begin_trial()
+    while not ts.last():
+      t0 = time.perf_counter()
+      action = ctrl.step(ts)
+      t1 = time.perf_counter()
+      ts = env.step(action)
+      totals["controller"] += t1 - t0
+      totals["env.step"] += time.perf_counter() - t1
+      steps += 1
+  parts = {k: 1e6 * v / steps for k, v in totals.items()}
+  parts["rest of env.step"] = (parts.pop("env.step") - parts["task.after_step"]
+                               - parts["physics"])
+  return parts
 
 
 def main(argv):
@@ -85,6 +129,17 @@ def main(argv):
           f"{np.median(ratios):8.2f} (rounds {ratios.min():.2f}-{ratios.max():.2f})")
   print(f"worst four-leg ratio {worst:.2f} (target <= 1.2): "
         f"{'PASS' if worst <= 1.2 else 'FAIL'}")
+  if _BREAKDOWN.value:
+    parts = {task: breakdown(task, c, _SEED.value, _TRIALS.value) for task, c in TASKS}
+    names = list(parts["random_psl_n6"])
+    print("\nµs per control step (each task alone; +: over random_psl_n6)")
+    print(f"{'task':26s} " + " ".join(f"{n:>20s}" for n in names) + f" {'total':>14s}")
+    base_parts = parts["random_psl_n6"]
+    for task, p in parts.items():
+      cells = [f"{p[n]:7.1f} ({p[n] - base_parts[n]:+6.1f})" for n in names]
+      total, base_total = sum(p.values()), sum(base_parts.values())
+      print(f"{task:26s} " + " ".join(f"{c:>20s}" for c in cells)
+            + f" {total:6.1f} ({total / base_total:4.2f}x)")
 
 
 if __name__ == "__main__":

@@ -62,7 +62,9 @@ def test_odometry_benchmark_reads_the_trunk_travel_within_two_percent():
 
 
 def test_crossing_cost_benchmark_prints_a_ratio_per_four_leg_task():
-  out = _script("crossing_cost.py", "--trials=1", "--rounds=1", timeout=600)
+  out = _script("crossing_cost.py", "--trials=1", "--rounds=1", "--breakdown",
+                timeout=600)
   for task in ("cross_random_psl_n6", "course", "memory_removed"):
-    assert any(l.startswith(task) for l in out.splitlines())
+    assert sum(l.startswith(task) for l in out.splitlines()) == 2   # ratio, parts
   assert "worst four-leg ratio" in out
+  assert "task.after_step" in out and "physics" in out
