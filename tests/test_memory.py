@@ -96,8 +96,13 @@ def test_bar_memory_gaps_carry_each_legs_bias_and_advance_bar_by_bar():
   assert mem.gap(2, 0.4) == pytest.approx(0.11)
   mem.crossed(2)
   assert mem.gap(2, 1.0) == pytest.approx(0.31)
+  assert mem.any_pending((2,)) and mem.any_pending((2, 3))
   mem.crossed(2)
   assert mem.gap(2, 1.0) is None
+  assert mem.any_pending((2, 3)) and not mem.any_pending((2,))
+  for _ in range(2):
+    mem.crossed(3)
+  assert not mem.any_pending((2, 3))
   state = mem.state_dict()
   other = memory.BarMemory()
   other.load_state_dict(state)

@@ -32,8 +32,9 @@ trailing ones (docs/model.md, "Four legs"; docs/decisions.md, "Memory of the bar
 - With several bars (`course`) the reflex is re-armed for the next bar once the cue
   falls, and the learner's δ is reset: one δ per bar.
 
-State: `state_dict()` adds the odometry, the memory, the biases and the per-leg
-signals to the learner's; `save`/`load` write and read it as `.npz`.
+State: `state_dict()` adds the odometry, the memory, the biases, the windows, the
+step travels and the per-leg signals to the learner's; `save`/`load` write and read
+it as `.npz`.
 """
 
 import dataclasses
@@ -55,7 +56,6 @@ REQUIRED_OBSERVATIONS = learning.REQUIRED_OBSERVATIONS + (names.OBS_PAUSE,
                                                            names.OBS_KNEE_ANGLES)
 _RF = names.RIGHT_FORE_INDEX
 TRAILING = tuple(names.LEGS.index(n) for n in ("LF", "LH", "RH"))
-_LF, _LH, _RH = TRAILING
 _FORE = {names.LEGS.index(n) for n in names.FORE_LEGS}
 _PHYSICS_STEP = 0.004   # s: the calibration row of the reflex's clean window
 
@@ -76,6 +76,10 @@ class Swing(enum.IntEnum):
 # Plain ints for the per-step path (an enum member lookup costs a function call).
 _ORDINARY, _HIGH, _SHORT, _LONG = (int(Swing.ORDINARY), int(Swing.HIGH),
                                     int(Swing.SHORT), int(Swing.LONG))
+# The steps the planner chooses from: (CrossingParams field of its prior travel, of its
+# hip μ; None: the CPG's own).
+_STEPS = {_ORDINARY: ("ordinary_travel", None), _SHORT: ("short_travel", "short_mu"),
+          _LONG: ("long_travel", "long_mu")}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -238,9 +242,8 @@ class CrossingPolicy(learning.LearningPolicy):
   def _prior_travels(self):
     """Each leg's travel per kind of step before it has measured any, m."""
     prm = self.crossing_params
-    return {_ORDINARY: np.full(cpg_lib.NUM_LEGS, prm.ordinary_travel),
-            _SHORT: np.full(cpg_lib.NUM_LEGS, prm.short_travel),
-            _LONG: np.full(cpg_lib.NUM_LEGS, prm.long_travel)}
+    return {kind: np.full(cpg_lib.NUM_LEGS, getattr(prm, travel))
+            for kind, (travel, _) in _STEPS.items()}
 
   def reset_learning(self):
     self.window = self._prior_window.copy()
@@ -298,18 +301,9 @@ class CrossingPolicy(learning.LearningPolicy):
     self.memory.remember(seen if seen is not None else toe + prm.reflex_gap)
     self.memory.crossed(_RF)
 
-  def _trailing_pending(self):
-    """Whether a remembered bar lies ahead of any trailing leg (`BarMemory.pending`
-    of each, unrolled: the per-step path)."""
-    n = len(self.memory.bars)
-    if not n:
-      return False
-    nb = self.memory.next_bar
-    return nb[_LF] < n or nb[_LH] < n or nb[_RH] < n
-
   def _trailing(self, obs):
     memory = self.memory
-    if not self._trailing_pending():
+    if not memory.any_pending(TRAILING):
       return   # nothing remembered, or every trailing leg across every bar
     prm = self.crossing_params
     sole = obs[names.OBS_SOLE_TOUCH]
@@ -369,10 +363,9 @@ class CrossingPolicy(learning.LearningPolicy):
         best, value = kind, v
     if best == _HIGH:
       return self._arm_high(leg, gap)
-    if best == _SHORT:
-      self.cpg.arm_high_swing(leg, prm.short_mu, 1.0, rate=prm.step_rate)
-    elif best == _LONG:
-      self.cpg.arm_high_swing(leg, prm.long_mu, 1.0, rate=prm.step_rate)
+    mu = _STEPS[best][1]
+    if mu is not None:
+      self.cpg.arm_high_swing(leg, getattr(prm, mu), 1.0, rate=prm.step_rate)
     return best
 
   def _arm_high(self, leg, gap):
@@ -392,15 +385,14 @@ class CrossingPolicy(learning.LearningPolicy):
     last = self._lift_x[leg]
     kind = int(self._swing[leg])   # decided at the last stance: the swing just made
     prm = self.crossing_params
-    prior = {_ORDINARY: prm.ordinary_travel, _SHORT: prm.short_travel,
-             _LONG: prm.long_travel}.get(kind, prm.ordinary_travel)
     pending = self._pending[leg]
     self._pending[leg] = self.memory.pending(leg)
-    # One swing's step, not two (a stance missed) nor a slip: within half the prior.
-    if pending and math.isfinite(last) and kind in self._travel and (
-        abs(toe - last - prior) < 0.5 * prior):
-      rate = self.crossing_params.travel_rate
-      self._travel[kind][leg] += rate * (toe - last - self._travel[kind][leg])
+    if pending and math.isfinite(last) and kind in _STEPS:
+      prior = getattr(prm, _STEPS[kind][0])
+      # One swing's step, not two (a stance missed) nor a slip: within half the prior.
+      if abs(toe - last - prior) < 0.5 * prior:
+        self._travel[kind][leg] += prm.travel_rate * (toe - last
+                                                      - self._travel[kind][leg])
     self._lift_x[leg] = toe
     if self._swing[leg] != _HIGH:
       self._swing[leg] = _ORDINARY   # until this stance decides otherwise
@@ -462,7 +454,7 @@ class CrossingPolicy(learning.LearningPolicy):
                 window_high_m=float(self.window[leg, 1])).as_row()}
 
   def _end_crossing(self, leg):
-    if not self._leg_delta[leg]:
+    if self.crossing_params.window_step and not self._leg_delta[leg]:
       self._relax_window(leg)
     self._leg_rows.append(self._leg_row(leg))
     self.memory.crossed(leg)

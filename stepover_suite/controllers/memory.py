@@ -203,6 +203,15 @@ class BarMemory:
     """Whether a remembered bar lies ahead of leg `leg` (not yet crossed)."""
     return self.next_bar[leg] < len(self.bars)
 
+  def any_pending(self, legs):
+    """Whether a remembered bar lies ahead of any of `legs` (the per-step check)."""
+    n = len(self.bars)
+    if n:
+      for leg in legs:
+        if self.next_bar[leg] < n:
+          return True
+    return False
+
   def crossed(self, leg):
     self.next_bar[leg] += 1
 
