@@ -268,33 +268,15 @@ class Quadruped(composer.Entity):
     `paw_height` of each leg); `out`: an optional (2, 4) array to fill."""
     v = self.indices(physics)
     out = np.empty((2, len(names.LEGS))) if out is None else out
-    _paw_geometry(v.geom_xpos, v.geom_xmat, v.geom_size, v.paw_geoms, out)
+    paw_geometry(v.geom_xpos, v.geom_xmat, v.geom_size, v.paw_geoms, out)
     return out[0], out[1]
 
   def paw_height_over(self, physics, leg, x0, x1):
     """Lowest height above z = 0 of paw `leg`'s box (its x-z outline) over the span
     x0 <= x <= x1, m; +inf if the paw is not over the span."""
     v = self.indices(physics)
-    geom = v.paw_geom_list[leg]
-    m, h, c = v.geom_xmat[geom], v.geom_size[geom], v.geom_xpos[geom]
-    # The outline's four corners in (x, z): ±h0 along the paw's x axis, ±h2 along z.
-    ax, az = np.array([m[0], m[6]]) * h[0], np.array([m[2], m[8]]) * h[2]
-    corners = np.array([c[[0, 2]] + sx * ax + sz * az
-                        for sx in (-1, 1) for sz in (-1, 1)])
-    lo, hi = max(x0, corners[:, 0].min()), min(x1, corners[:, 0].max())
-    if lo > hi:
-      return np.inf
-    # The lower boundary of a convex outline is lowest at a vertex or a span end.
-    xs = [lo, hi] + [x for x in corners[:, 0] if lo <= x <= hi]
-    edges = ((0, 1), (1, 3), (3, 2), (2, 0))
-    best = np.inf
-    for x in xs:
-      for a, b in edges:
-        (xa, za), (xb, zb) = corners[a], corners[b]
-        if min(xa, xb) - 1e-12 <= x <= max(xa, xb) + 1e-12:
-          z = za if abs(xb - xa) < 1e-12 else za + (zb - za) * (x - xa) / (xb - xa)
-          best = min(best, z)
-    return float(best)
+    return float(paw_low_over(v.geom_xpos, v.geom_xmat, v.geom_size,
+                              v.paw_geom_list[leg], float(x0), float(x1)))
 
   def trunk_position(self, physics):
     """World position of the trunk, m."""
@@ -307,14 +289,55 @@ class Quadruped(composer.Entity):
     return v.xmat[v.trunk_body].reshape(3, 3)[:, 2].copy()
 
 
+_OUTLINE = np.array([[0, 1], [1, 3], [3, 2], [2, 0]])   # the outline's edges
+
+
 @numba.njit(cache=True)
-def _paw_geometry(xpos, xmat, size, geoms, out):
-  """Toe x (front face centre) and lowest corner z of each paw box into `out`."""
+def paw_geometry(xpos, xmat, size, geoms, out):
+  """Toe x (front face centre) and lowest corner z of each paw box (geom ids `geoms`)
+  into `out` (2 × n), m, from MuJoCo's geom_xpos, geom_xmat and geom_size."""
   for k in range(geoms.shape[0]):
     g = geoms[k]
     out[0, k] = xpos[g, 0] + size[g, 0] * xmat[g, 0]
     out[1, k] = (xpos[g, 2] - abs(xmat[g, 6]) * size[g, 0] - abs(xmat[g, 7]) * size[g, 1]
                  - abs(xmat[g, 8]) * size[g, 2])
+
+
+@numba.njit(cache=True)
+def paw_low_over(xpos, xmat, size, g, x0, x1):
+  """Lowest z of geom `g`'s box outline in the x-z plane over x0 <= x <= x1, m; +inf
+  if the outline is not over the span (`Quadruped.paw_height_over`)."""
+  # The outline's corners (x, z): ±h0 along the box's x axis, ±h2 along its z axis,
+  # in the order (−,−), (−,+), (+,−), (+,+).
+  ax, az = xmat[g, 0] * size[g, 0], xmat[g, 6] * size[g, 0]
+  bx, bz = xmat[g, 2] * size[g, 2], xmat[g, 8] * size[g, 2]
+  cx, cz = np.empty(4), np.empty(4)
+  for i in range(4):
+    sx = -1.0 if i < 2 else 1.0
+    sz = -1.0 if i % 2 == 0 else 1.0
+    cx[i] = xpos[g, 0] + sx * ax + sz * bx
+    cz[i] = xpos[g, 2] + sx * az + sz * bz
+  lo, hi = max(x0, cx.min()), min(x1, cx.max())
+  if lo > hi:
+    return np.inf
+  # The lower boundary of a convex outline is lowest at a vertex or a span end.
+  xs = np.empty(6)
+  xs[0], xs[1] = lo, hi
+  n = 2
+  for i in range(4):
+    if lo <= cx[i] <= hi:
+      xs[n] = cx[i]
+      n += 1
+  best = np.inf
+  for j in range(n):
+    x = xs[j]
+    for e in range(4):
+      a, b = _OUTLINE[e, 0], _OUTLINE[e, 1]
+      xa, za, xb, zb = cx[a], cz[a], cx[b], cz[b]
+      if min(xa, xb) - 1e-12 <= x <= max(xa, xb) + 1e-12:
+        z = za if abs(xb - xa) < 1e-12 else za + (zb - za) * (x - xa) / (xb - xa)
+        best = min(best, z)
+  return best
 
 
 class _Indices:

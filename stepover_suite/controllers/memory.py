@@ -27,21 +27,30 @@ NUM_LEGS = body_schema.NUM_LEGS
 _paw_x_into = body_schema.paw_x_into
 
 
+# Rows of `Odometry`'s state array (each NUM_LEGS wide).
+_TOE, _SOLE_X, _NEW_SOLE, _STANCE, _SCALARS = range(5)
+_X, _FRESH, _GAIN, _TH = range(4)   # in the row _SCALARS
+
+
 @numba.njit(cache=True)
-def _odometry_step(hip, knee, sole, th, toe, sole_x, new_sole, stance, fresh):
-  """Each paw's place (`body_schema.paw_x_into`) into toe/sole_x, and the stance
-  paws' mean backward motion since the last step (0 if none or `fresh`): one call on
-  the hot path."""
-  _paw_x_into(hip, knee, toe, new_sole)
+def _odometry_step(hip, knee, sole, state):
+  """One control step of `Odometry` on its state array: each paw's place
+  (`body_schema.paw_x_into`), and x̂ moved back by the stance paws' mean backward
+  motion since the last step (none if no paw stood in both, or the first step)."""
+  _paw_x_into(hip, knee, state[_TOE], state[_NEW_SOLE])
+  scalars = state[_SCALARS]
+  fresh = scalars[_FRESH] != 0.0
   total, count = 0.0, 0
   for i in range(4):
-    now = sole[i] > th
-    if not fresh and now and stance[i]:
-      total += new_sole[i] - sole_x[i]
+    now = sole[i] > scalars[_TH]
+    if not fresh and now and state[_STANCE, i] != 0.0:
+      total += state[_NEW_SOLE, i] - state[_SOLE_X, i]
       count += 1
-    sole_x[i] = new_sole[i]
-    stance[i] = now
-  return total / count if count else 0.0
+    state[_SOLE_X, i] = state[_NEW_SOLE, i]
+    state[_STANCE, i] = 1.0 if now else 0.0
+  moved = total / count if count else 0.0
+  scalars[_X] -= scalars[_GAIN] * moved
+  scalars[_FRESH] = 0.0
 
 
 class Odometry:
@@ -49,44 +58,74 @@ class Odometry:
 
   def __init__(self, gain=body_schema.ODOMETRY_GAIN, touch_threshold=0.05):
     self.gain = float(gain)
-    self._th = float(touch_threshold)
-    self.x = 0.0
-    self.toe = np.zeros(NUM_LEGS)        # toe x in the trunk frame, m
-    self._sole_x = np.zeros(NUM_LEGS)
-    self._new_sole = np.zeros(NUM_LEGS)   # scratch for the kernel
-    self._stance = np.zeros(NUM_LEGS, bool)
-    self._fresh = True
+    self._state = np.zeros((5, NUM_LEGS))
+    self._state[_SCALARS, _GAIN] = self.gain
+    self._state[_SCALARS, _TH] = float(touch_threshold)
+    self.toe = self._state[_TOE]   # toe x in the trunk frame, m (a view)
+    self._scalars = self._state[_SCALARS]
+    self.reset()
+
+  @property
+  def x(self):
+    """x̂, m."""
+    return float(self._scalars[_X])
 
   def reset(self):
-    self.x = 0.0
-    self.toe[:] = 0.0
-    self._sole_x[:] = 0.0
-    self._stance[:] = False
-    self._fresh = True
+    self._state[:_SCALARS] = 0.0
+    self._state[_SCALARS, _X] = 0.0
+    self._state[_SCALARS, _FRESH] = 1.0
 
   def update(self, hip, knee, sole):
     """One control step: hip and knee readings (rad), sole loads (N)."""
-    moved = _odometry_step(
-        np.asarray(hip, dtype=float), np.asarray(knee, dtype=float),
-        np.asarray(sole, dtype=float), self._th, self.toe, self._sole_x,
-        self._new_sole, self._stance, self._fresh)
-    self.x -= self.gain * moved
-    self._fresh = False
+    _odometry_step(np.asarray(hip, dtype=float), np.asarray(knee, dtype=float),
+                   np.asarray(sole, dtype=float), self._state)
 
   def toe_world(self, leg):
     """Toe `leg`'s x in the odometric frame, m."""
-    return self.x + self.toe[leg]
+    return float(self._scalars[_X] + self.toe[leg])
 
   def state_dict(self):
-    return {"odometry": np.concatenate([[self.x, float(self._fresh)], self.toe,
-                                        self._sole_x, self._stance.astype(float)])}
+    st = self._state
+    return {"odometry": np.concatenate([[st[_SCALARS, _X], st[_SCALARS, _FRESH]],
+                                        st[_TOE], st[_SOLE_X], st[_STANCE]])}
 
   def load_state_dict(self, state):
     v = np.asarray(state["odometry"], dtype=float)
-    n = NUM_LEGS
-    self.x, self._fresh = float(v[0]), bool(v[1])
-    self.toe[:], self._sole_x[:] = v[2:2 + n], v[2 + n:2 + 2 * n]
-    self._stance[:] = v[2 + 2 * n:2 + 3 * n] > 0.5
+    n, st = NUM_LEGS, self._state
+    st[_SCALARS, _X], st[_SCALARS, _FRESH] = v[0], float(bool(v[1]))
+    st[_TOE], st[_SOLE_X] = v[2:2 + n], v[2 + n:2 + 2 * n]
+    st[_STANCE] = v[2 + 2 * n:2 + 3 * n] > 0.5
+
+
+# Rows of `Sightings`' beam table (one column per beam) and fields of its meta array.
+_AHEAD, _SIN, _TAN, _LAST, _BEAM = range(5)
+_JUMP, _MAX_JUMP, _DEPTH, _LIFETIME, _MOST, _COUNT, _HAS_LAST = range(7)
+
+
+@numba.njit(cache=True)
+def _sightings_step(ranges, table, meta, seen, x, time):
+  """One control step of `Sightings` on its arrays."""
+  n = int(meta[_COUNT])
+  fresh = meta[_HAS_LAST] == 0.0
+  for k in range(table.shape[1]):
+    now = ranges[int(table[_BEAM, k])]
+    if not fresh:
+      rise = now - table[_LAST, k]
+      if meta[_JUMP] <= rise <= meta[_MAX_JUMP]:
+        far = table[_AHEAD, k] - rise * table[_SIN, k] / table[_TAN, k]
+        seen[n, 0], seen[n, 1], seen[n, 2] = time, x + far - meta[_DEPTH], table[_BEAM, k]
+        n += 1
+    table[_LAST, k] = now
+  meta[_HAS_LAST] = 1.0
+  most, lifetime = int(meta[_MOST]), meta[_LIFETIME]
+  if n and (time - seen[0, 0] > lifetime or n > most):
+    kept = 0
+    for i in range(max(0, n - most), n):   # the newest `most`, not older than lifetime
+      if time - seen[i, 0] <= lifetime:
+        seen[kept, 0], seen[kept, 1], seen[kept, 2] = seen[i, 0], seen[i, 1], seen[i, 2]
+        kept += 1
+    n = kept
+  meta[_COUNT] = n
 
 
 class Sightings:
@@ -109,34 +148,26 @@ class Sightings:
     self.jump, self.max_jump = float(jump), float(max_jump)
     self.depth, self.lifetime = float(depth), float(lifetime)
     pitch = body_schema.IR_PITCH[self.beams]
-    self._sin, self._tan = np.sin(pitch), np.tan(pitch)
-    self._ahead = body_schema.IR_MOUNT_X + body_schema.IR_HIT_DISTANCES[self.beams]
-    # Plain floats for the per-step loop (a few beams: cheaper than numpy there).
-    self._beam_list = [int(b) for b in self.beams]
-    self._geometry = [(float(a), float(si), float(ta)) for a, si, ta in
-                      zip(self._ahead, self._sin, self._tan)]
-    self._last = None
-    self.seen = []   # (time s, near face x m, beam)
+    ahead = body_schema.IR_MOUNT_X + body_schema.IR_HIT_DISTANCES[self.beams]
+    self._table = np.stack([ahead, np.sin(pitch), np.tan(pitch),
+                            np.zeros(self.beams.size), self.beams.astype(float)])
+    self._meta = np.array([self.jump, self.max_jump, self.depth, self.lifetime,
+                           self.MAX, 0.0, 0.0])
+    # (time s, near face x m, beam) rows; room for one step's new ones past MAX.
+    self._seen = np.zeros((self.MAX + self.beams.size, 3))
 
   def reset(self):
-    self._last = None
-    self.seen = []
+    self._meta[_COUNT] = self._meta[_HAS_LAST] = 0.0
+
+  @property
+  def seen(self):
+    """The sightings kept, oldest first: (time s, near face x m, beam) tuples."""
+    n = int(self._meta[_COUNT])
+    return [(float(t), float(x), int(b)) for t, x, b in self._seen[:n]]
 
   def update(self, ranges, x, time):
     """One control step: the IR readings (m), the odometric trunk x (m), time (s)."""
-    r = [float(ranges[b]) for b in self._beam_list]
-    last = self._last
-    if last is not None:
-      for k, (now, before) in enumerate(zip(r, last)):
-        rise = now - before
-        if self.jump <= rise <= self.max_jump:
-          ahead, sin_k, tan_k = self._geometry[k]
-          far = ahead - rise * sin_k / tan_k
-          self.seen.append((time, x + far - self.depth, self._beam_list[k]))
-    self._last = r
-    if self.seen and (time - self.seen[0][0] > self.lifetime
-                      or len(self.seen) > self.MAX):
-      self.seen = [v for v in self.seen[-self.MAX:] if time - v[0] <= self.lifetime]
+    _sightings_step(ranges, self._table, self._meta, self._seen, float(x), float(time))
 
   def bar_between(self, low, high, min_beams=2, spread=0.015):
     """The near face (m) of a bar seen between `low` and `high` by at least
@@ -150,16 +181,21 @@ class Sightings:
 
   def state_dict(self):
     seen = np.full((self.MAX, 3), np.nan)
-    if self.seen:
-      seen[:len(self.seen)] = np.array(self.seen[-self.MAX:], dtype=float)
-    last = np.full(self.beams.size, np.nan) if self._last is None else self._last
-    return {"sightings": seen, "sightings_last": np.array(last, dtype=float)}
+    n = int(self._meta[_COUNT])
+    seen[:n] = self._seen[:n]
+    last = (self._table[_LAST].copy() if self._meta[_HAS_LAST]
+            else np.full(self.beams.size, np.nan))
+    return {"sightings": seen, "sightings_last": last}
 
   def load_state_dict(self, state):
     seen = np.asarray(state["sightings"], dtype=float)
-    self.seen = [(float(t), float(x), int(b)) for t, x, b in seen if np.isfinite(t)]
+    seen = seen[np.isfinite(seen[:, 0])][-self.MAX:]
+    self._seen[:len(seen)] = seen
     last = np.asarray(state["sightings_last"], dtype=float)
-    self._last = None if not np.all(np.isfinite(last)) else [float(v) for v in last]
+    has_last = bool(np.all(np.isfinite(last)))
+    if has_last:
+      self._table[_LAST] = last
+    self._meta[_COUNT], self._meta[_HAS_LAST] = len(seen), float(has_last)
 
 
 class BarMemory:

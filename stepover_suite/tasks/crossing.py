@@ -38,6 +38,7 @@ from stepover_suite import noise as noise_lib
 from stepover_suite import observables as observables_lib
 from stepover_suite import records
 from stepover_suite.tasks import base
+from stepover_suite.tasks import legs as legs_lib
 from stepover_suite.tasks import stepover as stepover_lib
 
 TrialPhase = stepover_lib.TrialPhase
@@ -45,10 +46,7 @@ TrialPhase = stepover_lib.TrialPhase
 # beams (8-30 cm ahead) have seen it for several strides; no cue has risen (d_trig 9.3).
 BEFORE_FORE_GAP = 0.15
 MAX_PAUSE = 60.0          # s
-_REGION = 0.40            # m: paws this close to a bar are tracked (lift-offs, peaks)
-_NEAR = 0.08              # m: a paw this close to a bar may touch it (or its shank)
 _STRIDES_AFTER = 2        # LF lift-offs after all paws are past: one whole stride
-_LIFTOFF, _TOUCHDOWN = base.PawEvent.LIFTOFF, base.PawEvent.TOUCHDOWN
 
 
 class Lower(str, enum.Enum):
@@ -95,8 +93,9 @@ class Crossing(stepover_lib.StepOver):
     super().__init__(walker, ir_array, arena, schedule, **kwargs)
     self._num_bars, self._spacing = num_bars, (low, high)
     self._lower, self._pause = lower, float(pause)
+    self._lowers = lower != Lower.NEVER   # a plain bool for the per-step check
     self._pause_obs = np.zeros(1)
-    self._paws = [base.PawTracker(walker, leg) for leg in range(len(names.LEGS))]
+    self._legs = legs_lib.LegJudge(walker, len(names.LEGS))
     reading = observables_lib.FreshGeneric(lambda physics: self._pause_obs.copy())
     reading.enabled = True
     self._task_observables[names.OBS_PAUSE] = reading
@@ -145,29 +144,11 @@ class Crossing(stepover_lib.StepOver):
         self._arena.place_obstacle(physics, random_state, index=k, height=0.0)
     self._bars = bars if trial.has_obstacle else []
     self._rf_bar = 0 if self._bars else None   # the bar RF's cue is about
-    n_legs = len(names.LEGS)
-    shape = (len(self._bars), n_legs)
-    self._leg_contact = np.full(shape, None, dtype=object)
-    self._past = np.zeros(shape, bool)
-    self._n_past = 0                             # of self._past (the per-step check)
-    self._min_height = np.full(shape, np.inf)    # paw's lowest corner over the bar
-    self._max_height = np.full(shape, -np.inf)
-    self._gap_at_swing = np.full(shape, np.nan)
-    self._over = np.zeros(shape, bool)           # the paw has been over the bar
-    self._swing_peak = np.zeros(n_legs)          # of the current swing
-    self._swing_over = np.zeros(n_legs, bool)    # the current swing passed a bar's place
-    self._swing_peaks = [[] for _ in range(n_legs)]   # of swings over no bar
+    self._leg_contact = np.full((len(self._bars), len(names.LEGS)), None, dtype=object)
+    self._legs.begin(physics, self._bars)
     self._all_past_liftoffs = None
     self._lowered_at = None
     self._pause_obs[:] = 0.0
-    self._paw_len = self._walker.paw_length(physics, 0)
-    views = self._walker.indices(physics)
-    self._sensordata = views.sensordata
-    self._sole_adr = [int(a) for a in views.sole_adr]   # ints: read per leg
-    self._paw_buffer = np.empty((2, len(names.LEGS)))
-    self._active = False
-    self._bar_x = [float(b["x"]) for b in self._bars]
-    self._bar_far = [float(b["x"] + b["depth"]) for b in self._bars]
 
   # -- Per step ----------------------------------------------------------------------
 
@@ -181,13 +162,16 @@ class Crossing(stepover_lib.StepOver):
       if self._xpos[self._trunk_body, 0] >= self._walk_end_x:
         self._finish(records.Outcome.NONE)
       return
-    self._update_pause()
+    if self._pause_obs[0]:
+      self._update_pause()
     self._update_legs(physics)
-    if self._all_past_liftoffs is None and self._n_past == self._past.size:
+    if (self._all_past_liftoffs is None
+        and self._legs.n_past == self._leg_contact.size):
       self._all_past_liftoffs = len(self._strides)
     if self._rf_bar is not None:
       self._update_rf(physics)
-    self._update_lowering(physics)
+    if self._lowers and self._lowered_at is None:
+      self._update_lowering(physics)
     if (self._all_past_liftoffs is not None
         and len(self._strides) - self._all_past_liftoffs >= _STRIDES_AFTER):
       self._finish(self._crossing_outcome())
@@ -219,72 +203,11 @@ class Crossing(stepover_lib.StepOver):
 
   def _update_legs(self, physics):
     """Contacts with the bars, the paws over them, past them, and swing peaks."""
-    walker = self._walker
-    toes_a, heights_a = walker.paw_toes_and_heights(physics, self._paw_buffer)
-    toes, heights = toes_a.tolist(), heights_a.tolist()   # floats: cheaper per leg
-    lo, hi = min(toes), max(toes)
-    bar_x = self._bar_x
-    # Far from every bar (the approach's start, the walk on after the last) nothing
-    # is recorded: the paws' trackers start afresh on entering the region.
-    if not any(hi >= x - _REGION and lo <= x + _REGION for x in bar_x):
-      self._active = False
-      return
-    if not self._active:
-      self._active = True
-      for paw in self._paws:
-        paw.reset(physics, standing=None)
-      self._swing_peak[:] = 0.0
-      self._swing_over[:] = True   # a swing under way when entering is not counted
-    paw_len = self._paw_len
-    near = [k for k, x in enumerate(bar_x)
-            if hi >= x - _NEAR and lo - paw_len <= x + _NEAR]
-    if near and self._mjdata.ncon:
-      self._check_bar_contacts(physics)
-    peaks, over_now, paws = self._swing_peak, self._swing_over, self._paws
-    for leg in range(4):
-      paw = paws[leg]
-      event = paw.update()
-      if event == _LIFTOFF:
-        peaks[leg], over_now[leg] = 0.0, False
-      elif event == _TOUCHDOWN and not over_now[leg]:
-        self._swing_peaks[leg].append(peaks[leg])
-      if not paw.standing and heights[leg] > peaks[leg]:
-        peaks[leg] = heights[leg]
-    if not near:
-      return
-    sole = self._sensordata
-    for k in near:
-      x, far = bar_x[k], self._bar_far[k]
-      for leg in range(4):
-        toe = toes[leg]
-        heel = toe - paw_len
-        if toe >= x and heel <= far:
-          paw = paws[leg]
-          if not self._over[k, leg]:
-            self._over[k, leg] = True
-            if not paw.standing and paw.air_start is not None:
-              self._gap_at_swing[k, leg] = x - paw.air_start[1]
-          over_now[leg] = True
-          low = walker.paw_height_over(physics, leg, x, far)
-          if math.isfinite(low):
-            self._min_height[k, leg] = min(self._min_height[k, leg], low)
-            self._max_height[k, leg] = max(self._max_height[k, leg], low)
-        if (heel > far and not self._past[k, leg]
-            and sole[self._sole_adr[leg]] > base.TOUCH_THRESHOLD):
-          self._past[k, leg] = True
-          self._n_past += 1
-
-  def _check_bar_contacts(self, physics):
-    contact = self._mjdata.contact   # mujoco's own struct: cheaper than the wrapper's
-    g = contact.geom
-    bar0, bar1 = self._geom_bar[g[:, 0]], self._geom_bar[g[:, 1]]
-    for h in np.flatnonzero((bar0 >= 0) | (bar1 >= 0)):
-      a, b = g[h]
-      bar = bar0[h] if bar0[h] >= 0 else bar1[h]
-      other = b if bar0[h] >= 0 else a
-      leg = self._geom_leg[other]
-      if leg >= 0 and bar < len(self._bars) and self._leg_contact[bar, leg] is None:
-        self._leg_contact[bar, leg] = self._region(physics, leg, other, contact.pos[h])
+    if self._legs.step() & legs_lib.NEAR_BIT and self._mjdata.ncon:
+      contact = self._mjdata.contact   # mujoco's own struct: cheaper than the wrapper's
+      for h, bar, leg, geom in self._legs.new_bar_contacts(contact, self._geom_bar,
+                                                           self._geom_leg):
+        self._leg_contact[bar, leg] = self._region(physics, leg, geom, contact.pos[h])
 
   def _region(self, physics, leg, geom, pos):
     """Where leg `leg`'s geom `geom` touched a bar: the paw's sides or the limb."""
@@ -294,12 +217,11 @@ class Crossing(stepover_lib.StepOver):
     return stepover_lib.paw_contact_region(physics, paw, pos)
 
   def _update_lowering(self, physics):
-    if self._lower == Lower.NEVER or self._lowered_at is not None:
-      return
     bar = self._bars[0]
     if self._lower == Lower.AFTER_FORE:
-      due = self._past[0, names.LEFT_FORE_INDEX] and self._past[0,
-                                                                 names.RIGHT_FORE_INDEX]
+      legs = self._legs
+      due = (legs.is_past(0, names.LEFT_FORE_INDEX)
+             and legs.is_past(0, names.RIGHT_FORE_INDEX))
     else:
       due = (self._phase == TrialPhase.APPROACH and self._rf_bar == 0
              and bar["x"] - self._toe_x(physics) <= BEFORE_FORE_GAP)
@@ -310,8 +232,7 @@ class Crossing(stepover_lib.StepOver):
         self._pause_obs[0] = 1.0
 
   def _update_pause(self):
-    if (self._pause_obs[0] and self._sim_time - self._lowered_at
-        >= self._pause - 1e-9):
+    if self._sim_time - self._lowered_at >= self._pause - 1e-9:
       self._pause_obs[0] = 0.0
 
   def _crossing_outcome(self):
@@ -325,12 +246,13 @@ class Crossing(stepover_lib.StepOver):
   def _leg_outcomes(self):
     """(outcome, contact) per bar and leg, in row order."""
     out = []
+    past = self._legs.past
     for k in range(len(self._bars)):
       for leg in range(len(names.LEGS)):
         contact = self._leg_contact[k, leg]
         if contact is not None:
           out.append((records.Outcome.COLLISION, contact))
-        elif self._past[k, leg]:
+        elif past[k, leg]:
           out.append((records.Outcome.CLEAN, records.Contact.NONE))
         else:
           out.append((records.Outcome.SHORT, records.Contact.NONE))
@@ -342,17 +264,18 @@ class Crossing(stepover_lib.StepOver):
     """Per bar and leg of this trial, a `records.LegRecord`."""
     rows = []
     outcomes = iter(self._leg_outcomes())
+    judge = self._legs
     for k, bar in enumerate(self._bars):
       for leg, name in enumerate(names.LEGS):
         outcome, contact = next(outcomes)
-        low, high = self._min_height[k, leg], self._max_height[k, leg]
-        peaks = self._swing_peaks[leg]
+        low, high = judge.low[k, leg], judge.high[k, leg]
+        peaks = judge.swing_peaks[leg]
         rows.append(records.LegRecord(
             bar=k, leg=name, outcome=outcome, contact=contact,
             clearance_m=low - bar["height"] if math.isfinite(low) else float("nan"),
             height_over_bar_m=high if math.isfinite(high) else float("nan"),
             swing_height_m=float(np.median(peaks)) if peaks else float("nan"),
-            gap_at_swing_m=float(self._gap_at_swing[k, leg]),
+            gap_at_swing_m=float(judge.gap_at_swing[k, leg]),
             lowered=bool(bar["lowered"])))
     return rows
 

@@ -1,0 +1,250 @@
+"""The four-leg tasks' per-step judging of the paws near the bars, in one compiled call.
+
+`LegJudge` keeps, per bar and leg, whether the paw has been over the bar, its lowest
+and highest corner over it, the gap at the swing that brought it over, and whether it
+stands past the bar; per leg, the paw's lift-offs and touchdowns (the rule of
+`base.PawTracker`, here for four paws at once) and the current swing's peak height.
+`Crossing.after_step` calls `LegJudge.step` once per control step: the Python version
+of the same bookkeeping was most of the four-leg tasks' excess cost
+(docs/decisions.md, "The per-step path"). Everything is read from physics arrays
+(positions, touch sensors, contacts): nothing from a controller.
+"""
+
+import numba
+import numpy as np
+
+from stepover_suite import quadruped
+from stepover_suite.tasks import base
+
+REGION = 0.40      # m: paws this close to a bar are tracked (lift-offs, peaks)
+NEAR = 0.08        # m: a paw this close to a bar may touch it (or its shank)
+NEAR_BIT = 16      # in `LegJudge.step`'s result: a paw near a bar (check contacts)
+
+# Columns of the per-leg state (`LegJudge.paws`).
+_STANDING, _HAS_AIR, _AIR_T, _AIR_TOE, _AIR_TRUNK, _TOUCHDOWN, _PEAK, _OVER_NOW = range(8)
+# Planes of the per-bar-and-leg state (`LegJudge.bars`).
+_OVER, _LOW, _HIGH, _GAP, _PAST = range(5)
+_NONE, _LIFTOFF, _TOUCHDOWN_EVENT, _BOUNCE = (int(base.PawEvent.NONE),
+                                              int(base.PawEvent.LIFTOFF),
+                                              int(base.PawEvent.TOUCHDOWN),
+                                              int(base.PawEvent.BOUNCE))
+_AIR, _LIFT, _TRAVEL = base.AIR_HEIGHT, base.LIFT_HEIGHT, base.SWING_TRAVEL
+_MIN_STANCE, _TOUCH = base.MIN_STANCE, base.TOUCH_THRESHOLD
+_paw_geometry = quadruped.paw_geometry
+_paw_low_over = quadruped.paw_low_over
+
+
+@numba.njit(cache=True)
+def _paw_event(paw, loaded, height, toe, time, trunk_x):
+  """`base.PawTracker.update` on one row of `LegJudge.paws`."""
+  if paw[_STANDING] == 0.0:
+    if loaded:
+      paw[_STANDING] = 1.0
+      paw[_TOUCHDOWN] = time
+      return _TOUCHDOWN_EVENT
+    return _NONE
+  if loaded or height <= _AIR:
+    paw[_HAS_AIR] = 0.0
+    return _NONE
+  if paw[_HAS_AIR] == 0.0:
+    paw[_HAS_AIR] = 1.0
+    paw[_AIR_T], paw[_AIR_TOE], paw[_AIR_TRUNK] = time, toe, trunk_x
+  if height > _LIFT or toe - paw[_AIR_TOE] >= _TRAVEL:
+    paw[_STANDING] = 0.0
+    if paw[_AIR_T] - paw[_TOUCHDOWN] < _MIN_STANCE - 1e-9:
+      return _BOUNCE
+    return _LIFTOFF
+  return _NONE
+
+
+@numba.njit(cache=True)
+def _judge_step(xpos, xmat, size, sensordata, body_xpos, time, index, bar_geo, paws,
+                bars, flags):
+  """One control step of `LegJudge` (its arrays); returns `LegJudge.step`'s mask."""
+  geometry = np.empty((2, index.shape[1]))
+  _paw_geometry(xpos, xmat, size, index[0], geometry)
+  paw_len = flags[2]
+  toes, heights = geometry[0], geometry[1]
+  lo, hi = toes.min(), toes.max()
+  n_bars = bar_geo.shape[1]
+  active = False
+  for k in range(n_bars):
+    x = bar_geo[0, k]
+    if hi >= x - REGION and lo <= x + REGION:
+      active = True
+      break
+  # Far from every bar nothing is recorded: the paws start afresh on entering.
+  if not active:
+    flags[0] = 0.0
+    return 0
+  trunk_x = body_xpos[index[2, 0], 0]
+  n_legs = toes.shape[0]
+  if flags[0] == 0.0:
+    flags[0] = 1.0
+    for leg in range(n_legs):
+      paw = paws[leg]
+      standing = heights[leg] <= _AIR
+      paw[_STANDING] = 1.0 if standing else 0.0
+      paw[_HAS_AIR] = 0.0 if standing else 1.0
+      paw[_AIR_T], paw[_AIR_TOE], paw[_AIR_TRUNK] = time, toes[leg], trunk_x
+      paw[_TOUCHDOWN] = -np.inf
+      paw[_PEAK] = 0.0
+      paw[_OVER_NOW] = 1.0   # a swing under way when entering is not counted
+  mask = 0
+  near = False
+  for k in range(n_bars):
+    x = bar_geo[0, k]
+    if hi >= x - NEAR and lo - paw_len <= x + NEAR:
+      near = True
+      mask |= NEAR_BIT
+      break
+  for leg in range(n_legs):
+    paw = paws[leg]
+    loaded = sensordata[index[1, leg]] > _TOUCH
+    event = _paw_event(paw, loaded, heights[leg], toes[leg], time, trunk_x)
+    if event == _LIFTOFF:
+      paw[_PEAK], paw[_OVER_NOW] = 0.0, 0.0
+    elif event == _TOUCHDOWN_EVENT and paw[_OVER_NOW] == 0.0:
+      mask |= 1 << leg   # a swing over no bar ended: its peak is `paws[leg, _PEAK]`
+    if paw[_STANDING] == 0.0 and heights[leg] > paw[_PEAK]:
+      paw[_PEAK] = heights[leg]
+  if not near:
+    return mask
+  for k in range(n_bars):
+    x, far = bar_geo[0, k], bar_geo[1, k]
+    if not (hi >= x - NEAR and lo - paw_len <= x + NEAR):
+      continue
+    for leg in range(n_legs):
+      paw = paws[leg]
+      toe = toes[leg]
+      heel = toe - paw_len
+      if toe >= x and heel <= far:
+        if bars[_OVER, k, leg] == 0.0:
+          bars[_OVER, k, leg] = 1.0
+          if paw[_STANDING] == 0.0 and paw[_HAS_AIR] != 0.0:
+            bars[_GAP, k, leg] = x - paw[_AIR_TOE]
+        paw[_OVER_NOW] = 1.0
+        low = _paw_low_over(xpos, xmat, size, index[0, leg], x, far)
+        if np.isfinite(low):
+          bars[_LOW, k, leg] = min(bars[_LOW, k, leg], low)
+          bars[_HIGH, k, leg] = max(bars[_HIGH, k, leg], low)
+      if (heel > far and bars[_PAST, k, leg] == 0.0
+          and sensordata[index[1, leg]] > _TOUCH):
+        bars[_PAST, k, leg] = 1.0
+        flags[1] += 1.0
+  return mask
+
+
+@numba.njit(cache=True)
+def _new_bar_contacts(geom, geom_bar, geom_leg, touched, out):
+  """The contacts (rows of `geom`, MuJoCo's (ncon, 2) geom pairs) of a leg's geom with
+  a bar that leg had not touched yet: (contact row, bar, leg, leg's geom) into `out`,
+  marked in `touched`; returns how many."""
+  count = 0
+  n_bars = touched.shape[0]
+  for h in range(geom.shape[0]):
+    a, b = geom[h, 0], geom[h, 1]
+    bar_a, bar_b = geom_bar[a], geom_bar[b]
+    if bar_a < 0 and bar_b < 0:
+      continue
+    bar = bar_a if bar_a >= 0 else bar_b
+    other = b if bar_a >= 0 else a
+    leg = geom_leg[other]
+    if leg >= 0 and bar < n_bars and not touched[bar, leg] and count < out.shape[0]:
+      touched[bar, leg] = True
+      out[count, 0], out[count, 1], out[count, 2], out[count, 3] = h, bar, leg, other
+      count += 1
+  return count
+
+
+class LegJudge:
+  """The paws' progress over the bars of one trial, from physics arrays.
+
+  Attributes (after `begin`; bars × legs unless said):
+    over: the paw has been over the bar (its outline above the bar's top span).
+    low, high: the least and greatest height of the paw's lowest corner over the bar's
+      span, m (+inf / −inf: never over it).
+    gap_at_swing: the bar's near face minus the toe's x where the swing that first
+      brought the paw over it left the floor, m (NaN: it was not in a swing).
+    past: the paw has stood (sole loaded) with its heel past the bar's far face.
+    n_past: how many of `past` are set.
+  """
+
+  def __init__(self, walker, n_legs):
+    self._walker, self._n_legs = walker, int(n_legs)
+    self.paws = np.zeros((self._n_legs, 8))
+    self.bars = np.zeros((5, 0, self._n_legs))
+    self._flags = np.zeros(3)   # tracking active, n_past, the paws' length (m)
+    self.swing_peaks = [[] for _ in range(self._n_legs)]
+    self._contacts = np.zeros((8, 4), dtype=np.int64)
+
+  def begin(self, physics, bars):
+    """A new trial on `physics` over `bars` (dicts with `x` and `depth`, m)."""
+    views = self._walker.indices(physics)
+    self._args = (views.geom_xpos, views.geom_xmat, views.geom_size, views.sensordata,
+                  views.xpos)
+    self._index = np.zeros((3, self._n_legs), dtype=np.int64)
+    self._index[0] = views.paw_geoms
+    self._index[1] = views.sole_adr
+    self._index[2, 0] = views.trunk_body
+    self._bar_geo = np.array([[float(b["x"]) for b in bars],
+                              [float(b["x"] + b["depth"]) for b in bars]]).reshape(2, -1)
+    n = len(bars)
+    self.bars = np.zeros((5, n, self._n_legs))
+    self.bars[_LOW], self.bars[_HIGH], self.bars[_GAP] = np.inf, -np.inf, np.nan
+    self._touched = np.zeros((n, self._n_legs), dtype=np.bool_)
+    self._flags[:] = 0.0, 0.0, self._walker.paw_length(physics, 0)
+    self.paws[:] = 0.0
+    self.swing_peaks = [[] for _ in range(self._n_legs)]
+    self._data = physics.data.ptr
+
+  def step(self):
+    """One control step: returns a mask, `NEAR_BIT` set if a paw is near a bar (its
+    contacts are then worth checking, `new_bar_contacts`)."""
+    data = self._data
+    mask = _judge_step(*self._args, data.time, self._index, self._bar_geo, self.paws,
+                       self.bars, self._flags)
+    if mask & (NEAR_BIT - 1):
+      for leg in range(self._n_legs):
+        if mask >> leg & 1:
+          self.swing_peaks[leg].append(float(self.paws[leg, _PEAK]))
+    return mask
+
+  def new_bar_contacts(self, contact, geom_bar, geom_leg):
+    """(contact row, bar, leg, geom) of each contact now of a leg with a bar it had not
+    touched before in this trial; `contact`: MuJoCo's `MjData.contact`."""
+    count = _new_bar_contacts(contact.geom, geom_bar, geom_leg, self._touched,
+                              self._contacts)
+    return self._contacts[:count].tolist()
+
+  @property
+  def over(self):
+    return self.bars[_OVER] > 0.5
+
+  @property
+  def low(self):
+    return self.bars[_LOW]
+
+  @property
+  def high(self):
+    return self.bars[_HIGH]
+
+  @property
+  def gap_at_swing(self):
+    return self.bars[_GAP]
+
+  @property
+  def past(self):
+    return self.bars[_PAST] > 0.5
+
+  def is_past(self, bar, leg):
+    """`past[bar, leg]` (without the array)."""
+    return self.bars[_PAST, bar, leg] > 0.5
+
+  @property
+  def n_past(self):
+    return int(self._flags[1])
+
+  def standing(self, leg):
+    """Whether paw `leg` stands (as its `base.PawTracker` would say)."""
+    return bool(self.paws[leg, _STANDING])
