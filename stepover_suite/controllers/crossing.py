@@ -275,11 +275,12 @@ class CrossingPolicy(learning.LearningPolicy):
 
   def step(self, timestep):
     obs = timestep.observation
-    self.odometry.update(obs[names.OBS_HIP_ANGLES], obs[names.OBS_KNEE_ANGLES],
-                         obs[names.OBS_SOLE_TOUCH])
-    if obs[names.OBS_PAUSE][0] > 0.5:   # stand: hold the last targets (the odometry
-      return self._action.copy()        # follows any settling of the trunk)
-    self.sightings.update(obs[names.OBS_IR_RANGES], self.odometry.x, self._time)
+    paused = obs[names.OBS_PAUSE][0] > 0.5
+    memory_lib.sense(self.odometry, self.sightings, obs[names.OBS_HIP_ANGLES],
+                     obs[names.OBS_KNEE_ANGLES], obs[names.OBS_SOLE_TOUCH],
+                     obs[names.OBS_IR_RANGES], self._time, see=not paused)
+    if paused:   # stand: hold the last targets (the odometry follows any settling of
+      return self._action.copy()   # the trunk)
     action = super().step(timestep)
     self._time += self._dt
     if self.last_events & cpg_lib.EVENT_REFLEX_START:
@@ -303,7 +304,7 @@ class CrossingPolicy(learning.LearningPolicy):
 
   def _trailing(self, obs):
     memory = self.memory
-    if not memory.any_pending(TRAILING):
+    if not memory.bars or not memory.any_pending(TRAILING):
       return   # nothing remembered, or every trailing leg across every bar
     prm = self.crossing_params
     sole = obs[names.OBS_SOLE_TOUCH]

@@ -198,6 +198,21 @@ class Sightings:
     self._meta[_COUNT], self._meta[_HAS_LAST] = len(seen), float(has_last)
 
 
+@numba.njit(cache=True)
+def _sense(hip, knee, sole, odometry, ranges, table, meta, seen, time, see):
+  _odometry_step(hip, knee, sole, odometry)
+  if see:
+    _sightings_step(ranges, table, meta, seen, odometry[_SCALARS, _X], time)
+
+
+def sense(odometry, sightings, hip, knee, sole, ranges, time, see=True):
+  """`odometry.update(hip, knee, sole)`, then, if `see`, `sightings.update(ranges,
+  odometry.x, time)`: one compiled call (the controller's per-step path). The
+  readings are float arrays (rad, N, m); time in s."""
+  _sense(hip, knee, sole, odometry._state, ranges, sightings._table,  # pylint: disable=protected-access
+         sightings._meta, sightings._seen, float(time), bool(see))  # pylint: disable=protected-access
+
+
 class BarMemory:
   """Remembered bars (near face, odometric frame) and each leg's progress over them.
 

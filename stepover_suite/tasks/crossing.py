@@ -164,9 +164,10 @@ class Crossing(stepover_lib.StepOver):
       return
     if self._pause_obs[0]:
       self._update_pause()
-    self._update_legs(physics)
-    if (self._all_past_liftoffs is None
-        and self._legs.n_past == self._leg_contact.size):
+    judged = self._legs.step()
+    if judged & legs_lib.NEAR_BIT and self._mjdata.ncon:
+      self._check_bar_contacts(physics)
+    if judged & legs_lib.ALL_PAST_BIT and self._all_past_liftoffs is None:
       self._all_past_liftoffs = len(self._strides)
     if self._rf_bar is not None:
       self._update_rf(physics)
@@ -201,13 +202,11 @@ class Crossing(stepover_lib.StepOver):
     self._obstacle_geom = int(
         physics.bind(self._arena.obstacle_geoms[self._rf_bar]).element_id)
 
-  def _update_legs(self, physics):
-    """Contacts with the bars, the paws over them, past them, and swing peaks."""
-    if self._legs.step() & legs_lib.NEAR_BIT and self._mjdata.ncon:
-      contact = self._mjdata.contact   # mujoco's own struct: cheaper than the wrapper's
-      for h, bar, leg, geom in self._legs.new_bar_contacts(contact, self._geom_bar,
-                                                           self._geom_leg):
-        self._leg_contact[bar, leg] = self._region(physics, leg, geom, contact.pos[h])
+  def _check_bar_contacts(self, physics):
+    contact = self._mjdata.contact   # mujoco's own struct: cheaper than the wrapper's
+    for h, bar, leg, geom in self._legs.new_bar_contacts(contact, self._geom_bar,
+                                                         self._geom_leg):
+      self._leg_contact[bar, leg] = self._region(physics, leg, geom, contact.pos[h])
 
   def _region(self, physics, leg, geom, pos):
     """Where leg `leg`'s geom `geom` touched a bar: the paw's sides or the limb."""

@@ -19,6 +19,7 @@ from stepover_suite.tasks import base
 REGION = 0.40      # m: paws this close to a bar are tracked (lift-offs, peaks)
 NEAR = 0.08        # m: a paw this close to a bar may touch it (or its shank)
 NEAR_BIT = 16      # in `LegJudge.step`'s result: a paw near a bar (check contacts)
+ALL_PAST_BIT = 32  # in `LegJudge.step`'s result: every paw past every bar
 
 # Columns of the per-leg state (`LegJudge.paws`).
 _STANDING, _HAS_AIR, _AIR_T, _AIR_TOE, _AIR_TRUNK, _TOUCHDOWN, _PEAK, _OVER_NOW = range(8)
@@ -76,7 +77,7 @@ def _judge_step(xpos, xmat, size, sensordata, body_xpos, time, index, bar_geo, p
   # Far from every bar nothing is recorded: the paws start afresh on entering.
   if not active:
     flags[0] = 0.0
-    return 0
+    return ALL_PAST_BIT if flags[1] == bars.shape[1] * bars.shape[2] else 0
   trunk_x = body_xpos[index[2, 0], 0]
   n_legs = toes.shape[0]
   if flags[0] == 0.0:
@@ -109,6 +110,8 @@ def _judge_step(xpos, xmat, size, sensordata, body_xpos, time, index, bar_geo, p
     if paw[_STANDING] == 0.0 and heights[leg] > paw[_PEAK]:
       paw[_PEAK] = heights[leg]
   if not near:
+    if flags[1] == bars.shape[1] * bars.shape[2]:
+      mask |= ALL_PAST_BIT
     return mask
   for k in range(n_bars):
     x, far = bar_geo[0, k], bar_geo[1, k]
@@ -132,6 +135,8 @@ def _judge_step(xpos, xmat, size, sensordata, body_xpos, time, index, bar_geo, p
           and sensordata[index[1, leg]] > _TOUCH):
         bars[_PAST, k, leg] = 1.0
         flags[1] += 1.0
+  if flags[1] == bars.shape[1] * bars.shape[2]:
+    mask |= ALL_PAST_BIT
   return mask
 
 
@@ -200,10 +205,10 @@ class LegJudge:
 
   def step(self):
     """One control step: returns a mask, `NEAR_BIT` set if a paw is near a bar (its
-    contacts are then worth checking, `new_bar_contacts`)."""
-    data = self._data
-    mask = _judge_step(*self._args, data.time, self._index, self._bar_geo, self.paws,
-                       self.bars, self._flags)
+    contacts are then worth checking, `new_bar_contacts`), `ALL_PAST_BIT` if every
+    paw is past every bar."""
+    mask = _judge_step(*self._args, self._data.time, self._index, self._bar_geo,
+                       self.paws, self.bars, self._flags)
     if mask & (NEAR_BIT - 1):
       for leg in range(self._n_legs):
         if mask >> leg & 1:
