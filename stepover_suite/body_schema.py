@@ -24,6 +24,10 @@ PAW_TILT = np.array([0.43633, 0.43633, -0.43633, -0.43633])   # rad: paw about â
 PAW_HALF_LENGTH = 0.01   # m
 PAW_CENTRE_Z = -0.005    # m: the paw box's centre below the paw's origin
 NUM_LEGS = len(constants.LEGS)
+# m: no toe is farther than this from the trunk's origin along x, in any posture (the
+# segments' lengths summed: hip offset, thigh, shank, the toe's offset in the paw).
+REACH = float(np.max(np.abs(HIP_X)) + THIGH + np.max(np.hypot(SHANK[:, 0], SHANK[:, 1]))
+              + PAW_HALF_LENGTH + abs(PAW_CENTRE_Z))
 # Odometry scale: the stance paws' summed backward motion in the trunk frame (paw
 # bottoms, from the hip and knee readings) over the trunk's travel, 0.979-0.990 across
 # the three gaits, mean 0.984, on tuning seeds 50-52 (benchmarks/odometry.py;

@@ -13,6 +13,7 @@ of the same bookkeeping was most of the four-leg tasks' excess cost
 import numba
 import numpy as np
 
+from stepover_suite import body_schema
 from stepover_suite import quadruped
 from stepover_suite.tasks import base
 
@@ -202,11 +203,22 @@ class LegJudge:
     self.paws[:] = 0.0
     self.swing_peaks = [[] for _ in range(self._n_legs)]
     self._data = physics.data.ptr
+    self._body_xpos, self._trunk = views.xpos, int(views.trunk_body)
+    self._size = n * self._n_legs
+    reach = REGION + body_schema.REACH
+    self._before = min(self._bar_geo[0], default=np.inf) - reach
+    self._after = max(self._bar_geo[0], default=-np.inf) + reach
 
   def step(self):
     """One control step: returns a mask, `NEAR_BIT` set if a paw is near a bar (its
     contacts are then worth checking, `new_bar_contacts`), `ALL_PAST_BIT` if every
     paw is past every bar."""
+    trunk_x = self._body_xpos[self._trunk, 0]
+    if trunk_x < self._before or trunk_x > self._after:
+      # Every toe (within body_schema.REACH of the trunk) is outside every bar's
+      # region: what the compiled step would find, without the call.
+      self._flags[0] = 0.0
+      return ALL_PAST_BIT if self._flags[1] == self._size else 0
     mask = _judge_step(*self._args, self._data.time, self._index, self._bar_geo,
                        self.paws, self.bars, self._flags)
     if mask & (NEAR_BIT - 1):
