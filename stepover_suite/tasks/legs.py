@@ -19,7 +19,8 @@ from stepover_suite.tasks import base
 
 REGION = 0.40      # m: paws this close to a bar are tracked (lift-offs, peaks)
 NEAR = 0.08        # m: a paw this close to a bar may touch it (or its shank)
-NEAR_BIT = 16      # in `LegJudge.step`'s result: a paw near a bar (check contacts)
+NEAR_BIT = 16      # in `LegJudge.step`'s result: a paw near a bar and a limb within
+                   # reach of it (its contacts are worth checking)
 ALL_PAST_BIT = 32  # in `LegJudge.step`'s result: every paw past every bar
 
 # Columns of the per-leg state (`LegJudge.paws`).
@@ -60,8 +61,29 @@ def _paw_event(paw, loaded, height, toe, time, trunk_x):
 
 
 @numba.njit(cache=True)
-def _judge_step(xpos, xmat, size, sensordata, body_xpos, time, index, bar_geo, paws,
-                bars, flags):
+def _may_touch(xpos, limbs, bar_geo, k):
+  """Whether a limb's bounding sphere (rows of `limbs`: geom id, radius + margins, m)
+  reaches bar `k`'s box: a necessary condition for a contact with it."""
+  for i in range(limbs.shape[0]):
+    g = int(limbs[i, 0])
+    reach = limbs[i, 1]
+    gap2 = 0.0
+    for axis, lo, hi in ((0, bar_geo[0, k], bar_geo[1, k]),
+                         (1, bar_geo[2, k], bar_geo[3, k]),
+                         (2, -np.inf, bar_geo[4, k])):
+      c = xpos[g, axis]
+      if c < lo:
+        gap2 += (lo - c) ** 2
+      elif c > hi:
+        gap2 += (c - hi) ** 2
+    if gap2 <= reach * reach:
+      return True
+  return False
+
+
+@numba.njit(cache=True)
+def _judge_step(xpos, xmat, size, sensordata, body_xpos, time, index, bar_geo, limbs,
+                paws, bars, flags):
   """One control step of `LegJudge` (its arrays); returns `LegJudge.step`'s mask."""
   geometry = np.empty((2, index.shape[1]))
   _paw_geometry(xpos, xmat, size, index[0], geometry)
@@ -98,8 +120,9 @@ def _judge_step(xpos, xmat, size, sensordata, body_xpos, time, index, bar_geo, p
     x = bar_geo[0, k]
     if hi >= x - NEAR and lo - paw_len <= x + NEAR:
       near = True
-      mask |= NEAR_BIT
-      break
+      if _may_touch(xpos, limbs, bar_geo, k):
+        mask |= NEAR_BIT
+        break
   for leg in range(n_legs):
     paw = paws[leg]
     loaded = sensordata[index[1, leg]] > _TOUCH
@@ -194,7 +217,17 @@ class LegJudge:
     self._index[1] = views.sole_adr
     self._index[2, 0] = views.trunk_body
     self._bar_geo = np.array([[float(b["x"]) for b in bars],
-                              [float(b["x"] + b["depth"]) for b in bars]]).reshape(2, -1)
+                              [float(b["x"] + b["depth"]) for b in bars],
+                              [float(b["y"] - b["width"] / 2) for b in bars],
+                              [float(b["y"] + b["width"] / 2) for b in bars],
+                              [float(b["height"]) for b in bars]]).reshape(5, -1)
+    model = physics.model
+    limbs = [physics.bind(g).element_id for leg in range(self._n_legs)
+             for g in self._walker.leg_geoms(leg)]
+    # A contact needs the geoms within their margins (MuJoCo's pairs take the larger).
+    margin = float(np.max(model.geom_margin)) if model.ngeom else 0.0
+    self._limbs = np.array([[g, model.geom_rbound[g] + model.geom_margin[g] + margin]
+                            for g in limbs], dtype=float).reshape(-1, 2)
     n = len(bars)
     self.bars = np.zeros((5, n, self._n_legs))
     self.bars[_LOW], self.bars[_HIGH], self.bars[_GAP] = np.inf, -np.inf, np.nan
@@ -220,7 +253,7 @@ class LegJudge:
       self._flags[0] = 0.0
       return ALL_PAST_BIT if self._flags[1] == self._size else 0
     mask = _judge_step(*self._args, self._data.time, self._index, self._bar_geo,
-                       self.paws, self.bars, self._flags)
+                       self._limbs, self.paws, self.bars, self._flags)
     if mask & (NEAR_BIT - 1):
       for leg in range(self._n_legs):
         if mask >> leg & 1:
