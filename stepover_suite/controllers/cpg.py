@@ -440,6 +440,10 @@ class CPG:
     """Leg `leg`'s high-swing state, an int equal to a `ReflexState`."""
     return int(self._legs[leg])
 
+  def high_swing_states(self):
+    """Every leg's `high_swing_state`, a list of ints (one call: the per-step path)."""
+    return self._legs[:NUM_LEGS].astype(np.int64).tolist()
+
   # -- Integration -----------------------------------------------------------------
 
   def step(self, substeps):

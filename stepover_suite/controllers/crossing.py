@@ -232,6 +232,8 @@ class CrossingPolicy(learning.LearningPolicy):
     self.memory = memory_lib.BarMemory()
     self.sightings = memory_lib.Sightings()
     self._travel = self._prior_travels()
+    self._holds = [self.crossing_params.fore_hold if leg in _FORE
+                   else self.crossing_params.hind_hold for leg in range(cpg_lib.NUM_LEGS)]
     self._prior_window = np.array(self.crossing_params.windows, dtype=float)
     self.window = self._prior_window.copy()   # (LF RF LH RH) × (low, high), m: learned
     super().__init__(observation_spec, action_spec, control_timestep, params=params,
@@ -306,27 +308,30 @@ class CrossingPolicy(learning.LearningPolicy):
     memory = self.memory
     if not memory.bars or not memory.any_pending(TRAILING):
       return   # nothing remembered, or every trailing leg across every bar
-    prm = self.crossing_params
-    sole = obs[names.OBS_SOLE_TOUCH]
-    fore, back = obs[names.OBS_PAW_FORE_TOUCH], obs[names.OBS_PAW_BACK_TOUCH]
+    # Plain floats and lists: a few reads per leg (the per-step path).
+    sole = obs[names.OBS_SOLE_TOUCH].tolist()
+    fore = obs[names.OBS_PAW_FORE_TOUCH].tolist()
+    back = obs[names.OBS_PAW_BACK_TOUCH].tolist()
     th = self.params.touch_threshold
+    cpg = self.cpg
+    states, in_stance = cpg.high_swing_states(), (cpg.z < 0.0).tolist()
+    swing, placed_at, holds = self._swing, self._placed_at, self._holds
+    n_bars, next_bar = len(memory.bars), memory.next_bar
     for leg in TRAILING:
-      state = self.cpg.high_swing_state(leg)
-      if memory.pending(leg):
+      state = states[leg]
+      if next_bar[leg] < n_bars:   # a bar ahead of it
         self._observe_leg(leg, state, sole[leg], fore[leg], back[leg])
-      hold = prm.fore_hold if leg in _FORE else prm.hind_hold
-      if (state == cpg_lib.REFLEX_LANDING and (sole[leg] > th or not hold)) or (
+      if (state == cpg_lib.REFLEX_LANDING and (sole[leg] > th or not holds[leg])) or (
           state == cpg_lib.REFLEX_DONE):   # placed, or the hold ran out
-        self.cpg.place_high_swing(leg)
-        if self._swing[leg] == _HIGH:
-          self._placed_at[leg] = self._time
+        cpg.place_high_swing(leg)
+        if swing[leg] == _HIGH:
+          placed_at[leg] = self._time
         state = cpg_lib.REFLEX_IDLE
-      if self._swing[leg] == _HIGH and math.isfinite(self._placed_at[leg]) and (
-          self._time - self._placed_at[leg] > self.params.settle_window):
+      if swing[leg] == _HIGH and math.isfinite(placed_at[leg]) and (
+          self._time - placed_at[leg] > self.params.settle_window):
         self._end_crossing(leg)
       # Standing: the CPG in stance and the paw loaded (its toe fixed on the floor).
-      in_stance = self.cpg.z[leg] < 0.0
-      if not in_stance:
+      if not in_stance[leg]:
         self._decided[leg] = self._measured[leg] = False
         continue
       if sole[leg] <= th:
@@ -337,8 +342,7 @@ class CrossingPolicy(learning.LearningPolicy):
         # toe's odometric place is comparable between stances.
         self._measured[leg] = True
         self._measure_travel(leg, toe)
-      if self._decided[leg] or state != cpg_lib.REFLEX_IDLE or (
-          self._swing[leg] == _HIGH):
+      if self._decided[leg] or state != cpg_lib.REFLEX_IDLE or swing[leg] == _HIGH:
         continue
       gap = self.memory.gap(leg, toe)
       if gap is None:
