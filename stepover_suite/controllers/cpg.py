@@ -441,8 +441,9 @@ class CPG:
     return int(self._legs[leg])
 
   def high_swing_states(self):
-    """Every leg's `high_swing_state`, a list of ints (one call: the per-step path)."""
-    return self._legs[:NUM_LEGS].astype(np.int64).tolist()
+    """Every leg's `high_swing_state`, a list of floats equal to `ReflexState`s (one
+    call: the per-step path)."""
+    return self._legs[:NUM_LEGS].tolist()
 
   # -- Integration -----------------------------------------------------------------
 

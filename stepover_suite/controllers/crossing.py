@@ -272,6 +272,7 @@ class CrossingPolicy(learning.LearningPolicy):
     self._sighted = False
     self._lift_x = np.full(n, np.nan)        # odometric toe x at the last decision
     self._pending = np.zeros(n, bool)        # a bar was ahead of the leg there
+    self._due = False                        # memory.any_pending(TRAILING), kept
 
   # -- Per step ----------------------------------------------------------------------
 
@@ -303,10 +304,11 @@ class CrossingPolicy(learning.LearningPolicy):
     self._sighted = seen is not None
     self.memory.remember(seen if seen is not None else toe + prm.reflex_gap)
     self.memory.crossed(_RF)
+    self._due = self.memory.any_pending(TRAILING)
 
   def _trailing(self, obs):
     memory = self.memory
-    if not memory.bars or not memory.any_pending(TRAILING):
+    if not self._due or not memory.bars:
       return   # nothing remembered, or every trailing leg across every bar
     # Plain floats and lists: a few reads per leg (the per-step path).
     sole = obs[names.OBS_SOLE_TOUCH].tolist()
@@ -314,13 +316,14 @@ class CrossingPolicy(learning.LearningPolicy):
     back = obs[names.OBS_PAW_BACK_TOUCH].tolist()
     th = self.params.touch_threshold
     cpg = self.cpg
-    states, in_stance = cpg.high_swing_states(), (cpg.z < 0.0).tolist()
+    states, z = cpg.high_swing_states(), cpg.z.tolist()
+    x, toes = self.odometry.x, self.odometry.toe.tolist()
     swing, placed_at, holds = self._swing, self._placed_at, self._holds
     n_bars, next_bar = len(memory.bars), memory.next_bar
     for leg in TRAILING:
       state = states[leg]
       if next_bar[leg] < n_bars:   # a bar ahead of it
-        self._observe_leg(leg, state, sole[leg], fore[leg], back[leg])
+        self._observe_leg(leg, state, z[leg], sole[leg], fore[leg], back[leg])
       if (state == cpg_lib.REFLEX_LANDING and (sole[leg] > th or not holds[leg])) or (
           state == cpg_lib.REFLEX_DONE):   # placed, or the hold ran out
         cpg.place_high_swing(leg)
@@ -331,12 +334,12 @@ class CrossingPolicy(learning.LearningPolicy):
           self._time - placed_at[leg] > self.params.settle_window):
         self._end_crossing(leg)
       # Standing: the CPG in stance and the paw loaded (its toe fixed on the floor).
-      if not in_stance[leg]:
+      if not z[leg] < 0.0:
         self._decided[leg] = self._measured[leg] = False
         continue
       if sole[leg] <= th:
         continue
-      toe = self.odometry.toe_world(leg)
+      toe = x + toes[leg]   # odometry.toe_world(leg)
       if not self._measured[leg]:
         # The stance's first loaded step: the same posture every stance, so that the
         # toe's odometric place is comparable between stances.
@@ -357,6 +360,7 @@ class CrossingPolicy(learning.LearningPolicy):
     prm = self.crossing_params
     if gap < -prm.behind:   # the bar well behind the paw's heel: it is past
       self.memory.crossed(leg)
+      self._due = self.memory.any_pending(TRAILING)
       return _ORDINARY
     low, high = self.window[leg]
     travels = {kind: t[leg] for kind, t in self._travel.items()}
@@ -402,12 +406,13 @@ class CrossingPolicy(learning.LearningPolicy):
     if self._swing[leg] != _HIGH:
       self._swing[leg] = _ORDINARY   # until this stance decides otherwise
 
-  def _observe_leg(self, leg, state, sole, fore, back):
-    """δ_i from leg `leg`'s touches while a bar is ahead of it (one per bar)."""
+  def _observe_leg(self, leg, state, z, sole, fore, back):
+    """δ_i from leg `leg`'s touches while a bar is ahead of it (one per bar); `z`: its
+    oscillator's z (> 0: swinging)."""
     th = self.params.touch_threshold
     if self._leg_delta[leg]:
       return
-    swinging = self.cpg.z[leg] > 0.0 or state == cpg_lib.REFLEX_LANDING
+    swinging = z > 0.0 or state == cpg_lib.REFLEX_LANDING
     if not swinging:
       self._leg_lifted[leg] = False
     elif not self._leg_lifted[leg]:   # in the air once all its touches read 0
@@ -463,6 +468,7 @@ class CrossingPolicy(learning.LearningPolicy):
       self._relax_window(leg)
     self._leg_rows.append(self._leg_row(leg))
     self.memory.crossed(leg)
+    self._due = self.memory.any_pending(TRAILING)
     self._swing[leg] = _ORDINARY
     self._placed_at[leg] = np.nan
     self._leg_delta[leg] = 0
@@ -522,3 +528,4 @@ class CrossingPolicy(learning.LearningPolicy):
     t = np.asarray(state["crossing_time"], dtype=float)
     self._time, self._cue_was = float(t[0]), bool(t[1])
     self.window[:] = state["crossing_window"]
+    self._due = self.memory.any_pending(TRAILING)
