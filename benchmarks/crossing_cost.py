@@ -1,11 +1,12 @@
 """Cost of a four-leg learning trial against a one-leg one, per simulated second.
 
-Runs, in this process and interleaved (the machines are shared: a ratio measured in
-one run is what counts), rounds of `--trials` learning trials of the one-leg
-`random_psl_n6` (controller `learning`) and of each four-leg task (controller
+Runs, in this process and interleaved trial by trial (the machines are shared: a
+ratio measured in one run is what counts), rounds of `--trials` learning trials of the
+one-leg `random_psl_n6` (controller `learning`) and of each four-leg task (controller
 `crossing`), each task's learner going on through its schedule from round to round,
 and prints the wall time per simulated second of each and its ratio to the one-leg
-task's in the same round (median over rounds). The target: ≤ 1.2.
+task's: the median of the rounds' ratios and the ratio over all rounds (total wall
+time over total simulated time). The target: both ≤ 1.2.
 
   python benchmarks/crossing_cost.py [--trials=4] [--seed=50] [--rounds=8] [--breakdown]
 
@@ -108,25 +109,32 @@ def main(argv):
   for runner in runners.values():
     runner.trial()   # the opening walks (and the kernels' compilation)
   costs = {task: [] for task, _ in TASKS}   # ms per simulated s, per round
+  walls = {task: 0.0 for task, _ in TASKS}
   sims = {task: 0.0 for task, _ in TASKS}
   for _ in range(_ROUNDS.value):
-    for task, _ in TASKS:
-      wall = sim = 0.0
-      for _ in range(_TRIALS.value):
+    wall = {task: 0.0 for task, _ in TASKS}
+    sim = {task: 0.0 for task, _ in TASKS}
+    for _ in range(_TRIALS.value):   # one trial of each task in turn: load spreads evenly
+      for task, _ in TASKS:
         w, t = runners[task].trial()
-        wall, sim = wall + w, sim + t
-      costs[task].append(1000 * wall / sim)
-      sims[task] += sim
+        wall[task], sim[task] = wall[task] + w, sim[task] + t
+    for task, _ in TASKS:
+      costs[task].append(1000 * wall[task] / sim[task])
+      walls[task], sims[task] = walls[task] + wall[task], sims[task] + sim[task]
   base = np.array(costs["random_psl_n6"])
+  base_all = walls["random_psl_n6"] / sims["random_psl_n6"]
   print(f"{'task':26s} {'controller':10s} {'sim s':>8s} {'ms/sim s':>9s} "
-        f"{'ratio (median of rounds)':>25s}")
+        f"{'ratio (median of rounds)':>25s} {'all rounds':>10s}")
   worst = 0.0
   for task, controller in TASKS:
     c = np.array(costs[task])
     ratios = c / base
-    worst = max(worst, float(np.median(ratios))) if task != "random_psl_n6" else worst
+    overall = walls[task] / sims[task] / base_all
+    if task != "random_psl_n6":
+      worst = max(worst, float(np.median(ratios)), overall)
     print(f"{task:26s} {controller:10s} {sims[task]:8.1f} {np.median(c):9.2f} "
-          f"{np.median(ratios):8.2f} (rounds {ratios.min():.2f}-{ratios.max():.2f})")
+          f"{np.median(ratios):8.2f} (rounds {ratios.min():.2f}-{ratios.max():.2f}) "
+          f"{overall:10.2f}")
   print(f"worst four-leg ratio {worst:.2f} (target <= 1.2): "
         f"{'PASS' if worst <= 1.2 else 'FAIL'}")
   if _BREAKDOWN.value:

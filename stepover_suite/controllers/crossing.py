@@ -281,7 +281,7 @@ class CrossingPolicy(learning.LearningPolicy):
     paused = obs[names.OBS_PAUSE][0] > 0.5
     memory_lib.sense(self.odometry, self.sightings, obs[names.OBS_HIP_ANGLES],
                      obs[names.OBS_KNEE_ANGLES], obs[names.OBS_SOLE_TOUCH],
-                     obs[names.OBS_IR_RANGES], self._time, see=not paused)
+                     obs[names.OBS_IR_RANGES], self._time, not paused)
     if paused:   # stand: hold the last targets (the odometry follows any settling of
       return self._action.copy()   # the trunk)
     action = super().step(timestep)

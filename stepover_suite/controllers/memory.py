@@ -97,14 +97,21 @@ class Odometry:
     st[_STANCE] = v[2 + 2 * n:2 + 3 * n] > 0.5
 
 
-# Rows of `Sightings`' beam table (one column per beam) and fields of its meta array.
+# `Sightings`' one flat array (few arguments on the per-step path): its meta fields,
+# then its beam table (rows below, one column per beam), then its sightings (rows of
+# time s, near face x m, beam).
+_JUMP, _MAX_JUMP, _DEPTH, _LIFETIME, _MOST, _COUNT, _HAS_LAST, _BEAMS = range(8)
+_META = 8
 _AHEAD, _SIN, _TAN, _LAST, _BEAM = range(5)
-_JUMP, _MAX_JUMP, _DEPTH, _LIFETIME, _MOST, _COUNT, _HAS_LAST = range(7)
 
 
 @numba.njit(cache=True)
-def _sightings_step(ranges, table, meta, seen, x, time):
-  """One control step of `Sightings` on its arrays."""
+def _sightings_step(ranges, buf, x, time):
+  """One control step of `Sightings` on its flat array."""
+  meta = buf[:_META]
+  beams, most = int(meta[_BEAMS]), int(meta[_MOST])
+  table = buf[_META:_META + 5 * beams].reshape((5, beams))
+  seen = buf[_META + 5 * beams:].reshape((most + beams, 3))
   n = int(meta[_COUNT])
   fresh = meta[_HAS_LAST] == 0.0
   for k in range(table.shape[1]):
@@ -117,7 +124,7 @@ def _sightings_step(ranges, table, meta, seen, x, time):
         n += 1
     table[_LAST, k] = now
   meta[_HAS_LAST] = 1.0
-  most, lifetime = int(meta[_MOST]), meta[_LIFETIME]
+  lifetime = meta[_LIFETIME]
   if n and (time - seen[0, 0] > lifetime or n > most):
     kept = 0
     for i in range(max(0, n - most), n):   # the newest `most`, not older than lifetime
@@ -149,12 +156,16 @@ class Sightings:
     self.depth, self.lifetime = float(depth), float(lifetime)
     pitch = body_schema.IR_PITCH[self.beams]
     ahead = body_schema.IR_MOUNT_X + body_schema.IR_HIT_DISTANCES[self.beams]
-    self._table = np.stack([ahead, np.sin(pitch), np.tan(pitch),
-                            np.zeros(self.beams.size), self.beams.astype(float)])
-    self._meta = np.array([self.jump, self.max_jump, self.depth, self.lifetime,
-                           self.MAX, 0.0, 0.0])
-    # (time s, near face x m, beam) rows; room for one step's new ones past MAX.
-    self._seen = np.zeros((self.MAX + self.beams.size, 3))
+    k = self.beams.size
+    # The sightings have room for one step's new ones past MAX.
+    self._buf = np.zeros(_META + 5 * k + 3 * (self.MAX + k))
+    self._meta = self._buf[:_META]
+    self._meta[:] = (self.jump, self.max_jump, self.depth, self.lifetime, self.MAX,
+                     0.0, 0.0, k)
+    self._table = self._buf[_META:_META + 5 * k].reshape(5, k)
+    self._table[:] = np.stack([ahead, np.sin(pitch), np.tan(pitch), np.zeros(k),
+                               self.beams.astype(float)])
+    self._seen = self._buf[_META + 5 * k:].reshape(self.MAX + k, 3)
 
   def reset(self):
     self._meta[_COUNT] = self._meta[_HAS_LAST] = 0.0
@@ -167,7 +178,7 @@ class Sightings:
 
   def update(self, ranges, x, time):
     """One control step: the IR readings (m), the odometric trunk x (m), time (s)."""
-    _sightings_step(ranges, self._table, self._meta, self._seen, float(x), float(time))
+    _sightings_step(ranges, self._buf, float(x), float(time))
 
   def bar_between(self, low, high, min_beams=2, spread=0.015):
     """The near face (m) of a bar seen between `low` and `high` by at least
@@ -199,18 +210,18 @@ class Sightings:
 
 
 @numba.njit(cache=True)
-def _sense(hip, knee, sole, odometry, ranges, table, meta, seen, time, see):
+def _sense(hip, knee, sole, odometry, ranges, sightings, time, see):
   _odometry_step(hip, knee, sole, odometry)
   if see:
-    _sightings_step(ranges, table, meta, seen, odometry[_SCALARS, _X], time)
+    _sightings_step(ranges, sightings, odometry[_SCALARS, _X], time)
 
 
 def sense(odometry, sightings, hip, knee, sole, ranges, time, see=True):
   """`odometry.update(hip, knee, sole)`, then, if `see`, `sightings.update(ranges,
   odometry.x, time)`: one compiled call (the controller's per-step path). The
   readings are float arrays (rad, N, m); time in s."""
-  _sense(hip, knee, sole, odometry._state, ranges, sightings._table,  # pylint: disable=protected-access
-         sightings._meta, sightings._seen, float(time), bool(see))  # pylint: disable=protected-access
+  _sense(hip, knee, sole, odometry._state, ranges, sightings._buf, float(time),  # pylint: disable=protected-access
+         bool(see))
 
 
 class BarMemory:

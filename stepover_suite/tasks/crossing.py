@@ -95,7 +95,7 @@ class Crossing(stepover_lib.StepOver):
     self._lower, self._pause = lower, float(pause)
     self._lowers = lower != Lower.NEVER   # a plain bool for the per-step check
     self._pause_obs = np.zeros(1)
-    self._legs = legs_lib.LegJudge(walker, len(names.LEGS))
+    self._legs = legs_lib.LegJudge(walker)
     reading = observables_lib.FreshGeneric(lambda physics: self._pause_obs.copy())
     reading.enabled = True
     self._task_observables[names.OBS_PAUSE] = reading

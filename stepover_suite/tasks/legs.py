@@ -24,7 +24,16 @@ NEAR_BIT = 16      # in `LegJudge.step`'s result: a paw near a bar and a limb wi
 ALL_PAST_BIT = 32  # in `LegJudge.step`'s result: every paw past every bar
 
 # Columns of the per-leg state (`LegJudge.paws`).
-_STANDING, _HAS_AIR, _AIR_T, _AIR_TOE, _AIR_TRUNK, _TOUCHDOWN, _PEAK, _OVER_NOW = range(8)
+_STANDING, _HAS_AIR, _AIR_T, _AIR_TOE, _TOUCHDOWN, _PEAK, _OVER_NOW = range(7)
+_PAW_COLUMNS = 7
+_N_LEGS = 4
+# The compiled step's two flat arrays (few arguments: each costs on the per-step path):
+# its constants [n_bars, n_limbs, paw length, paw geoms (4), sole addresses (4), bar
+# geometry (5 × n_bars: near x, far x, low y, high y, top), limbs (n_limbs × 2: geom,
+# reach)] and its state [tracking active, n_past, paws (4 × 7), bars (5 × n_bars × 4)].
+_C_GEOMS, _C_SOLES, _C_BARS = 3, 3 + _N_LEGS, 3 + 2 * _N_LEGS
+_S_PAWS = 2
+_S_BARS = _S_PAWS + _N_LEGS * _PAW_COLUMNS
 # Planes of the per-bar-and-leg state (`LegJudge.bars`).
 _OVER, _LOW, _HIGH, _GAP, _PAST = range(5)
 _NONE, _LIFTOFF, _TOUCHDOWN_EVENT, _BOUNCE = (int(base.PawEvent.NONE),
@@ -38,7 +47,7 @@ _paw_low_over = quadruped.paw_low_over
 
 
 @numba.njit(cache=True)
-def _paw_event(paw, loaded, height, toe, time, trunk_x):
+def _paw_event(paw, loaded, height, toe, time):
   """`base.PawTracker.update` on one row of `LegJudge.paws`."""
   if paw[_STANDING] == 0.0:
     if loaded:
@@ -51,7 +60,7 @@ def _paw_event(paw, loaded, height, toe, time, trunk_x):
     return _NONE
   if paw[_HAS_AIR] == 0.0:
     paw[_HAS_AIR] = 1.0
-    paw[_AIR_T], paw[_AIR_TOE], paw[_AIR_TRUNK] = time, toe, trunk_x
+    paw[_AIR_T], paw[_AIR_TOE] = time, toe
   if height > _LIFT or toe - paw[_AIR_TOE] >= _TRAVEL:
     paw[_STANDING] = 0.0
     if paw[_AIR_T] - paw[_TOUCHDOWN] < _MIN_STANCE - 1e-9:
@@ -82,15 +91,22 @@ def _may_touch(xpos, limbs, bar_geo, k):
 
 
 @numba.njit(cache=True)
-def _judge_step(xpos, xmat, size, sensordata, body_xpos, time, index, bar_geo, limbs,
-                paws, bars, flags):
-  """One control step of `LegJudge` (its arrays); returns `LegJudge.step`'s mask."""
-  geometry = np.empty((2, index.shape[1]))
-  _paw_geometry(xpos, xmat, size, index[0], geometry)
-  paw_len = flags[2]
+def _judge_step(xpos, xmat, size, sensordata, time, consts, state):
+  """One control step of `LegJudge` on its two flat arrays (`_C_*`, `_S_*`); returns
+  `LegJudge.step`'s mask."""
+  n_bars, n_limbs, paw_len = int(consts[0]), int(consts[1]), consts[2]
+  geoms = consts[_C_GEOMS:_C_GEOMS + _N_LEGS].astype(np.int64)
+  bar_geo = consts[_C_BARS:_C_BARS + 5 * n_bars].reshape((5, n_bars))
+  limbs = consts[_C_BARS + 5 * n_bars:_C_BARS + 5 * n_bars + 2 * n_limbs].reshape(
+      (n_limbs, 2))
+  flags = state[:_S_PAWS]
+  paws = state[_S_PAWS:_S_BARS].reshape((_N_LEGS, _PAW_COLUMNS))
+  bars = state[_S_BARS:].reshape((5, n_bars, _N_LEGS))
+  all_past = flags[1] == n_bars * _N_LEGS
+  geometry = np.empty((2, _N_LEGS))
+  _paw_geometry(xpos, xmat, size, geoms, geometry)
   toes, heights = geometry[0], geometry[1]
   lo, hi = toes.min(), toes.max()
-  n_bars = bar_geo.shape[1]
   active = False
   for k in range(n_bars):
     x = bar_geo[0, k]
@@ -100,9 +116,8 @@ def _judge_step(xpos, xmat, size, sensordata, body_xpos, time, index, bar_geo, l
   # Far from every bar nothing is recorded: the paws start afresh on entering.
   if not active:
     flags[0] = 0.0
-    return ALL_PAST_BIT if flags[1] == bars.shape[1] * bars.shape[2] else 0
-  trunk_x = body_xpos[index[2, 0], 0]
-  n_legs = toes.shape[0]
+    return ALL_PAST_BIT if all_past else 0
+  n_legs = _N_LEGS
   if flags[0] == 0.0:
     flags[0] = 1.0
     for leg in range(n_legs):
@@ -110,7 +125,7 @@ def _judge_step(xpos, xmat, size, sensordata, body_xpos, time, index, bar_geo, l
       standing = heights[leg] <= _AIR
       paw[_STANDING] = 1.0 if standing else 0.0
       paw[_HAS_AIR] = 0.0 if standing else 1.0
-      paw[_AIR_T], paw[_AIR_TOE], paw[_AIR_TRUNK] = time, toes[leg], trunk_x
+      paw[_AIR_T], paw[_AIR_TOE] = time, toes[leg]
       paw[_TOUCHDOWN] = -np.inf
       paw[_PEAK] = 0.0
       paw[_OVER_NOW] = 1.0   # a swing under way when entering is not counted
@@ -125,8 +140,8 @@ def _judge_step(xpos, xmat, size, sensordata, body_xpos, time, index, bar_geo, l
         break
   for leg in range(n_legs):
     paw = paws[leg]
-    loaded = sensordata[index[1, leg]] > _TOUCH
-    event = _paw_event(paw, loaded, heights[leg], toes[leg], time, trunk_x)
+    loaded = sensordata[int(consts[_C_SOLES + leg])] > _TOUCH
+    event = _paw_event(paw, loaded, heights[leg], toes[leg], time)
     if event == _LIFTOFF:
       paw[_PEAK], paw[_OVER_NOW] = 0.0, 0.0
     elif event == _TOUCHDOWN_EVENT and paw[_OVER_NOW] == 0.0:
@@ -134,9 +149,7 @@ def _judge_step(xpos, xmat, size, sensordata, body_xpos, time, index, bar_geo, l
     if paw[_STANDING] == 0.0 and heights[leg] > paw[_PEAK]:
       paw[_PEAK] = heights[leg]
   if not near:
-    if flags[1] == bars.shape[1] * bars.shape[2]:
-      mask |= ALL_PAST_BIT
-    return mask
+    return mask | ALL_PAST_BIT if all_past else mask
   for k in range(n_bars):
     x, far = bar_geo[0, k], bar_geo[1, k]
     if not (hi >= x - NEAR and lo - paw_len <= x + NEAR):
@@ -151,15 +164,15 @@ def _judge_step(xpos, xmat, size, sensordata, body_xpos, time, index, bar_geo, l
           if paw[_STANDING] == 0.0 and paw[_HAS_AIR] != 0.0:
             bars[_GAP, k, leg] = x - paw[_AIR_TOE]
         paw[_OVER_NOW] = 1.0
-        low = _paw_low_over(xpos, xmat, size, index[0, leg], x, far)
+        low = _paw_low_over(xpos, xmat, size, geoms[leg], x, far)
         if np.isfinite(low):
           bars[_LOW, k, leg] = min(bars[_LOW, k, leg], low)
           bars[_HIGH, k, leg] = max(bars[_HIGH, k, leg], low)
       if (heel > far and bars[_PAST, k, leg] == 0.0
-          and sensordata[index[1, leg]] > _TOUCH):
+          and sensordata[int(consts[_C_SOLES + leg])] > _TOUCH):
         bars[_PAST, k, leg] = 1.0
         flags[1] += 1.0
-  if flags[1] == bars.shape[1] * bars.shape[2]:
+  if flags[1] == n_bars * _N_LEGS:
     mask |= ALL_PAST_BIT
   return mask
 
@@ -199,48 +212,51 @@ class LegJudge:
     n_past: how many of `past` are set.
   """
 
-  def __init__(self, walker, n_legs):
-    self._walker, self._n_legs = walker, int(n_legs)
-    self.paws = np.zeros((self._n_legs, 8))
-    self.bars = np.zeros((5, 0, self._n_legs))
-    self._flags = np.zeros(3)   # tracking active, n_past, the paws' length (m)
-    self.swing_peaks = [[] for _ in range(self._n_legs)]
+  def __init__(self, walker):
+    self._walker = walker
+    self._n_legs = _N_LEGS
+    self._state = np.zeros(_S_BARS)
+    self._views(0)
+    self.swing_peaks = [[] for _ in range(_N_LEGS)]
     self._contacts = np.zeros((8, 4), dtype=np.int64)
 
+  def _views(self, n_bars):
+    state = self._state
+    self._flags = state[:_S_PAWS]   # tracking active, n_past
+    self.paws = state[_S_PAWS:_S_BARS].reshape(_N_LEGS, _PAW_COLUMNS)
+    self.bars = state[_S_BARS:].reshape(5, n_bars, _N_LEGS)
+
   def begin(self, physics, bars):
-    """A new trial on `physics` over `bars` (dicts with `x` and `depth`, m)."""
+    """A new trial on `physics` over `bars` (dicts with `x`, `depth`, `y`, `width`
+    and `height`, m)."""
     views = self._walker.indices(physics)
-    self._args = (views.geom_xpos, views.geom_xmat, views.geom_size, views.sensordata,
-                  views.xpos)
-    self._index = np.zeros((3, self._n_legs), dtype=np.int64)
-    self._index[0] = views.paw_geoms
-    self._index[1] = views.sole_adr
-    self._index[2, 0] = views.trunk_body
-    self._bar_geo = np.array([[float(b["x"]) for b in bars],
-                              [float(b["x"] + b["depth"]) for b in bars],
-                              [float(b["y"] - b["width"] / 2) for b in bars],
-                              [float(b["y"] + b["width"] / 2) for b in bars],
-                              [float(b["height"]) for b in bars]]).reshape(5, -1)
+    self._args = (views.geom_xpos, views.geom_xmat, views.geom_size, views.sensordata)
+    bar_geo = np.array([[float(b["x"]) for b in bars],
+                        [float(b["x"] + b["depth"]) for b in bars],
+                        [float(b["y"] - b["width"] / 2) for b in bars],
+                        [float(b["y"] + b["width"] / 2) for b in bars],
+                        [float(b["height"]) for b in bars]]).reshape(5, -1)
     model = physics.model
-    limbs = [physics.bind(g).element_id for leg in range(self._n_legs)
+    limbs = [physics.bind(g).element_id for leg in range(_N_LEGS)
              for g in self._walker.leg_geoms(leg)]
     # A contact needs the geoms within their margins (MuJoCo's pairs take the larger).
     margin = float(np.max(model.geom_margin)) if model.ngeom else 0.0
-    self._limbs = np.array([[g, model.geom_rbound[g] + model.geom_margin[g] + margin]
-                            for g in limbs], dtype=float).reshape(-1, 2)
+    reach = [[g, model.geom_rbound[g] + model.geom_margin[g] + margin] for g in limbs]
     n = len(bars)
-    self.bars = np.zeros((5, n, self._n_legs))
+    self._consts = np.concatenate([
+        [n, len(limbs), self._walker.paw_length(physics, 0)], views.paw_geoms,
+        views.sole_adr, bar_geo.ravel(), np.ravel(reach)]).astype(float)
+    self._state = np.zeros(_S_BARS + 5 * n * _N_LEGS)
+    self._views(n)
     self.bars[_LOW], self.bars[_HIGH], self.bars[_GAP] = np.inf, -np.inf, np.nan
-    self._touched = np.zeros((n, self._n_legs), dtype=np.bool_)
-    self._flags[:] = 0.0, 0.0, self._walker.paw_length(physics, 0)
-    self.paws[:] = 0.0
-    self.swing_peaks = [[] for _ in range(self._n_legs)]
+    self._touched = np.zeros((n, _N_LEGS), dtype=np.bool_)
+    self.swing_peaks = [[] for _ in range(_N_LEGS)]
     self._data = physics.data.ptr
     self._body_xpos, self._trunk = views.xpos, int(views.trunk_body)
-    self._size = n * self._n_legs
+    self._size = n * _N_LEGS
     reach = REGION + body_schema.REACH
-    self._before = min(self._bar_geo[0], default=np.inf) - reach
-    self._after = max(self._bar_geo[0], default=-np.inf) + reach
+    self._before = min(bar_geo[0], default=np.inf) - reach
+    self._after = max(bar_geo[0], default=-np.inf) + reach
 
   def step(self):
     """One control step: returns a mask, `NEAR_BIT` set if a paw is near a bar (its
@@ -252,10 +268,9 @@ class LegJudge:
       # region: what the compiled step would find, without the call.
       self._flags[0] = 0.0
       return ALL_PAST_BIT if self._flags[1] == self._size else 0
-    mask = _judge_step(*self._args, self._data.time, self._index, self._bar_geo,
-                       self._limbs, self.paws, self.bars, self._flags)
+    mask = _judge_step(*self._args, self._data.time, self._consts, self._state)
     if mask & (NEAR_BIT - 1):
-      for leg in range(self._n_legs):
+      for leg in range(_N_LEGS):
         if mask >> leg & 1:
           self.swing_peaks[leg].append(float(self.paws[leg, _PEAK]))
     return mask
