@@ -36,3 +36,23 @@ def test_the_beams_hit_where_the_schema_says():
   np.testing.assert_allclose(pitch, body_schema.IR_PITCH, atol=2e-4)
   mount = env.task.walker.mjcf_model.find("site", names.IR_MOUNT_SITE)
   assert mount.pos[0] == pytest.approx(body_schema.IR_MOUNT_X)
+
+
+def test_no_toe_is_farther_than_reach_from_the_trunk_in_any_posture():
+  env = suite.walk(random=0)
+  env.reset()
+  physics, walker = env.physics, env.task.walker
+  views = walker.indices(physics)
+  limits = physics.model.jnt_range[physics.bind(walker.joints).element_id]
+  rng = np.random.default_rng(1)
+  farthest = 0.0
+  for _ in range(200):
+    physics.data.qpos[views.qpos] = rng.uniform(limits[:, 0], limits[:, 1])
+    pitch = rng.uniform(-1.2, 1.2)   # rad: the trunk pitched up to ±69°
+    walker.set_pose(physics, position=[0.0, 0.0, 0.5],
+                    quaternion=[np.cos(pitch / 2), 0.0, np.sin(pitch / 2), 0.0])
+    physics.forward()
+    trunk_x = float(physics.data.xpos[views.trunk_body, 0])
+    for leg in range(len(names.LEGS)):
+      farthest = max(farthest, abs(walker.toe_x(physics, leg) - trunk_x))
+  assert 0.15 < farthest <= body_schema.REACH

@@ -338,3 +338,11 @@ def test_bad_params_are_refused():
     cpg_lib.CPGParams(nominal_mu_from="never")
   with pytest.raises(ValueError, match="reflex_hold_max"):
     cpg_lib.CPGParams(reflex_hold_max=-0.1)
+
+
+def test_high_swing_states_lists_each_legs_state():
+  c = cpg_lib.CPG()
+  _run(c, 1.0)
+  c.arm_high_swing(2, 625.0, 3.0)
+  assert c.high_swing_states() == [c.high_swing_state(leg) for leg in range(4)]
+  assert c.high_swing_states()[2] == cpg_lib.REFLEX_ARMED

@@ -45,6 +45,26 @@ def test_the_memory_is_committed_when_the_reflex_swing_begins_near_the_bar():
   assert abs(error) < 0.01
 
 
+def test_the_kept_pending_answer_is_the_memorys_at_every_step():
+  env = suite.load("stepover", "course", task_kwargs={"random": 5, "num_trials": 2,
+                                                      "time_limit": 60.0})
+  ctrl = controllers.make("crossing", env)
+  ctrl.reset_learning()
+  checked = changes = 0
+  for _ in range(2):
+    ts = env.reset()
+    ctrl.begin_trial()
+    was = ctrl._due   # pylint: disable=protected-access
+    while not ts.last():
+      ts = env.step(ctrl.step(ts))
+      due = ctrl._due   # pylint: disable=protected-access
+      assert due == ctrl.memory.any_pending(crossing.TRAILING)
+      checked += 1
+      changes += due != was
+      was = due
+  assert checked > 1000 and changes >= 2   # bars remembered, then crossed
+
+
 def test_a_pause_holds_the_targets_and_stops_the_cpg():
   env = _env()
   ctrl = controllers.make("crossing", env)

@@ -112,3 +112,40 @@ def test_bar_memory_gaps_carry_each_legs_bias_and_advance_bar_by_bar():
   assert mem.bars == [] and mem.bias[2] == 0.01
   mem.reset_learning()
   assert mem.bias[2] == 0.0
+
+
+def test_sense_is_the_odometry_then_the_sightings_in_one_call():
+  rng = np.random.default_rng(4)
+  one, other = (memory.Odometry(), memory.Sightings()), (memory.Odometry(),
+                                                         memory.Sightings())
+  ranges = np.full(10, 0.3)
+  for step in range(300):
+    hip, knee = rng.uniform(-0.4, 0.4, 4), rng.uniform(-0.3, 0.3, 4)
+    sole = rng.uniform(0.0, 2.0, 4) * (rng.random(4) > 0.3)
+    ranges = ranges.copy()
+    ranges[3 + step % 5] += 0.01 if step % 7 == 0 else -0.002   # jumps: sightings
+    see = step % 11 != 0   # a pause: the odometry only
+    t = 0.008 * step
+    memory.sense(*one, hip, knee, sole, ranges, t, see)
+    other[0].update(hip, knee, sole)
+    if see:
+      other[1].update(ranges, other[0].x, t)
+  assert one[0].x == other[0].x and one[0].x != 0.0
+  np.testing.assert_array_equal(one[0].toe, other[0].toe)
+  assert one[1].seen == other[1].seen and len(one[1].seen) > 5
+
+
+def test_sightings_state_round_trips():
+  sight = memory.Sightings()
+  ranges = np.full(10, 0.3)
+  for step in range(40):
+    ranges = ranges.copy()
+    ranges[4] += 0.01 if step % 5 == 0 else -0.002
+    sight.update(ranges, 0.01 * step, 0.008 * step)
+  again = memory.Sightings()
+  again.load_state_dict(sight.state_dict())
+  assert again.seen == sight.seen and sight.seen
+  ranges[4] += 0.01
+  sight.update(ranges, 0.5, 1.0)
+  again.update(ranges, 0.5, 1.0)
+  assert again.seen == sight.seen

@@ -179,8 +179,7 @@ class Crossing(stepover_lib.StepOver):
 
   def _update_rf(self, physics):
     """RF's cue, reflex swing and settle for the current bar (as `StepOver`)."""
-    bar = self._bars[self._rf_bar]
-    if bar["lowered"]:
+    if self._lowers and self._bars[self._rf_bar]["lowered"]:
       self._next_rf_bar(physics)
       return
     self._step_reflex(physics)

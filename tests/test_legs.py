@@ -1,0 +1,133 @@
+"""The four-leg tasks' compiled paw judge agrees with the rules it compiles."""
+
+import numpy as np
+
+from stepover_suite import constants as names
+from stepover_suite import controllers
+from stepover_suite import suite
+from stepover_suite.tasks import base
+from stepover_suite.tasks import legs as legs_lib
+
+QUICK = {"num_trials": 2, "base_distance": 0.4, "time_limit": 40.0}
+
+
+def _crossing(task="cross_single_ap", random=3, controller="crossing", **kwargs):
+  env = suite.load("stepover", task, task_kwargs=dict(QUICK, random=random, **kwargs))
+  ctrl = controllers.make(controller, env)
+  ctrl.reset_learning()
+  ts = env.reset()   # the opening walk
+  ctrl.begin_trial()
+  while not ts.last():
+    ts = env.step(ctrl.step(ts))
+  return env, ctrl
+
+
+def test_the_judges_paws_lift_off_and_touch_down_as_paw_trackers_do():
+  env, ctrl = _crossing()
+  ts = env.reset()
+  ctrl.begin_trial()
+  judge, physics, walker = env.task._legs, env.physics, env.task.walker
+  trackers, events, compared = None, 0, 0
+  while not ts.last():
+    ts = env.step(ctrl.step(ts))
+    active = judge._flags[0] > 0
+    if active and trackers is None:   # the judge started its paws afresh this step
+      trackers = [base.PawTracker(walker, leg) for leg in range(len(names.LEGS))]
+      for tracker in trackers:
+        tracker.reset(physics, standing=None)
+    elif not active:
+      trackers = None
+    if trackers is None:
+      continue
+    for leg, tracker in enumerate(trackers):
+      if compared:   # (reset and first update happen in the same step)
+        events += tracker.update() in (base.PawEvent.LIFTOFF, base.PawEvent.TOUCHDOWN)
+      assert judge.standing(leg) == tracker.standing
+      if not tracker.standing and tracker.air_start is not None:
+        assert judge.paws[leg, legs_lib._AIR_TOE] == tracker.air_start[1]
+    compared += 1
+  assert compared > 100 and events >= 8   # several strides of all four paws compared
+
+
+def _outline_low_by_sampling(physics, geom, x0, x1, n=20001):
+  """The box's x-z outline's lowest z over [x0, x1], from points along its edges."""
+  xpos, xmat = physics.data.geom_xpos[geom], physics.data.geom_xmat[geom].reshape(3, 3)
+  h = physics.model.geom_size[geom]
+  corners = [xpos + xmat @ np.array([sx * h[0], 0.0, sz * h[2]])
+             for sx, sz in ((-1, -1), (-1, 1), (1, 1), (1, -1))]
+  best = np.inf
+  t = np.linspace(0.0, 1.0, n)[:, None]
+  for a, b in zip(corners, corners[1:] + corners[:1]):
+    pts = a[[0, 2]] + t * (b[[0, 2]] - a[[0, 2]])
+    inside = (pts[:, 0] >= x0) & (pts[:, 0] <= x1)
+    if inside.any():
+      best = min(best, pts[inside, 1].min())
+  return best
+
+
+def test_the_compiled_paw_outline_is_lowest_where_sampling_finds_it():
+  env = suite.walk(random=0)
+  env.reset()
+  physics, walker = env.physics, env.task.walker
+  views = walker.indices(physics)
+  rng = np.random.default_rng(2)
+  for _ in range(40):
+    physics.data.qpos[views.hip_qpos] = rng.uniform(-0.8, 0.8, 4)
+    physics.data.qpos[views.knee_qpos] = rng.uniform(-0.8, 0.8, 4)
+    physics.forward()
+    for leg in range(len(names.LEGS)):
+      toe = walker.toe_x(physics, leg)
+      x0 = toe - rng.uniform(0.0, 0.03)
+      x1 = x0 + rng.uniform(0.001, 0.02)
+      low = walker.paw_height_over(physics, leg, x0, x1)
+      sampled = _outline_low_by_sampling(physics, views.paw_geom_list[leg], x0, x1)
+      if np.isfinite(sampled):
+        assert abs(low - sampled) < 1e-5
+      else:
+        assert low == np.inf
+  far = walker.toe_x(physics, 0) + 1.0
+  assert walker.paw_height_over(physics, 0, far, far + 0.1) == np.inf
+
+
+def test_every_contact_of_a_limb_with_a_bar_comes_when_the_judge_says_to_look():
+  # The one-leg learner walks the trailing legs into the bar: many limb contacts.
+  env, ctrl = _crossing(controller="learning", random=3)
+  ts = env.reset()
+  ctrl.begin_trial()
+  task, physics = env.task, env.physics
+  judge = task._legs
+  geom_bar, geom_leg = task._geom_bar, task._geom_leg
+  seen, unflagged = 0, 0
+  original = judge.step
+
+  def step():
+    mask = original()
+    step.mask = mask
+    return mask
+  judge.step = step
+  while not ts.last():
+    ts = env.step(ctrl.step(ts))
+    g = physics.data.contact.geom
+    touching = [(a, b) for a, b in g if (geom_bar[a] >= 0 and geom_leg[b] >= 0)
+                or (geom_bar[b] >= 0 and geom_leg[a] >= 0)]
+    if touching:
+      seen += 1
+      unflagged += not step.mask & legs_lib.NEAR_BIT
+  assert seen > 10
+  assert unflagged == 0
+  outcomes = {r["leg"]: r["outcome"] for r in task.leg_records()}
+  assert "collision" in outcomes.values()
+
+
+def test_bounding_spheres_reach_a_bar_only_near_it():
+  # A limb centred 1 cm over a 2 cm bar with a 1.5 cm reach touches; 3 cm over, not.
+  xpos = np.zeros((2, 3))
+  limbs = np.array([[1.0, 0.015]])
+  bar = np.array([[0.0], [0.02], [-0.15], [0.15], [0.02]])   # x, far, y lo, y hi, top
+  xpos[1] = [0.01, 0.0, 0.03]
+  assert legs_lib._may_touch(xpos, limbs, bar, 0)
+  xpos[1] = [0.01, 0.0, 0.05]
+  assert not legs_lib._may_touch(xpos, limbs, bar, 0)
+  xpos[1] = [-0.03, 0.0, 0.01]   # 3 cm before its near face
+  assert not legs_lib._may_touch(xpos, limbs, bar, 0)
+
