@@ -210,15 +210,17 @@ class LegJudge:
       brought the paw over it left the floor, m (NaN: it was not in a swing).
     past: the paw has stood (sole loaded) with its heel past the bar's far face.
     n_past: how many of `past` are set.
+    swing_peaks: per leg, the peak height of each swing that passed over no bar's
+      place, m (the tracking began within `REGION` of a bar).
+    paws: per leg, the lift-off tracker's state (columns `_STANDING` ...).
   """
 
   def __init__(self, walker):
     self._walker = walker
-    self._n_legs = _N_LEGS
     self._state = np.zeros(_S_BARS)
     self._views(0)
     self.swing_peaks = [[] for _ in range(_N_LEGS)]
-    self._contacts = np.zeros((8, 4), dtype=np.int64)
+    self._contacts = np.zeros((8, 4), dtype=np.int64)   # new bar contacts of a step
 
   def _views(self, n_bars):
     state = self._state
