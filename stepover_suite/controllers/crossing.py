@@ -55,6 +55,11 @@ from stepover_suite.controllers import params as params_lib
 REQUIRED_OBSERVATIONS = learning.REQUIRED_OBSERVATIONS + (names.OBS_PAUSE,
                                                            names.OBS_KNEE_ANGLES)
 _RF = names.RIGHT_FORE_INDEX
+# The observations read at every step (module constants: one lookup each).
+_PAUSE, _CUE, _HIPS, _KNEES = (names.OBS_PAUSE, names.OBS_STEPOVER_CUE,
+                               names.OBS_HIP_ANGLES, names.OBS_KNEE_ANGLES)
+_SOLE, _FORE_TOUCH, _BACK_TOUCH, _IR = (names.OBS_SOLE_TOUCH, names.OBS_PAW_FORE_TOUCH,
+                                        names.OBS_PAW_BACK_TOUCH, names.OBS_IR_RANGES)
 TRAILING = tuple(names.LEGS.index(n) for n in ("LF", "LH", "RH"))
 _FORE = {names.LEGS.index(n) for n in names.FORE_LEGS}
 _PHYSICS_STEP = 0.004   # s: the calibration row of the reflex's clean window
@@ -278,18 +283,18 @@ class CrossingPolicy(learning.LearningPolicy):
 
   def step(self, timestep):
     obs = timestep.observation
-    paused = obs[names.OBS_PAUSE][0] > 0.5
-    memory_lib.sense(self.odometry, self.sightings, obs[names.OBS_HIP_ANGLES],
-                     obs[names.OBS_KNEE_ANGLES], obs[names.OBS_SOLE_TOUCH],
-                     obs[names.OBS_IR_RANGES], self._time, not paused)
+    paused = obs[_PAUSE][0] > 0.5
+    memory_lib.sense(self.odometry, self.sightings, obs[_HIPS], obs[_KNEES], obs[_SOLE],
+                     obs[_IR], self._time, not paused)
     if paused:   # stand: hold the last targets (the odometry follows any settling of
       return self._action.copy()   # the trunk)
     action = super().step(timestep)
     self._time += self._dt
     if self.last_events & cpg_lib.EVENT_REFLEX_START:
       self._commit_bar()
-    self._trailing(obs)
-    cue = obs[names.OBS_STEPOVER_CUE][0] > 0.5
+    if self._due:   # a remembered bar ahead of a trailing leg
+      self._trailing(obs)
+    cue = obs[_CUE][0] > 0.5
     if self._cue_was and not cue and self.cpg.reflex_state == cpg_lib.REFLEX_DONE:
       self.cpg.clear_reflex()   # the next bar's approach (course)
       self.signal.reset()
@@ -311,9 +316,8 @@ class CrossingPolicy(learning.LearningPolicy):
     if not self._due or not memory.bars:
       return   # nothing remembered, or every trailing leg across every bar
     # Plain floats and lists: a few reads per leg (the per-step path).
-    sole = obs[names.OBS_SOLE_TOUCH].tolist()
-    fore = obs[names.OBS_PAW_FORE_TOUCH].tolist()
-    back = obs[names.OBS_PAW_BACK_TOUCH].tolist()
+    sole, fore, back = (obs[_SOLE].tolist(), obs[_FORE_TOUCH].tolist(),
+                        obs[_BACK_TOUCH].tolist())
     th = self.params.touch_threshold
     cpg = self.cpg
     states, z = cpg.high_swing_states(), cpg.z.tolist()
