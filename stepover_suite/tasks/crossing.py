@@ -47,6 +47,7 @@ TrialPhase = stepover_lib.TrialPhase
 BEFORE_FORE_GAP = 0.15
 MAX_PAUSE = 60.0          # s
 _STRIDES_AFTER = 2        # LF lift-offs after all paws are past: one whole stride
+_NEAR_BIT, _ALL_PAST_BIT = legs_lib.NEAR_BIT, legs_lib.ALL_PAST_BIT
 
 
 class Lower(str, enum.Enum):
@@ -149,6 +150,8 @@ class Crossing(stepover_lib.StepOver):
     self._all_past_liftoffs = None
     self._lowered_at = None
     self._pause_obs[:] = 0.0
+    self._pausing = False                        # the pause observation is 1
+    self._lowering_due = self._lowers            # the bar may yet be lowered
 
   # -- Per step ----------------------------------------------------------------------
 
@@ -162,16 +165,17 @@ class Crossing(stepover_lib.StepOver):
       if self._xpos[self._trunk_body, 0] >= self._walk_end_x:
         self._finish(records.Outcome.NONE)
       return
-    if self._pause_obs[0]:
+    if self._pausing:
       self._update_pause()
     judged = self._legs.step()
-    if judged & legs_lib.NEAR_BIT and self._mjdata.ncon:
-      self._check_bar_contacts(physics)
-    if judged & legs_lib.ALL_PAST_BIT and self._all_past_liftoffs is None:
-      self._all_past_liftoffs = len(self._strides)
+    if judged:
+      if judged & _NEAR_BIT and self._mjdata.ncon:
+        self._check_bar_contacts(physics)
+      if judged & _ALL_PAST_BIT and self._all_past_liftoffs is None:
+        self._all_past_liftoffs = len(self._strides)
     if self._rf_bar is not None:
       self._update_rf(physics)
-    if self._lowers and self._lowered_at is None:
+    if self._lowering_due:
       self._update_lowering(physics)
     if (self._all_past_liftoffs is not None
         and len(self._strides) - self._all_past_liftoffs >= _STRIDES_AFTER):
@@ -226,12 +230,15 @@ class Crossing(stepover_lib.StepOver):
     if due:
       self._bars[0] = self._arena.lower_obstacle(physics, 0)
       self._lowered_at = self._sim_time
+      self._lowering_due = False
       if self._pause > 0:
         self._pause_obs[0] = 1.0
+        self._pausing = True
 
   def _update_pause(self):
     if self._sim_time - self._lowered_at >= self._pause - 1e-9:
       self._pause_obs[0] = 0.0
+      self._pausing = False
 
   def _crossing_outcome(self):
     outcomes = [o for o, _ in self._leg_outcomes()]
