@@ -312,9 +312,8 @@ class CrossingPolicy(learning.LearningPolicy):
     self._due = self.memory.any_pending(TRAILING)
 
   def _trailing(self, obs):
+    """The trailing legs' step while `_due` (a remembered bar ahead of one of them)."""
     memory = self.memory
-    if not self._due or not memory.bars:
-      return   # nothing remembered, or every trailing leg across every bar
     # Plain floats and lists: a few reads per leg (the per-step path).
     sole, fore, back = (obs[_SOLE].tolist(), obs[_FORE_TOUCH].tolist(),
                         obs[_BACK_TOUCH].tolist())

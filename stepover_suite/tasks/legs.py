@@ -203,13 +203,11 @@ class LegJudge:
   """The paws' progress over the bars of one trial, from physics arrays.
 
   Attributes (after `begin`; bars × legs unless said):
-    over: the paw has been over the bar (its outline above the bar's top span).
     low, high: the least and greatest height of the paw's lowest corner over the bar's
       span, m (+inf / −inf: never over it).
     gap_at_swing: the bar's near face minus the toe's x where the swing that first
       brought the paw over it left the floor, m (NaN: it was not in a swing).
     past: the paw has stood (sole loaded) with its heel past the bar's far face.
-    n_past: how many of `past` are set.
     swing_peaks: per leg, the peak height of each swing that passed over no bar's
       place, m (the tracking began within `REGION` of a bar).
     paws: per leg, the lift-off tracker's state (columns `_STANDING` ...).
@@ -220,7 +218,8 @@ class LegJudge:
     self._state = np.zeros(_S_BARS)
     self._views(0)
     self.swing_peaks = [[] for _ in range(_N_LEGS)]
-    self._contacts = np.zeros((8, 4), dtype=np.int64)   # new bar contacts of a step
+    self._touched = np.zeros((0, _N_LEGS), dtype=np.bool_)
+    self._contacts = np.zeros((0, 4), dtype=np.int64)
 
   def _views(self, n_bars):
     state = self._state
@@ -252,6 +251,7 @@ class LegJudge:
     self._views(n)
     self.bars[_LOW], self.bars[_HIGH], self.bars[_GAP] = np.inf, -np.inf, np.nan
     self._touched = np.zeros((n, _N_LEGS), dtype=np.bool_)
+    self._contacts = np.zeros((n * _N_LEGS, 4), dtype=np.int64)   # room for all pairs
     self.swing_peaks = [[] for _ in range(_N_LEGS)]
     self._data = physics.data.ptr
     self._body_xpos, self._trunk = views.xpos, int(views.trunk_body)
@@ -285,10 +285,6 @@ class LegJudge:
     return self._contacts[:count].tolist()
 
   @property
-  def over(self):
-    return self.bars[_OVER] > 0.5
-
-  @property
   def low(self):
     return self.bars[_LOW]
 
@@ -307,10 +303,6 @@ class LegJudge:
   def is_past(self, bar, leg):
     """`past[bar, leg]` (without the array)."""
     return self.bars[_PAST, bar, leg] > 0.5
-
-  @property
-  def n_past(self):
-    return int(self._flags[1])
 
   def standing(self, leg):
     """Whether paw `leg` stands (as its `base.PawTracker` would say)."""
