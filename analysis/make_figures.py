@@ -8,11 +8,11 @@ DIR is either
   if the run traced a cell, cell_trace.png and activation_patterns.png; or
 - a reproduce directory of `python -m stepover_suite.reproduce` (one run directory per
   task): writes the paper's figures that its tasks support to DIR/figures/ and
-  DIR/REPORT.md (`stepover_suite.report`), all read from the tables.
+  DIR/REPORT.md (`stepover_suite.analysis.report`), all read from the tables.
 Anything else is refused with what it needs. Needs `pip install ".[figures]"`.
 """
 
-from stepover_suite import rendering
+from stepover_suite.runner import rendering
 
 rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
 
@@ -22,8 +22,8 @@ import sys
 
 from absl import app
 
-from stepover_suite import report
-from stepover_suite import tables
+from stepover_suite.analysis import report
+from stepover_suite.analysis import tables
 
 
 def main(argv):

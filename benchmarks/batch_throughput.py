@@ -11,7 +11,7 @@ repeat's start-up (processes, model compilation, the nominal-stride walk), which
       [--trials=10] [--base_distance=2.0]
 """
 
-from stepover_suite import rendering
+from stepover_suite.runner import rendering
 
 rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
 
@@ -23,7 +23,7 @@ import time
 from absl import app
 from absl import flags
 
-from stepover_suite import batch
+from stepover_suite.runner import batch
 
 _TASK = flags.DEFINE_string("task", "random_psl_n6", "Task.")
 _REPEATS = flags.DEFINE_integer("repeats", 4, "Repeats per batch.")

@@ -17,7 +17,7 @@ observations and dm_control's bookkeeping), and prints each four-leg task's exce
 over the one-leg task per part: where the cost is.
 """
 
-from stepover_suite import rendering
+from stepover_suite.runner import rendering
 
 rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
 

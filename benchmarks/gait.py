@@ -2,7 +2,7 @@
 
 For μ = 16, 36, 64, 100, 144 at the default gait and for the `fast` and `slow` gaits at
 μ = 100, walks 2 m on the `walk` task with the `cpg` controller (one walk per seed) and
-prints the figures of `stepover_suite.gait_report.measure`: stride length, speed,
+prints the figures of `stepover_suite.studies.gait_report.measure`: stride length, speed,
 lateral drift and final yaw over the 2 m, falls, swing and stance durations and duty
 factor, and each leg's swing-onset lag behind LF. Then it checks the issue's targets
 (PASS/FAIL each; drift and falls over every seed).
@@ -12,7 +12,8 @@ factor, and each leg's swing-onset lag behind LF. Then it checks the issue's tar
   python benchmarks/gait.py --compare_timesteps     # 1 ms and 4 ms, and the differences
 """
 
-from stepover_suite import rendering
+from stepover_suite.common import timing
+from stepover_suite.runner import rendering
 
 rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
 
@@ -23,10 +24,9 @@ import numpy as np
 from absl import app
 from absl import flags
 
-from stepover_suite import gait_report
-from stepover_suite.tasks import base
+from stepover_suite.studies import gait_report
 
-_TIMESTEP = flags.DEFINE_float("physics_timestep", base.DEFAULT_PHYSICS_TIMESTEP,
+_TIMESTEP = flags.DEFINE_float("physics_timestep", timing.DEFAULT_PHYSICS_TIMESTEP,
                                 "MuJoCo step, s.")
 _COMPARE = flags.DEFINE_bool("compare_timesteps", False,
                              "Run at 1 ms and at --physics_timestep and compare.")

@@ -13,7 +13,7 @@ run of clean gaps (the clean window); `--seeds` repeats each gap with other nois
       [--knees=2,3,4] [--carries=0,0.1] [--holds=1,0] [--step=0.005] [--seeds=50] [--height=0.0085]
 """
 
-from stepover_suite import rendering
+from stepover_suite.runner import rendering
 
 rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
 
@@ -22,8 +22,8 @@ import numpy as np
 from absl import app
 from absl import flags
 
-from stepover_suite import arena as arena_lib
-from stepover_suite import constants as names
+from stepover_suite.entities import arena as arena_lib
+from stepover_suite.common import constants as names
 from stepover_suite import controllers
 from stepover_suite import suite
 from stepover_suite.controllers import cpg as cpg_lib

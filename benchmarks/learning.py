@@ -18,7 +18,7 @@ written to `--output_dir` as CSV.
 fields of the tasks' `Noise` (rad, m); both for probes.
 """
 
-from stepover_suite import rendering
+from stepover_suite.runner import rendering
 
 rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
 
@@ -31,9 +31,9 @@ import pandas as pd
 from absl import app
 from absl import flags
 
-from stepover_suite import experiment
+from stepover_suite.runner import experiment
 from stepover_suite import suite
-from stepover_suite import overrides
+from stepover_suite.common import overrides
 from stepover_suite.controllers import params as params_lib
 from stepover_suite.tasks import base
 

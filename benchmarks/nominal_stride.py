@@ -9,7 +9,7 @@ the stride definition changes, and commit the table).
   python benchmarks/nominal_stride.py [--physics_timesteps=0.004,0.002] [--write]
 """
 
-from stepover_suite import rendering
+from stepover_suite.runner import rendering
 
 rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
 
@@ -19,9 +19,9 @@ import json
 from absl import app
 from absl import flags
 
-from stepover_suite import calibration
-from stepover_suite import gait_report
-from stepover_suite import gaits
+from stepover_suite.common import calibration
+from stepover_suite.studies import gait_report
+from stepover_suite.common import gaits
 
 _TIMESTEPS = flags.DEFINE_list("physics_timesteps", ["0.004", "0.002"],
                                "Physics timesteps to measure, s.")

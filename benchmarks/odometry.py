@@ -9,7 +9,7 @@ error of the gained odometry over any 0.5 m of the walk (the span a memory is ca
   python benchmarks/odometry.py [--seeds=50,51,52] [--distance=1.5]
 """
 
-from stepover_suite import rendering
+from stepover_suite.runner import rendering
 
 rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
 
@@ -18,10 +18,10 @@ import numpy as np
 from absl import app
 from absl import flags
 
-from stepover_suite import body_schema
-from stepover_suite import constants as names
+from stepover_suite.common import body_schema
+from stepover_suite.common import constants as names
 from stepover_suite import controllers
-from stepover_suite import gaits
+from stepover_suite.common import gaits
 from stepover_suite import suite
 from stepover_suite.controllers import memory
 

@@ -12,7 +12,7 @@ count against the CPG's.
   python benchmarks/paw_clearance.py [--seconds=15] [--seed=0]
 """
 
-from stepover_suite import rendering
+from stepover_suite.runner import rendering
 
 rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
 
@@ -21,7 +21,7 @@ import numpy as np
 from absl import app
 from absl import flags
 
-from stepover_suite import constants as names
+from stepover_suite.common import constants as names
 from stepover_suite import controllers
 from stepover_suite import suite
 from stepover_suite.tasks import base

@@ -23,7 +23,7 @@ has over th.
       [--sigma_f_ratio=...] [--lms_step=...] [--far_hit=0.30] [--diagnose]
 """
 
-from stepover_suite import rendering
+from stepover_suite.runner import rendering
 
 rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
 
@@ -36,10 +36,10 @@ import numpy as np
 from absl import app
 from absl import flags
 
-from stepover_suite import calibration
-from stepover_suite import constants as names
+from stepover_suite.common import calibration
+from stepover_suite.common import constants as names
 from stepover_suite import controllers
-from stepover_suite import gaits as gaits_lib
+from stepover_suite.common import gaits as gaits_lib
 from stepover_suite import suite
 from stepover_suite.controllers import params as params_lib
 

@@ -14,7 +14,8 @@ no side touch reports), and whether any run ended `short`.
       [--write]
 """
 
-from stepover_suite import rendering
+from stepover_suite.common import timing
+from stepover_suite.runner import rendering
 
 rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
 
@@ -25,11 +26,10 @@ import numpy as np
 from absl import app
 from absl import flags
 
-from stepover_suite import calibration
+from stepover_suite.common import calibration
 from stepover_suite import controllers
 from stepover_suite import suite
 from stepover_suite.controllers import cpg as cpg_lib
-from stepover_suite.tasks import base as task_base
 from stepover_suite.tasks import schedules
 from stepover_suite.tasks import stepover
 
@@ -47,7 +47,7 @@ _WRITE = flags.DEFINE_bool("write", False, "Write the clean window into the cali
 
 
 def sweep(d_trig, step, base, noise, height, cpg_params=None):
-  sl = calibration.nominal_stride("default", task_base.DEFAULT_PHYSICS_TIMESTEP)
+  sl = calibration.nominal_stride("default", timing.DEFAULT_PHYSICS_TIMESTEP)
   rows = []
   for offset in np.arange(0.0, sl + 1e-9, step):
     env = suite.stepover_environment(
@@ -104,7 +104,7 @@ def main(argv):
     if overrides or _NOISE.value or _HEIGHT.value != schedules.PAPER_HEIGHT or (
         _D_TRIG.value != stepover.DEFAULT_D_TRIG) or not clean.size:
       raise app.UsageError("--write records the defaults' window: drop the overrides.")
-    key = calibration.timestep_key(task_base.DEFAULT_PHYSICS_TIMESTEP)
+    key = calibration.timestep_key(timing.DEFAULT_PHYSICS_TIMESTEP)
     table = json.loads(json.dumps(calibration.load_table()))
     table.setdefault("reflex_clean_window_m", {})[key] = [round(float(low), 5),
                                                           round(float(high), 5)]

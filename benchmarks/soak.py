@@ -8,7 +8,7 @@ trials, then the growth from trial 50 to the end. Target: ≤ 5%.
   python benchmarks/soak.py [--task=random_psl_n6] [--trials=500] [--seed=0]
 """
 
-from stepover_suite import rendering
+from stepover_suite.runner import rendering
 
 rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
 
@@ -19,7 +19,7 @@ from absl import app
 from absl import flags
 
 from stepover_suite import controllers
-from stepover_suite import experiment
+from stepover_suite.runner import experiment
 from stepover_suite import suite
 
 _TASK = flags.DEFINE_string("task", "random_psl_n6", "Task.")

@@ -18,7 +18,8 @@ For reference also (b0): (b) with composer's own one-substep-at-a-time stepping
   python benchmarks/throughput.py [--physics_timestep=0.004] [--repeats=3]
 """
 
-from stepover_suite import rendering
+from stepover_suite.common import timing
+from stepover_suite.runner import rendering
 
 rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
 
@@ -35,9 +36,8 @@ from absl import flags
 
 from stepover_suite import controllers
 from stepover_suite import suite
-from stepover_suite.tasks import base
 
-_TIMESTEP = flags.DEFINE_float("physics_timestep", base.DEFAULT_PHYSICS_TIMESTEP,
+_TIMESTEP = flags.DEFINE_float("physics_timestep", timing.DEFAULT_PHYSICS_TIMESTEP,
                                 "MuJoCo step, s.")
 _REPEATS = flags.DEFINE_integer("repeats", 3, "Runs of each measurement; best kept.")
 _SIM_SECONDS = flags.DEFINE_float("sim_seconds", 20.0, "Simulated seconds per run.")

@@ -1,4 +1,4 @@
-"""Small synthetic result tables, shaped like `stepover_suite.run`'s, for the tests."""
+"""Small synthetic result tables, shaped like `stepover_suite.runner.run`'s, for the tests."""
 
 import numpy as np
 import pandas as pd

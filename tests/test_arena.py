@@ -7,9 +7,9 @@ from dm_control.composer.variation import distributions
 
 from dm_control import composer
 
-from stepover_suite import arena as arena_lib
-from stepover_suite import ir_array
-from stepover_suite import quadruped
+from stepover_suite.entities import arena as arena_lib
+from stepover_suite.entities import ir_array
+from stepover_suite.entities import quadruped
 from stepover_suite import suite
 from stepover_suite.tasks import walk
 

@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from stepover_suite import constants as names
+from stepover_suite.common import constants as names
 from stepover_suite import controllers
-from stepover_suite import gaits
+from stepover_suite.common import gaits
 from stepover_suite import suite
 from stepover_suite.tasks import base
 

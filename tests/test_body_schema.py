@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from stepover_suite import body_schema
-from stepover_suite import constants as names
+from stepover_suite.common import body_schema
+from stepover_suite.common import constants as names
 from stepover_suite import suite
 
 

@@ -2,9 +2,9 @@
 
 import pytest
 
-from stepover_suite import calibration
-from stepover_suite import gait_report
-from stepover_suite import gaits
+from stepover_suite.common import calibration
+from stepover_suite.studies import gait_report
+from stepover_suite.common import gaits
 from stepover_suite import suite
 from stepover_suite.tasks import schedules
 

@@ -9,7 +9,8 @@ import pytest
 
 def test_the_command_line_modules_import_together():
   code = ("import stepover_suite.reproduce, stepover_suite.search, "
-          "stepover_suite.sensitivity, stepover_suite.demo")
+          "stepover_suite.sensitivity, stepover_suite.demo, stepover_suite.run, "
+          "stepover_suite.four_legs, stepover_suite.gait_report")
   subprocess.run([sys.executable, "-c", code], check=True, capture_output=True)
 
 

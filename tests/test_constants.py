@@ -3,8 +3,8 @@
 import mujoco
 import pytest
 
-from stepover_suite import assets
-from stepover_suite import constants as names
+from stepover_suite.entities import assets
+from stepover_suite.common import constants as names
 
 
 def _names(model, objtype, count):

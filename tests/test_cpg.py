@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from stepover_suite.controllers import cpg as cpg_lib
-from stepover_suite import gaits
+from stepover_suite.common import gaits
 
 TARGET_LAGS = {"LF": 0.0, "RF": 0.5, "LH": 0.75, "RH": 0.25}
 

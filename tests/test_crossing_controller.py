@@ -4,7 +4,7 @@ stepping, the pause, the planner, and its state saved as .npz."""
 import numpy as np
 import pytest
 
-from stepover_suite import constants as names
+from stepover_suite.common import constants as names
 from stepover_suite import controllers
 from stepover_suite import suite
 from stepover_suite.controllers import crossing

@@ -4,13 +4,13 @@ per-leg records, the course and the memory experiment's lowering and pause."""
 import numpy as np
 import pytest
 
-from stepover_suite import arena as arena_lib
-from stepover_suite import constants as names
+from stepover_suite.entities import arena as arena_lib
+from stepover_suite.common import constants as names
 from stepover_suite import controllers
-from stepover_suite import experiment
-from stepover_suite import ir_array
-from stepover_suite import quadruped
-from stepover_suite import records
+from stepover_suite.runner import experiment
+from stepover_suite.entities import ir_array
+from stepover_suite.entities import quadruped
+from stepover_suite.common import records
 from stepover_suite import suite
 from stepover_suite.tasks import crossing
 from stepover_suite.tasks import schedules

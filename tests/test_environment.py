@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 
 from stepover_suite import controllers
-from stepover_suite import experiment
+from stepover_suite.runner import experiment
 from stepover_suite import suite
 
 

@@ -9,7 +9,7 @@ import pytest
 pytest.importorskip("matplotlib")
 
 import synthetic  # pylint: disable=g-import-not-at-top
-from stepover_suite import figures  # pylint: disable=g-import-not-at-top
+from stepover_suite.analysis import figures  # pylint: disable=g-import-not-at-top
 
 RNG = np.random.default_rng(0)
 

@@ -8,7 +8,7 @@ import pytest
 
 pytest.importorskip("matplotlib")
 
-from stepover_suite import four_legs  # pylint: disable=g-import-not-at-top
+from stepover_suite.studies import four_legs  # pylint: disable=g-import-not-at-top
 
 
 def test_the_experiments_cover_every_task_and_memory_condition():

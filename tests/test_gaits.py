@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from stepover_suite import gaits
+from stepover_suite.common import gaits
 
 
 def test_paper_gait_durations():

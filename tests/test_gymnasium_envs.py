@@ -8,7 +8,7 @@ pytest.importorskip("shimmy")
 
 from gymnasium.utils import env_checker  # pylint: disable=g-import-not-at-top,wrong-import-position
 
-from stepover_suite import gymnasium_envs  # pylint: disable=g-import-not-at-top,wrong-import-position
+from stepover_suite.suite import gymnasium_envs  # pylint: disable=g-import-not-at-top,wrong-import-position
 from stepover_suite import suite  # pylint: disable=g-import-not-at-top,wrong-import-position
 
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from dm_control import mjcf
 
-from stepover_suite import ir_array
+from stepover_suite.entities import ir_array
 from stepover_suite import suite
 
 

@@ -16,7 +16,7 @@ def env():
 
 
 def _obs(ranges=0.3, fore=0.0, back=0.0, sole=4.0, cue=0.0, gait=None):
-  from stepover_suite import gaits  # pylint: disable=g-import-not-at-top
+  from stepover_suite.common import gaits  # pylint: disable=g-import-not-at-top
   return {"ir_ranges": np.full(10, ranges) if np.isscalar(ranges) else ranges,
           "hip_angles": np.zeros(4), "sole_touch": np.full(4, sole),
           "paw_fore_touch": np.where(np.arange(4) == 1, fore, 0.0),

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from stepover_suite import constants as names
+from stepover_suite.common import constants as names
 from stepover_suite import controllers
 from stepover_suite import suite
 from stepover_suite.tasks import base

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from stepover_suite import body_schema
+from stepover_suite.common import body_schema
 from stepover_suite import controllers
 from stepover_suite import suite
 from stepover_suite.controllers import memory

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from stepover_suite import noise
+from stepover_suite.common import noise
 from stepover_suite import suite
 
 

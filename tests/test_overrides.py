@@ -2,7 +2,7 @@
 
 import pytest
 
-from stepover_suite import overrides
+from stepover_suite.common import overrides
 from stepover_suite import suite
 from stepover_suite.controllers import params as params_lib
 

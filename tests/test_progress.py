@@ -5,7 +5,7 @@ import json
 
 import pandas as pd
 
-from stepover_suite import progress
+from stepover_suite.runner import progress
 
 
 def test_progress_counts_trials_of_running_and_finished_repeats(tmp_path):

@@ -5,10 +5,10 @@ import numpy as np
 import pytest
 from dm_control import mjcf
 
-from stepover_suite import assets
-from stepover_suite import quadruped
+from stepover_suite.entities import assets
+from stepover_suite.entities import quadruped
 from stepover_suite import suite
-from stepover_suite import gaits
+from stepover_suite.common import gaits
 
 
 @pytest.mark.parametrize("filename", ["quadruped.xml", "ir_array.xml", "arena.xml"])

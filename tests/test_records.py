@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 
-from stepover_suite import records
+from stepover_suite.common import records
 
 
 def test_trial_columns_are_the_record_fields_in_order():

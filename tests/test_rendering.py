@@ -5,7 +5,7 @@ import os
 import subprocess
 import sys
 
-from stepover_suite import rendering
+from stepover_suite.runner import rendering
 
 
 def _env(**overrides):
@@ -31,7 +31,7 @@ def test_a_command_without_a_display_prints_no_rendering_warning(tmp_path):
 
 
 def test_no_backend_is_one_line_naming_the_fix():
-  code = ("from stepover_suite import rendering\n"
+  code = ("from stepover_suite.runner import rendering\n"
           "try:\n"
           "  rendering.ensure_offscreen()\n"
           "except rendering.RenderingError as e:\n"

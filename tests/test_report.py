@@ -10,8 +10,8 @@ import pytest
 pytest.importorskip("matplotlib")
 
 import synthetic  # pylint: disable=g-import-not-at-top
-from stepover_suite import report  # pylint: disable=g-import-not-at-top
-from stepover_suite import tables  # pylint: disable=g-import-not-at-top
+from stepover_suite.analysis import report  # pylint: disable=g-import-not-at-top
+from stepover_suite.analysis import tables  # pylint: disable=g-import-not-at-top
 
 
 def _write(root, task, table, flags=None):

@@ -2,9 +2,9 @@
 
 import os
 
-from stepover_suite import reproduce
+from stepover_suite.studies import reproduce
 from stepover_suite import suite
-from stepover_suite import tables
+from stepover_suite.analysis import tables
 
 
 def test_the_plan_covers_every_experiment_its_baseline_and_the_ablations(tmp_path):

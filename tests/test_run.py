@@ -12,8 +12,8 @@ import pandas as pd
 import pytest
 from absl import app
 
-from stepover_suite import experiment
-from stepover_suite import batch as run
+from stepover_suite.runner import experiment
+from stepover_suite.runner import batch as run
 
 FLAGS = {"task": "single_ap", "controller": "learning", "repeats": 3, "trials": 1,
          "seed": 7, "trace_cell": None, "base_distance": 0.3}

@@ -12,7 +12,7 @@ import pytest
 
 pytest.importorskip("optuna")
 
-from stepover_suite import search  # pylint: disable=g-import-not-at-top,wrong-import-position
+from stepover_suite.studies import search  # pylint: disable=g-import-not-at-top,wrong-import-position
 
 SPACE = ["alpha_stm:1e2:1e5:log", "gain_a:200:3000:log"]
 WEIGHTS = "single_ap_failed=1,single_ap_unclean_after=10"

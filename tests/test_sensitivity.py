@@ -6,8 +6,8 @@ import os
 import pandas as pd
 import pytest
 
-from stepover_suite import sensitivity
-from stepover_suite import tuning
+from stepover_suite.studies import sensitivity
+from stepover_suite.studies import tuning
 
 
 def test_every_range_is_a_known_parameter_around_its_default_with_seven_values():

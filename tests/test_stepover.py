@@ -4,11 +4,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from stepover_suite import calibration
-from stepover_suite import constants as names
+from stepover_suite.common import calibration
+from stepover_suite.common import constants as names
 from stepover_suite import controllers
-from stepover_suite import gaits
-from stepover_suite import experiment
+from stepover_suite.common import gaits
+from stepover_suite.runner import experiment
 from stepover_suite import suite
 from stepover_suite.controllers import cpg as cpg_lib
 from stepover_suite.tasks import schedules

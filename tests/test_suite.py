@@ -3,8 +3,8 @@
 import pytest
 from dm_control import composer
 
+from stepover_suite.common import timing
 from stepover_suite import suite
-from stepover_suite.tasks import base
 
 
 def test_registry_lists_walk():
@@ -17,7 +17,7 @@ def test_load_returns_a_composer_environment():
   env = suite.load("stepover", "walk", task_kwargs={"random": 0})
   assert isinstance(env, composer.Environment)
   assert env.control_timestep() == pytest.approx(0.008)
-  assert env.physics.model.opt.timestep == pytest.approx(base.DEFAULT_PHYSICS_TIMESTEP)
+  assert env.physics.model.opt.timestep == pytest.approx(timing.DEFAULT_PHYSICS_TIMESTEP)
 
 
 def test_unknown_domain_and_task_are_value_errors_naming_the_allowed():

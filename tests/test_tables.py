@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from stepover_suite import tables
+from stepover_suite.analysis import tables
 
 
 def _table(outcomes_by_repeat, deltas_by_repeat=None, heights=None, key=None):

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from stepover_suite import tuning
+from stepover_suite.studies import tuning
 
 
 def test_names_plain_or_qualified_and_refusals():

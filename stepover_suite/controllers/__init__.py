@@ -8,7 +8,7 @@
 """
 
 from stepover_suite.controllers.cpg import CPG, CPGParams
-from stepover_suite.gaits import GAITS, Gait, get_gait
+from stepover_suite.common.gaits import GAITS, Gait, get_gait
 from stepover_suite.controllers.crossing import CrossingParams, CrossingPolicy
 from stepover_suite.controllers.learning import LearningPolicy
 from stepover_suite.controllers.params import LearningParams

@@ -40,8 +40,8 @@ import math
 import numba
 import numpy as np
 
-from stepover_suite import constants
-from stepover_suite import gaits as gaits_lib
+from stepover_suite.common import constants
+from stepover_suite.common import gaits as gaits_lib
 
 NUM_LEGS = len(constants.LEGS)
 RF = constants.RIGHT_FORE_INDEX

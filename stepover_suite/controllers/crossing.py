@@ -44,9 +44,10 @@ import math
 
 import numpy as np
 
-from stepover_suite import calibration
-from stepover_suite import constants as names
-from stepover_suite import records
+from stepover_suite.common import timing
+from stepover_suite.common import calibration
+from stepover_suite.common import constants as names
+from stepover_suite.common import records
 from stepover_suite.controllers import cpg as cpg_lib
 from stepover_suite.controllers import learning
 from stepover_suite.controllers import memory as memory_lib
@@ -62,11 +63,10 @@ _SOLE, _FORE_TOUCH, _BACK_TOUCH, _IR = (names.OBS_SOLE_TOUCH, names.OBS_PAW_FORE
                                         names.OBS_PAW_BACK_TOUCH, names.OBS_IR_RANGES)
 TRAILING = tuple(names.LEGS.index(n) for n in ("LF", "LH", "RH"))
 _FORE = {names.LEGS.index(n) for n in names.FORE_LEGS}
-_PHYSICS_STEP = 0.004   # s: the calibration row of the reflex's clean window
 
 
 def _default_reflex_gap():
-  low, high = calibration.reflex_clean_window(_PHYSICS_STEP)
+  low, high = calibration.reflex_clean_window(timing.DEFAULT_PHYSICS_TIMESTEP)
   return round(0.5 * (low + high), 5)
 
 

@@ -19,8 +19,8 @@ import zipfile
 
 import numpy as np
 
-from stepover_suite import constants as names
-from stepover_suite import records
+from stepover_suite.common import constants as names
+from stepover_suite.common import records
 from stepover_suite.controllers import adaptation
 from stepover_suite.controllers import attention
 from stepover_suite.controllers import cpg as cpg_lib

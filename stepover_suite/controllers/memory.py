@@ -21,7 +21,7 @@ The IR array cannot see under the trunk, so the trailing legs step over from a m
 import numba
 import numpy as np
 
-from stepover_suite import body_schema
+from stepover_suite.common import body_schema
 
 NUM_LEGS = body_schema.NUM_LEGS
 _paw_x_into = body_schema.paw_x_into

@@ -7,10 +7,10 @@ is explicit and reset by `begin_trial()`.
 
 import numpy as np
 
-from stepover_suite import constants as names
-from stepover_suite import records
+from stepover_suite.common import constants as names
+from stepover_suite.common import records
 from stepover_suite.controllers import cpg as cpg_lib
-from stepover_suite import gaits as gaits_lib
+from stepover_suite.common import gaits as gaits_lib
 
 # Observations every stepover policy needs.
 REQUIRED_OBSERVATIONS = (names.OBS_GAIT, names.OBS_STEPOVER_CUE, names.OBS_SOLE_TOUCH)

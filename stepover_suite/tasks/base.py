@@ -24,14 +24,13 @@ import numpy as np
 from dm_control import composer
 
 
-from stepover_suite import constants as names
-from stepover_suite import gaits as gaits_lib
-from stepover_suite import noise as noise_lib
-from stepover_suite import observables as observables_lib
-from stepover_suite import records
+from stepover_suite.common import timing
+from stepover_suite.common import constants as names
+from stepover_suite.common import gaits as gaits_lib
+from stepover_suite.common import noise as noise_lib
+from stepover_suite.entities import observables as observables_lib
+from stepover_suite.common import records
 
-DEFAULT_PHYSICS_TIMESTEP = 0.004   # s; 1 and 2 ms give the same gait table (benchmarks/gait.py)
-DEFAULT_CONTROL_TIMESTEP = 0.008   # s; the paper's sensing period
 # A fall: trunk centre below this height (m) or its z axis tilted past 60°.
 FALL_HEIGHT = 0.07
 FALL_MIN_UPRIGHT = 0.5
@@ -53,7 +52,7 @@ MIN_STANCE = 0.1
 # A sole reading above this is a loaded (standing) paw, N.
 TOUCH_THRESHOLD = 0.05
 
-# Kept here for the tasks' callers: the noise levels live in `stepover_suite.noise`.
+# Kept here for the tasks' callers: the noise levels live in `stepover_suite.common.noise`.
 Noise = noise_lib.Noise
 NO_NOISE = noise_lib.NO_NOISE
 make_noise = noise_lib.make_noise
@@ -135,8 +134,8 @@ class StepOverTask(composer.Task):
   """Base task: a quadruped with an IR array in a `StepOverArena`."""
 
   def __init__(self, walker, ir_array, arena, gait="default", noise=True,
-               physics_timestep=DEFAULT_PHYSICS_TIMESTEP,
-               control_timestep=DEFAULT_CONTROL_TIMESTEP, start_x=0.0):
+               physics_timestep=timing.DEFAULT_PHYSICS_TIMESTEP,
+               control_timestep=timing.DEFAULT_CONTROL_TIMESTEP, start_x=0.0):
     """Composes the task.
 
     Args:

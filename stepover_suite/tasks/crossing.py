@@ -33,10 +33,10 @@ import math
 
 import numpy as np
 
-from stepover_suite import constants as names
-from stepover_suite import noise as noise_lib
-from stepover_suite import observables as observables_lib
-from stepover_suite import records
+from stepover_suite.common import constants as names
+from stepover_suite.common import noise as noise_lib
+from stepover_suite.entities import observables as observables_lib
+from stepover_suite.common import records
 from stepover_suite.tasks import base
 from stepover_suite.tasks import legs as legs_lib
 from stepover_suite.tasks import stepover as stepover_lib

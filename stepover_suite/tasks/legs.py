@@ -13,8 +13,8 @@ of the same bookkeeping was most of the four-leg tasks' excess cost
 import numba
 import numpy as np
 
-from stepover_suite import body_schema
-from stepover_suite import quadruped
+from stepover_suite.common import body_schema
+from stepover_suite.entities import quadruped
 from stepover_suite.tasks import base
 
 REGION = 0.40      # m: paws this close to a bar are tracked (lift-offs, peaks)

@@ -28,11 +28,11 @@ import math
 
 import numpy as np
 
-from stepover_suite import calibration
-from stepover_suite import constants as names
-from stepover_suite import ir_array as ir_array_lib
-from stepover_suite import observables as observables_lib
-from stepover_suite import records
+from stepover_suite.common import calibration
+from stepover_suite.common import constants as names
+from stepover_suite.entities import ir_array as ir_array_lib
+from stepover_suite.entities import observables as observables_lib
+from stepover_suite.common import records
 from stepover_suite.tasks import base
 from stepover_suite.tasks import schedules as schedules_lib
 

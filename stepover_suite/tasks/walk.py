@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from stepover_suite import records
+from stepover_suite.common import records
 from stepover_suite.tasks import base
 
 

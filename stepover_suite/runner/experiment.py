@@ -1,7 +1,7 @@
 """Running an experiment from Python: one task's schedule, one controller, one seed.
 
 ```python
-from stepover_suite import experiment
+from stepover_suite.runner import experiment
 trials = experiment.run("single_ap", controller="learning", seed=0)   # DataFrame
 ```
 
@@ -16,7 +16,7 @@ import time
 import pandas as pd
 
 from stepover_suite import controllers
-from stepover_suite import records
+from stepover_suite.common import records
 from stepover_suite import suite
 
 TRIAL_COLUMNS = records.TRIAL_COLUMNS

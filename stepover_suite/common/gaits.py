@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from stepover_suite import constants
+from stepover_suite.common import constants
 
 # The walking posture of the CPG (the defaults of `controllers.CPGParams`), deg.
 HIP_OFFSETS_DEG = (-25.0, -25.0, 25.0, 25.0)   # centre of each hip's oscillation

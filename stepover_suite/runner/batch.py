@@ -2,7 +2,7 @@
 
 `run_batch(spec, output_dir, ...)` with a `BatchSpec` is what
 `python -m stepover_suite.run` calls (see there for the command line);
-`stepover_suite.reproduce` calls `run_batches` for every task.
+`stepover_suite.studies.reproduce` calls `run_batches` for every task.
 A repeat is written atomically, as its own parquet files under `parts/`, when it
 finishes; a restarted run with `resume=True` runs only the missing repeats.
 """
@@ -19,14 +19,14 @@ import numpy as np
 import pandas as pd
 from absl import app
 
-from stepover_suite import cli
+from stepover_suite.runner import cli
 from stepover_suite import controllers
-from stepover_suite import executors
-from stepover_suite import overrides
-from stepover_suite import experiment
-from stepover_suite import progress as progress_lib
+from stepover_suite.runner import executors
+from stepover_suite.common import overrides
+from stepover_suite.runner import experiment
+from stepover_suite.runner import progress as progress_lib
 from stepover_suite import suite
-from stepover_suite import video
+from stepover_suite.runner import video
 from stepover_suite.controllers import learning
 from stepover_suite.controllers import params as params_lib
 

@@ -15,7 +15,7 @@ import math
 import numba
 import numpy as np
 
-from stepover_suite import constants
+from stepover_suite.common import constants
 
 HIP_X = np.array([0.08, 0.08, -0.08, -0.08])   # m: hips along the trunk, LF RF LH RH
 THIGH = 0.08                                    # m: hip to knee

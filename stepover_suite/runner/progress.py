@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 
-from stepover_suite import records
+from stepover_suite.common import records
 
 
 def note(path, record=None):

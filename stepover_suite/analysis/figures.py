@@ -1,8 +1,8 @@
 """The paper's figures from the result tables (matplotlib, Agg; the `figures` extra).
 
-Each `fig*` function takes the tables of `stepover_suite.run` (pandas DataFrames) and a
+Each `fig*` function takes the tables of `stepover_suite.runner.run` (pandas DataFrames) and a
 PNG path, draws one figure with labelled axes and units, and returns the path. The
-scripts in `analysis/` call them on a run directory; `stepover_suite.reproduce` calls
+scripts in `analysis/` call them on a run directory; `stepover_suite.studies.reproduce` calls
 them all.
 """
 

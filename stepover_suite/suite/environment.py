@@ -29,7 +29,7 @@ import dm_env
 import mujoco
 import numpy as np
 
-from stepover_suite import observables as observables_lib
+from stepover_suite.entities import observables as observables_lib
 
 _SUBSTEP_HOOKS = ("before_substep", "after_substep")
 _SENSOR_OFF = int(mujoco.mjtDisableBit.mjDSBL_SENSOR)

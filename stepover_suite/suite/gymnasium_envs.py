@@ -1,7 +1,7 @@
 """Gymnasium ids for every task of the suite, through shimmy's dm_control wrapper.
 
 ```python
-import gymnasium, stepover_suite.gymnasium_envs  # registers stepover_suite/*-v0
+import gymnasium, stepover_suite.suite.gymnasium_envs  # registers stepover_suite/*-v0
 env = gymnasium.make("stepover_suite/SingleAp-v0", flat_observation=True)
 obs, info = env.reset(seed=0)
 ```

@@ -17,11 +17,11 @@ import os
 import numpy as np
 import pandas as pd
 
-from stepover_suite import constants as names
+from stepover_suite.common import constants as names
 from stepover_suite import controllers
-from stepover_suite import figures
+from stepover_suite.analysis import figures
 from stepover_suite import suite
-from stepover_suite import video
+from stepover_suite.runner import video
 
 TRAIN_TRIALS = 100
 MAX_TRIES = 30

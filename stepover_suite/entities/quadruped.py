@@ -31,10 +31,10 @@ import numpy as np
 from dm_control import composer
 from dm_control import mjcf
 
-from stepover_suite import assets
-from stepover_suite import constants as names
-from stepover_suite import noise as noise_lib
-from stepover_suite import observables as observables_lib
+from stepover_suite.entities import assets
+from stepover_suite.common import constants as names
+from stepover_suite.common import noise as noise_lib
+from stepover_suite.entities import observables as observables_lib
 
 _NUM_LEGS = len(names.LEGS)
 

@@ -1,6 +1,6 @@
 """REPORT.md and the figures of a reproduce directory, read from its tables only.
 
-The directory's layout and the per-repeat statistics are `stepover_suite.tables`'.
+The directory's layout and the per-repeat statistics are `stepover_suite.analysis.tables`'.
 REPORT.md puts each result the paper reports beside ours and beside no learning, then
 each block of Fig. 12, the ablations, and the targets the reproduction is held to.
 """
@@ -10,10 +10,10 @@ import os
 import numpy as np
 import pandas as pd
 
-from stepover_suite import calibration
-from stepover_suite import figures
-from stepover_suite import tables
-from stepover_suite.tasks import base as task_base
+from stepover_suite.common import timing
+from stepover_suite.common import calibration
+from stepover_suite.analysis import figures
+from stepover_suite.analysis import tables
 
 
 # -- Figures --------------------------------------------------------------------------
@@ -41,7 +41,7 @@ def make_figures(output_dir):
     made.append(
         figures.trial_curve(
             single, os.path.join(out, "fig5_gap_at_reflex.png"),
-            calibration.reflex_clean_window(task_base.DEFAULT_PHYSICS_TIMESTEP) or (None, None)))
+            calibration.reflex_clean_window(timing.DEFAULT_PHYSICS_TIMESTEP) or (None, None)))
   traces = tables.read(output_dir, "single_ap", "traces")
   if traces is not None and len(traces):
     made.append(

@@ -16,11 +16,11 @@ import inspect
 import numpy as np
 from dm_control.utils import containers
 
-from stepover_suite import arena as arena_lib
-from stepover_suite import environment
-from stepover_suite import ir_array as ir_array_lib
-from stepover_suite import quadruped
-from stepover_suite.tasks import base
+from stepover_suite.common import timing
+from stepover_suite.entities import arena as arena_lib
+from stepover_suite.suite import environment
+from stepover_suite.entities import ir_array as ir_array_lib
+from stepover_suite.entities import quadruped
 from stepover_suite.tasks import crossing as crossing_lib
 from stepover_suite.tasks import schedules
 from stepover_suite.tasks import stepover as stepover_lib
@@ -68,8 +68,8 @@ def _environment(task, random, time_limit, environment_kwargs):
 
 @TASKS.add("paper", "section_5_1", "short")
 def walk(random=None, distance=2.0, gait="default", noise=True,
-         physics_timestep=base.DEFAULT_PHYSICS_TIMESTEP,
-         control_timestep=base.DEFAULT_CONTROL_TIMESTEP, time_limit=_WALK_TIME_LIMIT,
+         physics_timestep=timing.DEFAULT_PHYSICS_TIMESTEP,
+         control_timestep=timing.DEFAULT_CONTROL_TIMESTEP, time_limit=_WALK_TIME_LIMIT,
          environment_kwargs=None, ir_hit_distances=None):
   """Walk 2 m on flat ground without obstacle (gait, stride length, FIM training).
 
@@ -108,8 +108,8 @@ def _schedule_rng(random):
 
 def stepover_environment(schedule, random=None, base_distance=2.0, noise=True,
                          d_trig=stepover_lib.DEFAULT_D_TRIG,
-                         physics_timestep=base.DEFAULT_PHYSICS_TIMESTEP,
-                         control_timestep=base.DEFAULT_CONTROL_TIMESTEP,
+                         physics_timestep=timing.DEFAULT_PHYSICS_TIMESTEP,
+                         control_timestep=timing.DEFAULT_CONTROL_TIMESTEP,
                          time_limit=_TRIAL_TIME_LIMIT,
                          environment_kwargs=None, ir_hit_distances=None,
                          nominal_stride=None,
@@ -166,8 +166,8 @@ def _register(name, tags, build, num_trials_doc, fixed_height=True):
   def factory(random=None, num_trials=None, base_distance=2.0,
               obstacle_height=schedules.PAPER_HEIGHT, noise=True,
               d_trig=stepover_lib.DEFAULT_D_TRIG,
-              physics_timestep=base.DEFAULT_PHYSICS_TIMESTEP,
-              control_timestep=base.DEFAULT_CONTROL_TIMESTEP, time_limit=_TRIAL_TIME_LIMIT,
+              physics_timestep=timing.DEFAULT_PHYSICS_TIMESTEP,
+              control_timestep=timing.DEFAULT_CONTROL_TIMESTEP, time_limit=_TRIAL_TIME_LIMIT,
               environment_kwargs=None, nominal_stride=None,
               start_jitter=stepover_lib.DEFAULT_START_JITTER, oracle=False):
     height = _check_height(obstacle_height)
@@ -270,8 +270,8 @@ _COURSE_TIME_LIMIT = 300.0
 
 def crossing_environment(schedule, random=None, base_distance=2.0, noise=True,
                          d_trig=stepover_lib.DEFAULT_D_TRIG,
-                         physics_timestep=base.DEFAULT_PHYSICS_TIMESTEP,
-                         control_timestep=base.DEFAULT_CONTROL_TIMESTEP,
+                         physics_timestep=timing.DEFAULT_PHYSICS_TIMESTEP,
+                         control_timestep=timing.DEFAULT_CONTROL_TIMESTEP,
                          time_limit=_TRIAL_TIME_LIMIT, environment_kwargs=None,
                          nominal_stride=None,
                          start_jitter=stepover_lib.DEFAULT_START_JITTER, oracle=False,
@@ -302,8 +302,8 @@ def _register_crossing(name, tags, build, num_trials_doc, extra="",
   def factory(random=None, num_trials=None, base_distance=2.0,
               obstacle_height=schedules.PAPER_HEIGHT, noise=True,
               d_trig=stepover_lib.DEFAULT_D_TRIG,
-              physics_timestep=base.DEFAULT_PHYSICS_TIMESTEP,
-              control_timestep=base.DEFAULT_CONTROL_TIMESTEP,
+              physics_timestep=timing.DEFAULT_PHYSICS_TIMESTEP,
+              control_timestep=timing.DEFAULT_CONTROL_TIMESTEP,
               time_limit=default_time_limit,
               environment_kwargs=None, nominal_stride=None,
               start_jitter=stepover_lib.DEFAULT_START_JITTER, oracle=False,

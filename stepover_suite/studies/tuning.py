@@ -24,8 +24,8 @@ import time
 import numpy as np
 
 from stepover_suite import controllers
-from stepover_suite import experiment
-from stepover_suite import noise as noise_lib
+from stepover_suite.runner import experiment
+from stepover_suite.common import noise as noise_lib
 from stepover_suite import suite
 from stepover_suite.controllers import cpg as cpg_lib
 from stepover_suite.controllers import params as params_lib

@@ -1,7 +1,7 @@
 """Per-repeat figures of result tables, and where a reproduce directory keeps them.
 
-A reproduce directory (`stepover_suite.reproduce`) holds one run directory
-(`stepover_suite.run`: run.json, trials.parquet, …) per experiment:
+A reproduce directory (`stepover_suite.studies.reproduce`) holds one run directory
+(`stepover_suite.runner.run`: run.json, trials.parquet, …) per experiment:
 
   <task>/                   the learning controller, every repeat
   baseline/<task>/          the `cpg` controller (no learning) on the same schedule
@@ -17,7 +17,7 @@ import os
 import numpy as np
 import pandas as pd
 
-from stepover_suite import figures
+from stepover_suite.analysis import figures
 
 TASKS = ("single_ap", "paired_equivalent", "paired_disjoint", "paired_interfering",
          "psl_sweep", "random_psl_n6", "random_psl_n8", "random_psl_n10",
@@ -37,7 +37,7 @@ def read(output_dir, task, kind="trials"):
 
 
 def is_run_dir(path):
-  """A `stepover_suite.run` directory: its run.json and trials table at the top."""
+  """A `stepover_suite.runner.run` directory: its run.json and trials table at the top."""
   return (os.path.exists(os.path.join(path, "run.json")) and
           os.path.exists(os.path.join(path, "trials.parquet")))
 

@@ -23,8 +23,8 @@ import numpy as np
 from dm_control import composer
 from dm_control.composer import variation
 
-from stepover_suite import assets
-from stepover_suite import constants as names
+from stepover_suite.entities import assets
+from stepover_suite.common import constants as names
 
 DEFAULT_HEIGHT = 0.0085
 DEFAULT_DEPTH = 0.003

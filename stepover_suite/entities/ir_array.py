@@ -16,9 +16,9 @@ from dm_control import composer
 from dm_control import mjcf
 
 
-from stepover_suite import assets
-from stepover_suite import constants as names
-from stepover_suite import observables as observables_lib
+from stepover_suite.entities import assets
+from stepover_suite.common import constants as names
+from stepover_suite.entities import observables as observables_lib
 
 # Sharp GP2Y0A21-class IR rangers read 10–80 cm; a beam reads at most this.
 DEFAULT_MAX_RANGE = 0.8

@@ -10,7 +10,8 @@ checkout's `xml/`.
 import importlib.util
 import os
 
-_CHECKOUT_XML = os.path.join(os.path.dirname(os.path.dirname(__file__)), "xml")
+_CHECKOUT_XML = os.path.join(
+    os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "xml")
 
 
 def _xml_dir():
