@@ -24,6 +24,7 @@ from absl import app
 from absl import flags
 
 from stepover_suite.runner import batch
+from stepover_suite.runner import spec as spec_lib
 
 _TASK = flags.DEFINE_string("task", "random_psl_n6", "Task.")
 _REPEATS = flags.DEFINE_integer("repeats", 4, "Repeats per batch.")
@@ -37,7 +38,7 @@ PAPER_TRIALS = 5 * (11 + 3 * 46 + 121 + 6 * 501 + 2 * 501)
 
 def _rate(workers):
   with tempfile.TemporaryDirectory() as tmp:
-    spec = batch.BatchSpec(_TASK.value, "learning", _REPEATS.value, _TRIALS.value, seed=0,
+    spec = spec_lib.BatchSpec(_TASK.value, "learning", _REPEATS.value, _TRIALS.value, seed=0,
                            base_distance=_BASE.value)
     start = time.perf_counter()
     trials = batch.run_batch(spec, os.path.join(tmp, "run"), workers=workers)

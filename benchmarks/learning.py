@@ -26,13 +26,13 @@ rendering.quiet_default()   # before dm_control is imported: no display, no GL w
 import concurrent.futures
 import os
 
-import numpy as np
 import pandas as pd
 from absl import app
 from absl import flags
 
 from stepover_suite.runner import experiment
 from stepover_suite import suite
+from stepover_suite.common import metrics
 from stepover_suite.common import overrides
 from stepover_suite.controllers import params as params_lib
 from stepover_suite.tasks import base
@@ -62,12 +62,6 @@ def _run(job):
                         task_kwargs={"noise": noise})
 
 
-def _first_clean(outcomes):
-  """Index of the first clean trial (None if none) among obstacle trials."""
-  clean = np.flatnonzero(np.asarray(outcomes) == "clean")
-  return int(clean[0]) if clean.size else None
-
-
 def summarize_single_ap(table):
   print("\nsingle_ap, psl 0.57, 20 trials: failed trials before the first clean one; "
         "clean rate after it")
@@ -75,7 +69,7 @@ def summarize_single_ap(table):
     cells = []
     for seed, runs in group.groupby("seed"):
       runs = runs[runs["obstacle_height_m"] > 0]
-      k = _first_clean(runs["outcome"])
+      k = metrics.first_clean(runs["outcome"])
       after = runs["outcome"].iloc[k + 1:] if k is not None else runs["outcome"].iloc[:0]
       rate = (after == "clean").mean() if len(after) else float("nan")
       signals = "".join({-1: "-", 1: "+", 0: "."}[d] for d in runs["delta"])
@@ -96,7 +90,7 @@ def summarize_psl_sweep(table):
     parts = []
     for seed, r in runs.groupby("seed"):
       signals = "".join({-1: "-", 1: "+", 0: "."}[d] for d in r["delta"])
-      k = _first_clean(r["outcome"])
+      k = metrics.first_clean(r["outcome"])
       parts.append(f"{signals}({'x' if k is None else k})")
     n_minus = (runs["delta"] == -1).sum() / runs["seed"].nunique()
     n_plus = (runs["delta"] == 1).sum() / runs["seed"].nunique()

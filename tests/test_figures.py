@@ -60,11 +60,7 @@ def test_the_four_leg_figures_make_pngs(tmp_path):
   _png(figures.paw_heights(trace, str(tmp_path / "paws.png")))
 
 
-def test_moving_count_and_jaccard():
-  t = synthetic.trials(n=10, repeats=1)
-  t["delta"] = [0, 1, 0, -1, 0, 0, 0, 0, 0, 1]
-  counts = figures.moving_signal_count(t, window=3)["count"].tolist()
-  assert counts == [0, 1, 1, 2, 1, 1, 0, 0, 0, 1]
+def test_jaccard():
   a = np.zeros((2, 2)); a[0, 0] = a[0, 1] = 1
   b = np.zeros((2, 2)); b[0, 1] = b[1, 1] = 1
   assert figures.jaccard(a, b) == pytest.approx(1 / 3)

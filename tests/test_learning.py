@@ -7,7 +7,7 @@ import pytest
 from stepover_suite import controllers
 from stepover_suite import suite
 from stepover_suite.controllers import cpg as cpg_lib
-from stepover_suite.controllers import learning
+from stepover_suite.common import records
 
 
 @pytest.fixture(scope="module")
@@ -126,12 +126,12 @@ def test_records_and_traces(env):
   assert ctrl.activation_pattern().shape == (10, 16)
   with pytest.raises(ValueError, match="trace=True"):
     controllers.make("learning", env).trace_records()
-  cell, trace = learning.cell_trace(traces, cell=(9, 11))
+  cell, trace = records.cell_trace(traces, cell=(9, 11))
   assert cell == (9, 11) and len(trace) == len(traces)
   assert trace[-1]["r"] == traces[-1]["r"][8, 10]
   assert set(trace[0]) >= {"r", "h", "d", "o", "g", "x", "w", "bl", "mu", "delta"}
   with pytest.raises(ValueError, match="outside"):
-    learning.cell_trace(traces, cell=(11, 1))
+    records.cell_trace(traces, cell=(11, 1))
 
 
 def test_save_then_load_gives_identical_actions(env, tmp_path):

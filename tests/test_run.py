@@ -10,10 +10,12 @@ import time
 import numpy as np
 import pandas as pd
 import pytest
-from absl import app
 
 from stepover_suite.runner import experiment
 from stepover_suite.runner import batch as run
+from stepover_suite.runner import spec as spec_lib
+from stepover_suite.runner import store
+from stepover_suite.runner import worker
 
 FLAGS = {"task": "single_ap", "controller": "learning", "repeats": 3, "trials": 1,
          "seed": 7, "trace_cell": None, "base_distance": 0.3}
@@ -67,7 +69,7 @@ def test_lost_repeat_is_rerun_on_resume_with_the_same_rows(reference, tmp_path):
   for kind in ("trials", "strides"):
     os.remove(os.path.join(out, "parts", f"repeat_00001.{kind}.parquet"))
     os.remove(os.path.join(out, f"{kind}.parquet"))
-  assert run.done_repeats(out) == {0, 2}
+  assert store.done_repeats(out) == {0, 2}
   run.run_batch(dict(FLAGS), out, resume=True, workers=1)
   for a, b in zip(_rows(reference[0]), _rows(out)):
     pd.testing.assert_frame_equal(a, b)
@@ -161,16 +163,16 @@ def test_ctrl_c_stops_the_run_and_keeps_finished_repeats(reference, tmp_path):
   out = str(tmp_path / "interrupted")
   args = _cli(out, repeats=8)
   proc = _start(args, stderr=subprocess.PIPE)
-  _wait_for(lambda: run.done_repeats(out))   # a state, not a time window
+  _wait_for(lambda: store.done_repeats(out))   # a state, not a time window
   os.killpg(proc.pid, signal.SIGINT)   # what a terminal's Ctrl-C sends
   _, err = proc.communicate(timeout=60)
   assert proc.returncode != 0 and b"--resume" in err
   _no_process_left(proc.pid)
   # Queued repeats are cancelled, not run for nobody: the run stopped short of 8.
-  assert len(run.done_repeats(out)) < 8
+  assert len(store.done_repeats(out)) < 8
   subprocess.run(args + ["--resume"], check=True, stdout=subprocess.DEVNULL,
                  stderr=subprocess.DEVNULL)
-  assert run.done_repeats(out) == set(range(8))
+  assert store.done_repeats(out) == set(range(8))
   ref_trials, _ = _rows(reference[0])
   trials, _ = _rows(out)
   pd.testing.assert_frame_equal(ref_trials, trials[trials.repeat < 3]
@@ -179,9 +181,9 @@ def test_ctrl_c_stops_the_run_and_keeps_finished_repeats(reference, tmp_path):
 
 def test_existing_directory_and_changed_flags_are_refused(reference):
   out, _ = reference
-  with pytest.raises(app.UsageError, match="exists and is not empty.*--resume"):
+  with pytest.raises(ValueError, match="exists and is not empty.*--resume"):
     run.run_batch(dict(FLAGS), out)
-  with pytest.raises(app.UsageError, match="other flags.*seed"):
+  with pytest.raises(ValueError, match="other flags.*seed"):
     run.run_batch(dict(FLAGS, seed=8), out, resume=True)
 
 
@@ -205,7 +207,7 @@ def test_trace_table_for_a_cell(tmp_path):
 
 
 def test_seeds_are_stable_in_the_number_of_repeats():
-  assert run.repeat_seeds(0, 5)[:3] == run.repeat_seeds(0, 3)
+  assert spec_lib.repeat_seeds(0, 5)[:3] == spec_lib.repeat_seeds(0, 3)
 
 
 def test_dask_executor_gives_the_rows_of_the_process_executor(reference, tmp_path):
@@ -242,11 +244,11 @@ def test_a_four_leg_batch_writes_the_legs_table(tmp_path):
 
 
 def test_batch_spec_parses_and_refuses_with_what_is_allowed():
-  spec = run.BatchSpec("single_ap", trace_cell="9,11", video_trials="5,1")
+  spec = spec_lib.BatchSpec("single_ap", trace_cell="9,11", video_trials="5,1")
   assert spec.trace_cell == (9, 11) and spec.video_trials == frozenset({1, 5})
   assert spec.as_flags()["trace_cell"] == "9,11" and spec.as_flags()["video_trials"] == "1,5"
-  assert run.BatchSpec.from_flags(spec.as_flags()) == spec
-  assert run.BatchSpec("single_ap", trace_cell="auto").trace_cell == "auto"
+  assert spec_lib.BatchSpec.from_flags(spec.as_flags()) == spec
+  assert spec_lib.BatchSpec("single_ap", trace_cell="auto").trace_cell == "auto"
   for kwargs, message in (({"task": "hop"}, "Unknown task 'hop'; allowed"),
                           ({"controller": "rl"}, "Unknown controller 'rl'; allowed"),
                           ({"repeats": 0}, "repeats must be an integer >= 1"),
@@ -255,15 +257,15 @@ def test_batch_spec_parses_and_refuses_with_what_is_allowed():
                           ({"base_distance": -1.0}, "base_distance must be positive"),
                           ({"video_trials": "a"}, "comma-separated")):
     with pytest.raises(ValueError, match=message):
-      run.BatchSpec(**{"task": "single_ap", **kwargs})
+      spec_lib.BatchSpec(**{"task": "single_ap", **kwargs})
   with pytest.raises(ValueError, match="Unknown batch fields"):
-    run.BatchSpec.from_flags({"task": "single_ap", "speed": 2})
+    spec_lib.BatchSpec.from_flags({"task": "single_ap", "speed": 2})
   for kwargs, message in (({"params": "gate=1"}, "allowed: a_k"),
                           ({"controller": "cpg", "params": "th=0.01"}, "has none"),
                           ({"task_options": "random=3"}, "allowed: .*start_jitter"),
                           ({"task_options": "start_jitter=1"}, r"in \[0, 0.05\)")):
     with pytest.raises(ValueError, match=message):
-      run.BatchSpec(**{"task": "single_ap", **kwargs})
+      spec_lib.BatchSpec(**{"task": "single_ap", **kwargs})
 
 
 def test_params_and_task_options_reach_the_controller_and_the_task(tmp_path):
@@ -296,7 +298,7 @@ def test_scheduler_without_dask_is_refused(tmp_path):
        "--scheduler=tcp://127.0.0.1:9", f"--output_dir={tmp_path / 'x'}"],
       capture_output=True, text=True)
   assert result.returncode != 0 and "--scheduler needs --executor=dask" in result.stderr
-  with pytest.raises(app.UsageError, match="--scheduler needs --executor=dask"):
+  with pytest.raises(ValueError, match="--scheduler needs --executor=dask"):
     run.run_batch(dict(FLAGS), str(tmp_path / "y"), scheduler="tcp://127.0.0.1:9")
 
 
@@ -306,7 +308,7 @@ def test_a_run_that_fails_before_its_first_repeat_leaves_no_directory(tmp_path,
 
   def broken(job):
     raise RuntimeError("no environment")
-  monkeypatch.setattr(run, "_environment", broken)
+  monkeypatch.setattr(worker, "environment", broken)
   with pytest.raises(RuntimeError, match="no environment"):
     run.run_batch(dict(FLAGS), str(out))
   assert not out.exists()

@@ -115,10 +115,9 @@ def test_the_report_is_on_held_out_seeds_only(uninterrupted):
 
 
 def test_an_existing_search_is_resumed_only_with_its_own_flags(uninterrupted):
-  from absl import app  # pylint: disable=g-import-not-at-top
-  with pytest.raises(app.UsageError, match="exists and is not empty.*--resume"):
+  with pytest.raises(ValueError, match="exists and is not empty.*--resume"):
     search.run_search(uninterrupted, SPACE, WEIGHTS, 4, [1], quick=True)
-  with pytest.raises(app.UsageError, match="other flags.*evaluations"):
+  with pytest.raises(ValueError, match="other flags.*evaluations"):
     search.run_search(uninterrupted, SPACE, WEIGHTS, 6, [1], quick=True, resume=True)
 
 

@@ -58,3 +58,11 @@ def test_change_blocks_and_their_first_and_last_trials():
   assert [len(b) for _, b in blocks] == [60, 120]
   r = tables.block_rates(blocks[1][1])
   assert r["signals_first"] == [pytest.approx(10 / 50)] and r["signals_last"] == [0.0]
+
+
+def test_moving_signal_count_per_repeat():
+  t = pd.DataFrame({"repeat": [0] * 10 + [1] * 3, "trial": list(range(10)) + [0, 1, 2],
+                    "delta": [0, 1, 0, -1, 0, 0, 0, 0, 0, 1] + [1, 1, 0]})
+  counts = tables.moving_signal_count(t, window=3)
+  assert counts[counts["repeat"] == 0]["count"].tolist() == [0, 1, 1, 2, 1, 1, 0, 0, 0, 1]
+  assert counts[counts["repeat"] == 1]["count"].tolist() == [1, 2, 2]

@@ -9,9 +9,10 @@ them all.
 import os
 
 import numpy as np
-import pandas as pd
 
-WINDOW = 50   # trials of the moving count of learning signals (Figs. 11-12)
+from stepover_suite.analysis import tables
+from stepover_suite.common import metrics
+
 
 
 def _plt():
@@ -27,17 +28,6 @@ def _save(fig, path):
   fig.savefig(path, dpi=80)
   _plt().close(fig)
   return path
-
-
-def moving_signal_count(trials, window=WINDOW):
-  """Per repeat: the number of learning signals in the last `window` trials."""
-  out = []
-  for repeat, t in trials.sort_values("trial").groupby("repeat"):
-    signals = (t["delta"] != 0).astype(float).to_numpy()
-    count = np.convolve(signals, np.ones(window))[:len(signals)]
-    out.append(pd.DataFrame({"repeat": repeat, "trial": t["trial"].to_numpy(),
-                             "count": count}))
-  return pd.concat(out, ignore_index=True)
 
 
 def fig6_cell_trace(traces, path):
@@ -157,7 +147,7 @@ def fig10_signals_per_psl(trials, path):
 
 
 def _band(ax, trials, label):
-  counts = moving_signal_count(trials)
+  counts = tables.moving_signal_count(trials)
   stats = counts.groupby("trial")["count"].agg(["mean", "std"]).fillna(0.0)
   ax.plot(stats.index, stats["mean"], lw=1, label=label)
   ax.fill_between(stats.index, stats["mean"] - stats["std"],
@@ -171,7 +161,7 @@ def fig11_random_psl(trials_by_n, path):
   for n, trials in trials_by_n.items():
     _band(ax, trials, f"N = {n}")
   ax.set_xlabel("trial")
-  ax.set_ylabel(f"signals in the last {WINDOW} trials")
+  ax.set_ylabel(f"signals in the last {metrics.WINDOW} trials")
   ax.legend(fontsize=7, ncol=3)
   return _save(fig, path)
 
@@ -196,7 +186,7 @@ def fig12_changes(gait_trials, size_trials, path):
     for trial in changes:
       ax.axvline(trial, color="grey", lw=0.8)
     ax.set_title(title, fontsize=9)
-    ax.set_ylabel(f"signals / {WINDOW} trials")
+    ax.set_ylabel(f"signals / {metrics.WINDOW} trials")
   # The opening walk without obstacle is where the FIM learns the ground from scratch
   # (hundreds of detections); it would flatten the rest of the panel.
   walking = gait_trials[gait_trials["outcome"] != "none"]
@@ -225,7 +215,7 @@ def fig12b_orders(trials_by_task, path):
     for trial in _changes(trials, "obstacle_height_m"):
       ax.axvline(trial, color="grey", lw=0.8)
     ax.set_title(f"{task}: " + " → ".join(f"{100 * h:g} cm" for h in order), fontsize=9)
-    ax.set_ylabel(f"signals / {WINDOW} trials")
+    ax.set_ylabel(f"signals / {metrics.WINDOW} trials")
   axes[-1, 0].set_xlabel("trial")
   return _save(fig, path)
 
@@ -275,7 +265,7 @@ def trial_curve(trials, path, window=(None, None)):
 # -- The four-leg tasks ---------------------------------------------------------------
 
 
-def four_leg_learning_curves(trials_by_task, path, window=WINDOW):
+def four_leg_learning_curves(trials_by_task, path, window=metrics.WINDOW):
   """The share of trials with all four legs clean, moving over `window` trials, per
   four-leg task (mean over repeats, a band from the lowest to the highest)."""
   plt = _plt()

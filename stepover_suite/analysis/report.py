@@ -12,6 +12,7 @@ import pandas as pd
 
 from stepover_suite.common import timing
 from stepover_suite.common import calibration
+from stepover_suite.common import metrics
 from stepover_suite.analysis import figures
 from stepover_suite.analysis import tables
 
@@ -227,7 +228,7 @@ def _paper_rows(output_dir):
     rows.append((
         f"Fig. 11 (N = {n})", "rise to a maximum, then a reduced oscillation",
         f"first peak (trials ≤ 150) {tables.ci(tables.first_peak(t))}, final "
-        f"{tables.ci(tables.final_count(t))} signals per {figures.WINDOW} trials; last "
+        f"{tables.ci(tables.final_count(t))} signals per {metrics.WINDOW} trials; last "
         f"{tables.BLOCK} trials clean {tables.ci(last, '.0%')}", f"clean {base(f'random_psl_n{n}')}"))
   for task, key, claim in (("gait_change", "gait",
                             "fast gait harder, slow easier; recovers after each change"),

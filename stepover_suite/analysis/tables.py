@@ -17,7 +17,7 @@ import os
 import numpy as np
 import pandas as pd
 
-from stepover_suite.analysis import figures
+from stepover_suite.common import metrics
 
 TASKS = ("single_ap", "paired_equivalent", "paired_disjoint", "paired_interfering",
          "psl_sweep", "random_psl_n6", "random_psl_n8", "random_psl_n10",
@@ -100,32 +100,34 @@ def obstacle_trials(trials):
   return trials[trials["obstacle_height_m"] > 0].sort_values(["repeat", "trial"])
 
 
+def _per_repeat_outcomes(trials, metric):
+  return [metric(t["outcome"].to_numpy())
+          for _, t in obstacle_trials(trials).groupby("repeat")]
+
+
 def failed_before_clean(trials):
   """Per repeat: obstacle trials before the first clean one (nan if none is clean)."""
-  out = []
-  for _, t in obstacle_trials(trials).groupby("repeat"):
-    clean = np.flatnonzero(t["outcome"].to_numpy() == "clean")
-    out.append(clean[0] if clean.size else np.nan)
-  return out
+  return _per_repeat_outcomes(trials, metrics.failed_before_clean)
 
 
 def clean_after_first(trials):
   """Per repeat: the share of obstacle trials after the first clean one that are clean."""
-  out = []
-  for _, t in obstacle_trials(trials).groupby("repeat"):
-    outcomes = t["outcome"].to_numpy()
-    clean = np.flatnonzero(outcomes == "clean")
-    after = outcomes[clean[0] + 1:] if clean.size else np.array([])
-    out.append(np.mean(after == "clean") if after.size else np.nan)
-  return out
+  return _per_repeat_outcomes(trials, metrics.clean_after_first)
 
 
 def clean_share(trials):
   """Per repeat: the share of obstacle trials that are clean."""
-  return [
-      np.mean(t["outcome"] == "clean")
-      for _, t in obstacle_trials(trials).groupby("repeat")
-  ]
+  return _per_repeat_outcomes(trials, metrics.clean_share)
+
+
+def moving_signal_count(trials, window=metrics.WINDOW):
+  """Per repeat: the number of learning signals in the last `window` trials, a table
+  of repeat, trial, count."""
+  out = []
+  for repeat, t in trials.sort_values("trial").groupby("repeat"):
+    out.append(pd.DataFrame({"repeat": repeat, "trial": t["trial"].to_numpy(),
+                             "count": metrics.moving_signal_count(t["delta"], window)}))
+  return pd.concat(out, ignore_index=True)
 
 
 def delta_sequences(trials):
@@ -200,11 +202,11 @@ def block_rates(block):
 
 def first_peak(trials, within=150):
   """Per repeat: the largest moving count of signals in the first `within` trials."""
-  counts = figures.moving_signal_count(trials)
+  counts = moving_signal_count(trials)
   early = counts[counts["trial"] <= within]
   return list(early.groupby("repeat")["count"].max())
 
 
 def final_count(trials):
-  counts = figures.moving_signal_count(trials)
+  counts = moving_signal_count(trials)
   return list(counts.groupby("repeat")["count"].last())

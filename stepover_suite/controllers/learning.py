@@ -333,31 +333,3 @@ class LearningPolicy(policy.CPGPolicy):
     """A subclass's own state, from a checked `state` (read from `path`)."""
     del state, path
 
-
-def cell_trace(trace_records, cell=None):
-  """Per-stride values of one cell, for the paper's Fig. 6.
-
-  Args:
-    trace_records: `LearningPolicy.trace_records()` (of one or more trials, in order).
-    cell: (i, j), 1-based sensor and phase as in the paper ("i = 9, j = 11"); default:
-      the cell that fired most often in these records.
-
-  Returns:
-    (cell, rows): the 1-based cell and one dict per stride with stride, r, h, d, o, g,
-    x, w (that cell's values; NaN where it was not updated), bl, mu, delta, reflex_state.
-  """
-  if not trace_records:
-    raise ValueError("No trace records: run with trace=True and complete a stride.")
-  n_s, n_p = trace_records[0]["r"].shape
-  if cell is None:
-    fired = sum(np.nan_to_num(t["o"]) != 0 for t in trace_records)
-    i, j = np.unravel_index(int(np.argmax(fired)), fired.shape)
-  else:
-    i, j = int(cell[0]) - 1, int(cell[1]) - 1
-    if not (0 <= i < n_s and 0 <= j < n_p):
-      raise ValueError(f"cell {cell!r} is outside 1..{n_s} x 1..{n_p} (1-based i, j).")
-  rows = [{"stride": t["stride"], **{k: float(t[k][i, j]) for k in
-                                      ("r", "h", "d", "o", "g", "x", "w")},
-           "bl": t["bl"], "mu": t["mu"], "delta": t["delta"],
-           "reflex_state": t["reflex_state"]} for t in trace_records]
-  return (i + 1, j + 1), rows

@@ -31,9 +31,11 @@ rendering.quiet_default()
 from absl import app
 from absl import flags
 
-from stepover_suite.runner import batch
 from stepover_suite import controllers
 from stepover_suite import suite
+from stepover_suite.runner import batch
+from stepover_suite.runner import executors
+from stepover_suite.runner import spec as spec_lib
 from stepover_suite.runner import video
 
 _TASKS = list(suite.TASKS_BY_DOMAIN[suite.DOMAIN])
@@ -82,7 +84,7 @@ def define_flags():
                    "1 <= i <= 10, 1 <= j <= 16")
   def _check_trace_cell(value):
     try:
-      batch.parse_trace_cell(value)
+      spec_lib.parse_trace_cell(value)
     except ValueError:
       return False
     return True
@@ -100,7 +102,7 @@ def main(argv):
   if FLAGS.task is None or FLAGS.output_dir is None:
     raise app.UsageError("--task and --output_dir are required.")
   try:
-    spec = batch.BatchSpec.from_flags({k: getattr(FLAGS, k) for k in batch.RUN_FLAGS})
+    spec = spec_lib.BatchSpec.from_flags({k: getattr(FLAGS, k) for k in spec_lib.RUN_FLAGS})
   except ValueError as e:
     raise app.UsageError(str(e)) from None
   try:
@@ -108,6 +110,8 @@ def main(argv):
                              FLAGS.executor, FLAGS.scheduler)
   except rendering.RenderingError as e:
     sys.exit(f"stepover run: {e}")
+  except (ValueError, executors.ExecutorError) as e:
+    raise app.UsageError(str(e)) from None
   obstacle = trials[trials["obstacle_height_m"] > 0]
   clean = (f"clean {100 * (obstacle['outcome'] == 'clean').mean():.1f}% of "
            f"{len(obstacle)} obstacle trials" if len(obstacle) else "no obstacle trials")

@@ -28,9 +28,10 @@ from absl import app
 from absl import flags
 import pandas as pd
 
-from stepover_suite.runner import batch
 from stepover_suite import controllers
+from stepover_suite.common import metrics
 from stepover_suite.runner import experiment
+from stepover_suite.runner import spec as spec_lib
 from stepover_suite import suite
 
 _MARK = "stepover_suite.studies.demo"
@@ -79,7 +80,7 @@ def main(argv):
     raise app.UsageError(f"Unexpected arguments: {argv[1:]}")
   out = FLAGS.output_dir
   _check_output(out)
-  spec = batch.BatchSpec("single_ap", "learning", repeats=1, trials=FLAGS.trials,
+  spec = spec_lib.BatchSpec("single_ap", "learning", repeats=1, trials=FLAGS.trials,
                          seed=FLAGS.seed)
   env = suite.load(suite.DOMAIN, spec.task, task_kwargs={"random": spec.seed,
                                                         "num_trials": spec.trials})
@@ -98,7 +99,7 @@ def main(argv):
     json.dump({"flags": spec.as_flags(), "written_by": _MARK}, f, indent=2)
   obstacle = trials[trials["obstacle_height_m"] > 0]
   clean = obstacle["outcome"].to_numpy() == "clean"
-  first = int(clean.argmax()) if clean.any() else None
+  first = metrics.first_clean(obstacle["outcome"])
   print(f"\n{int(clean.sum())} of {len(obstacle)} trials clean"
         + (f"; the first clean one after {first} failed" if first is not None else "")
         + f"; {int((obstacle['delta'] != 0).sum())} learning signals; "

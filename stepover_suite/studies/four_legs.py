@@ -30,6 +30,7 @@ from absl import app
 from absl import flags
 
 from stepover_suite.runner import batch as run_lib
+from stepover_suite.runner import spec as spec_lib
 from stepover_suite.common import constants as names
 from stepover_suite.analysis import tables
 
@@ -51,20 +52,20 @@ HIND = ("LH", "RH")
 class Experiment:
   """One run directory of the four-leg experiments."""
   name: str
-  spec: run_lib.BatchSpec
+  spec: spec_lib.BatchSpec
 
 
 def experiments(repeats, seed, scale=1.0):
   """The run directories' names and specs (`scale`: a fraction of every count)."""
   n = lambda count: max(2, int(round(scale * count)))
-  out = [Experiment(task, run_lib.BatchSpec(
+  out = [Experiment(task, spec_lib.BatchSpec(
       task=task, controller="crossing", repeats=repeats, trials=n(count), seed=seed,
       base_distance=BASE_DISTANCE)) for task, count in TRIALS.items()]
-  out.append(Experiment("baseline_learning_cross_random_psl_n6", run_lib.BatchSpec(
+  out.append(Experiment("baseline_learning_cross_random_psl_n6", spec_lib.BatchSpec(
       task="cross_random_psl_n6", controller="learning", repeats=1,
       trials=n(BASELINE_TRIALS), seed=seed, base_distance=BASE_DISTANCE)))
   for name, (lower, pause) in MEMORY_CONDITIONS.items():
-    out.append(Experiment(name, run_lib.BatchSpec(
+    out.append(Experiment(name, spec_lib.BatchSpec(
         task="memory_removed", controller="crossing", repeats=repeats,
         trials=n(MEMORY_TRIALS), seed=seed, base_distance=BASE_DISTANCE,
         task_options=f"lower={lower},pause={pause:g}")))

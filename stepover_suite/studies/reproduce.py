@@ -35,6 +35,7 @@ from absl import app
 from absl import flags
 
 from stepover_suite.runner import batch as run_lib
+from stepover_suite.runner import spec as spec_lib
 from stepover_suite.common import calibration
 from stepover_suite.analysis import report
 from stepover_suite.analysis import tables
@@ -94,19 +95,19 @@ def batches(output_dir, repeats, scale, seed, base_distance=None, baseline=True,
   """[(BatchSpec, run directory)] of a reproduce, the longest first."""
   out = []
   for task, n in EXPERIMENTS.items():
-    out.append((run_lib.BatchSpec(task, "learning", repeats, _scaled(n, scale), seed,
+    out.append((spec_lib.BatchSpec(task, "learning", repeats, _scaled(n, scale), seed,
                                   trace_cell="auto" if task in TRACED else None,
                                   base_distance=base_distance),
                 os.path.join(output_dir, task)))
     if baseline:
-      out.append((run_lib.BatchSpec(task, "cpg", 1, min(_scaled(n, scale), BASELINE_TRIALS)
+      out.append((spec_lib.BatchSpec(task, "cpg", 1, min(_scaled(n, scale), BASELINE_TRIALS)
                                     if n >= 100 else n, seed,
                                     base_distance=base_distance),
                   os.path.join(output_dir, tables.BASELINE_DIR, task)))
   if ablations:
     for name, ablation in ABLATIONS.items():
       for task, n in ABLATION_TASKS.items():
-        out.append((run_lib.BatchSpec(task, "learning", min(ablation_repeats, repeats),
+        out.append((spec_lib.BatchSpec(task, "learning", min(ablation_repeats, repeats),
                                       _scaled(n, scale), seed, base_distance=base_distance,
                                       params=ablation.params,
                                       task_options=ablation.task_options),

@@ -43,8 +43,9 @@ from absl import flags
 import numpy as np
 import pandas as pd
 
-from stepover_suite.runner import cli
+from stepover_suite.common import files
 from stepover_suite.runner import executors
+from stepover_suite.runner import store
 from stepover_suite.studies import tuning
 
 
@@ -265,19 +266,15 @@ class Search:
 
   def write(self):
     table = self.table()
-    tmp = os.path.join(self.output_dir, "evaluations.parquet.tmp")
-    table.to_parquet(tmp, index=False)
-    os.replace(tmp, os.path.join(self.output_dir, "evaluations.parquet"))
+    with files.atomic_path(os.path.join(self.output_dir, "evaluations.parquet")) as tmp:
+      table.to_parquet(tmp, index=False)
     if len(table):
       best = table.loc[table["objective"].idxmin()]
       out = {"number": int(best["number"]), "objective": float(best["objective"]),
              "params": {d.name: _plain(best[d.name]) for d in self.dimensions},
              "metrics": {m: float(best[m]) for m in self.weights},
              "seeds": list(self.seeds), "evaluations": int(len(table))}
-      tmp = os.path.join(self.output_dir, "best.json.tmp")
-      with open(tmp, "w") as f:
-        json.dump(out, f, indent=2)
-      os.replace(tmp, os.path.join(self.output_dir, "best.json"))
+      files.write_json(os.path.join(self.output_dir, "best.json"), out)
 
 
 def _plain(value):
@@ -297,11 +294,10 @@ def _print_progress(search, elapsed):
 def prepare(output_dir, search_flags, resume):
   """Creates or checks OUTPUT_DIR/search.json (as a batch run's run.json)."""
   meta = os.path.join(output_dir, "search.json")
-  if not cli.check_resume(output_dir, "search.json", search_flags, resume, "search"):
+  if not store.check_resume(output_dir, "search.json", search_flags, resume, "search"):
     return
   os.makedirs(output_dir, exist_ok=True)
-  with open(meta, "w") as f:
-    json.dump({"flags": search_flags}, f, indent=2)
+  files.write_json(meta, {"flags": search_flags})
 
 
 def run_search(output_dir, spaces, weights, evaluations, seeds, sampler="cmaes", seed=0,

@@ -28,6 +28,7 @@ from absl import flags
 import numpy as np
 import pandas as pd
 
+from stepover_suite.common import files
 from stepover_suite.runner import executors
 from stepover_suite.studies import tuning
 
@@ -103,9 +104,8 @@ def run_sweeps(output_dir, params, n_values, seeds, metrics, workers=1,
     futures = [pool.submit(_job, j) for j in jobs]
     for k, future in enumerate(futures):
       rows.append(future.result())
-      out = pd.DataFrame(rows)
-      out.to_parquet(path + ".tmp", index=False)
-      os.replace(path + ".tmp", path)
+      with files.atomic_path(path) as tmp:
+        pd.DataFrame(rows).to_parquet(tmp, index=False)
       left = (time.time() - start) / (k + 1) * (len(jobs) - k - 1)
       print(f"[stepover sensitivity] {k + 1}/{len(jobs)} jobs, ~{left / 60:.1f} min left",
             file=sys.stderr, flush=True)

@@ -24,6 +24,7 @@ import time
 import numpy as np
 
 from stepover_suite import controllers
+from stepover_suite.common import metrics
 from stepover_suite.runner import experiment
 from stepover_suite.common import noise as noise_lib
 from stepover_suite import suite
@@ -185,7 +186,7 @@ def _schedule(name, seed, scale):
     return schedules.random_psl_block(6, scale.random_trials,
                                       np.random.default_rng(seed))
   if name == "flat":
-    return schedules._fresh(schedules.repeat_psl(0.0, scale.flat_walks, 0.0))  # pylint: disable=protected-access
+    return schedules.fresh(schedules.repeat_psl(0.0, scale.flat_walks, 0.0))
   raise ValueError(f"Unknown experiment {name!r}.")
 
 
@@ -207,12 +208,10 @@ def _losses(name, trials, strides, scale):
   obstacle = [t for t in trials if t["obstacle_height_m"] > 0]
   outcomes = np.array([t["outcome"] for t in obstacle])
   if name == "single_ap":
-    clean = np.flatnonzero(outcomes == "clean")
-    first = int(clean[0]) if clean.size else len(outcomes)
-    after = outcomes[first + 1:]
-    return {"single_ap_failed": float(first),
-            "single_ap_unclean_after": float(np.mean(after != "clean")) if after.size
-                                       else 1.0}
+    after = metrics.clean_after_first(outcomes)
+    return {"single_ap_failed": float(metrics.failed_before_clean(outcomes,
+                                                                  len(outcomes))),
+            "single_ap_unclean_after": 1.0 - after if np.isfinite(after) else 1.0}
   if name == "paired_disjoint":
     n = scale.paired_trials
     deltas = np.array([t["delta"] for t in trials[1:]])   # a, b, 5 walks, a', b'
@@ -222,7 +221,7 @@ def _losses(name, trials, strides, scale):
     deltas = np.array([t["delta"] for t in trials[1:]])   # a, b, 5 walks, a', b'
     return {"interfering_no_relearn": float(not np.any(deltas[2 * n + 5:3 * n + 5]))}
   if name == "random_psl_n6":
-    return {"random_unclean_last": float(np.mean(outcomes[-50:] != "clean"))}
+    return {"random_unclean_last": 1.0 - metrics.clean_last(outcomes, 50)}
   flagged = sum(1 for s in strides if s["n_detections"] > 0)
   return {"false_per_100": 100.0 * flagged / max(len(strides), 1)}
 

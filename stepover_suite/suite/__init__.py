@@ -10,6 +10,7 @@ they run in; `gymnasium_envs` registers a gymnasium id for every task.
 """
 
 from stepover_suite.suite.registry import ALL_TASKS
+from stepover_suite.suite.registry import check_task_kwargs
 from stepover_suite.suite.registry import COURSE_BARS
 from stepover_suite.suite.registry import COURSE_SPACING
 from stepover_suite.suite.registry import crossing_environment

@@ -14,11 +14,13 @@ import collections
 import inspect
 
 import numpy as np
+from dm_control import composer
 from dm_control.utils import containers
 
 from stepover_suite.common import timing
 from stepover_suite.entities import arena as arena_lib
 from stepover_suite.suite import environment
+from stepover_suite.suite import options as options_lib
 from stepover_suite.entities import ir_array as ir_array_lib
 from stepover_suite.entities import quadruped
 from stepover_suite.tasks import crossing as crossing_lib
@@ -32,28 +34,21 @@ _WALK_TIME_LIMIT = 120.0   # s: 2 m at the shortest stride (μ = 16, ≈ 2.3 cm/
 TASKS = containers.TaggedTasks()
 
 
-def _check_random(random):
-  """`random` as `composer.Environment` takes it; ValueError for anything else."""
-  if random is None or isinstance(random, np.random.RandomState):
-    return random
-  if isinstance(random, (int, np.integer)) and not isinstance(random, bool) and (
-      0 <= random < 2**32):
-    return int(random)
-  raise ValueError(f"random must be a seed (an int in [0, 2**32)), a "
-                   f"numpy.random.RandomState or None, got {random!r}.")
-
-
-def _check_time_limit(time_limit):
-  if isinstance(time_limit, bool) or not isinstance(time_limit, (int, float)) or not (
-      time_limit > 0):
-    raise ValueError(f"time_limit must be a positive number of seconds (or inf), got "
-                     f"{time_limit!r}.")
-  return float(time_limit)
+# composer.Environment's options (environment.Environment adds `fuse_substeps`).
+# (`random_state` is the task's `random`).
+_ENVIRONMENT_KWARGS = tuple(
+    p for p in inspect.signature(composer.Environment.__init__).parameters
+    if p not in ("self", "task", "random_state")) + ("fuse_substeps",)
 
 
 def _environment(task, random, time_limit, environment_kwargs):
-  random, time_limit = _check_random(random), _check_time_limit(time_limit)
+  random = options_lib.check_random(random)
+  time_limit = options_lib.check_time_limit(time_limit)
   kwargs = dict(environment_kwargs or {})
+  unknown = set(kwargs) - set(_ENVIRONMENT_KWARGS)
+  if unknown:
+    raise ValueError(f"Unknown environment_kwargs {sorted(unknown)}; allowed: "
+                     f"{sorted(_ENVIRONMENT_KWARGS)}.")
   kwargs.setdefault("time_limit", time_limit)
   kwargs.setdefault("strip_singleton_obs_buffer_dim", True)
   # The arena moves and resizes the obstacle in the compiled model; recompiling
@@ -93,12 +88,11 @@ def walk(random=None, distance=2.0, gait="default", noise=True,
   return _environment(task, random, time_limit, environment_kwargs)
 
 
-_TRIAL_TIME_LIMIT = 120.0   # s: 2 m + a stride at the shortest adapted stride
 
 
 def _schedule_rng(random):
   """The schedule's generator: from the task seed when it is an int."""
-  random = _check_random(random)
+  random = options_lib.check_random(random)
   if isinstance(random, int):
     return np.random.default_rng(int(random))
   if isinstance(random, np.random.RandomState):
@@ -106,34 +100,36 @@ def _schedule_rng(random):
   return np.random.default_rng()
 
 
-def stepover_environment(schedule, random=None, base_distance=2.0, noise=True,
-                         d_trig=stepover_lib.DEFAULT_D_TRIG,
-                         physics_timestep=timing.DEFAULT_PHYSICS_TIMESTEP,
-                         control_timestep=timing.DEFAULT_CONTROL_TIMESTEP,
-                         time_limit=_TRIAL_TIME_LIMIT,
-                         environment_kwargs=None, ir_hit_distances=None,
-                         nominal_stride=None,
-                         start_jitter=stepover_lib.DEFAULT_START_JITTER, oracle=False):
+def stepover_environment(schedule, environment_kwargs=None, ir_hit_distances=None,
+                         **options):
   """An environment running a custom schedule (a sequence of `schedules.Trial`).
 
-  The registered tasks are this with the paper's schedules; see their arguments.
-  `ir_hit_distances` re-aims the 10 IR beams (m ahead of the bracket; default: the
-  MJCF's 8-30 cm).
+  The registered tasks are this with the paper's schedules. `options` are those of
+  `options.TaskOptions` but `num_trials`, `obstacle_height`, `lower` and `pause` (the
+  schedule sets them); `ir_hit_distances` re-aims the 10 IR beams (m ahead of the
+  bracket; default: the MJCF's 8-30 cm).
   """
+  opts = _custom_options(options, "stepover_environment")
   task = stepover_lib.StepOver(
       quadruped.Quadruped(), ir_array_lib.IRArray(hit_distances=ir_hit_distances),
-      arena_lib.StepOverArena(),
-      schedule=schedule, base_distance=base_distance, d_trig=d_trig, noise=noise,
-      physics_timestep=physics_timestep, control_timestep=control_timestep,
-      nominal_stride=nominal_stride, start_jitter=start_jitter, oracle=oracle)
-  return _environment(task, random, time_limit, environment_kwargs)
+      arena_lib.StepOverArena(), schedule=schedule, **opts.task_kwargs())
+  return _environment(task, opts.random, _time_limit(opts), environment_kwargs)
 
 
-def _check_height(obstacle_height):
-  if not (isinstance(obstacle_height, (int, float)) and 0 < obstacle_height < 0.05):
-    raise ValueError(f"obstacle_height must be a number of metres in (0, 0.05), got "
-                     f"{obstacle_height!r}.")
-  return float(obstacle_height)
+_SCHEDULE_OPTIONS = ("num_trials", "obstacle_height") + options_lib.MEMORY_OPTIONS
+
+
+def _custom_options(options, what):
+  allowed = [n for n in options_lib.names(memory=True) if n not in _SCHEDULE_OPTIONS]
+  unknown = set(options) - set(allowed)
+  if unknown:
+    raise ValueError(f"Unknown options {sorted(unknown)} of {what}; allowed: "
+                     f"{sorted(allowed)}.")
+  return options_lib.TaskOptions(**options)
+
+
+def _time_limit(opts, default=options_lib.TRIAL_TIME_LIMIT):
+  return default if opts.time_limit is None else opts.time_limit
 
 
 def _count(num_trials, default):
@@ -144,40 +140,35 @@ def _count(num_trials, default):
 
 
 _COMMON_DOC = """
-  Args:
-    random: seed (int; also seeds the schedule), `np.random.RandomState` or None.
-    num_trials: {num_trials}
-    base_distance: toe-to-obstacle distance at psl = 0, m (the paper's 2 m).
-    obstacle_height: m.
-    noise: sensor and actuator noise (`True`: the documented defaults; on by default).
-    d_trig: trigger distance of the step-over cue, m.
-    nominal_stride: psl's unit, m: one number, a dict by gait, or None for the
-      shipped calibration table (`calibration.nominal_stride`).
-    start_jitter: half-width of the seeded start placement error, m (0: none).
-    oracle: also observe `oracle_bar_shortening` (the oracle-detector ablation).
-    physics_timestep, control_timestep: s.
-    time_limit: per trial, s.
+  Args: the fields of `options.TaskOptions`{extra}, and
     environment_kwargs: extra keyword arguments of `composer.Environment`.
+  num_trials: {num_trials}
 """
 
 
-def _register(name, tags, build, num_trials_doc, fixed_height=True):
-  """Registers a step-over task whose schedule is `build(n, height, rng)`."""
-  def factory(random=None, num_trials=None, base_distance=2.0,
-              obstacle_height=schedules.PAPER_HEIGHT, noise=True,
-              d_trig=stepover_lib.DEFAULT_D_TRIG,
-              physics_timestep=timing.DEFAULT_PHYSICS_TIMESTEP,
-              control_timestep=timing.DEFAULT_CONTROL_TIMESTEP, time_limit=_TRIAL_TIME_LIMIT,
-              environment_kwargs=None, nominal_stride=None,
-              start_jitter=stepover_lib.DEFAULT_START_JITTER, oracle=False):
-    height = _check_height(obstacle_height)
-    schedule = build(num_trials, height, _schedule_rng(random))
-    return stepover_environment(schedule, random, base_distance, noise, d_trig,
-                                physics_timestep, control_timestep, time_limit,
-                                environment_kwargs, nominal_stride=nominal_stride,
-                                start_jitter=start_jitter, oracle=oracle)
+def _register(name, tags, build, num_trials_doc, four_legs=False,
+              time_limit=options_lib.TRIAL_TIME_LIMIT, **fixed):
+  """Registers a task whose schedule is `build(num_trials, height, rng)`: a one-leg
+  step-over task, or with `four_legs` a crossing (`fixed`: `Crossing`'s options)."""
+  memory = name == "memory_removed"
+
+  def factory(environment_kwargs=None, **kwargs):
+    opts = options_lib.TaskOptions.of(name, kwargs, memory=memory)
+    schedule = build(opts.num_trials, float(opts.obstacle_height),
+                     _schedule_rng(opts.random))
+    if not four_legs:
+      task = stepover_lib.StepOver(
+          quadruped.Quadruped(), ir_array_lib.IRArray(), arena_lib.StepOverArena(),
+          schedule=schedule, **opts.task_kwargs())
+    else:
+      lowering = dict(lower=opts.lower, pause=opts.pause) if memory else {}
+      task = _crossing_task(schedule, opts, **fixed, **lowering)
+    return _environment(task, opts.random, _time_limit(opts, time_limit),
+                        environment_kwargs)
   factory.__name__ = name
-  factory.__doc__ = (build.__doc__ or "") + _COMMON_DOC.format(num_trials=num_trials_doc)
+  factory.__signature__ = options_lib.signature(memory=memory, time_limit=time_limit)
+  factory.__doc__ = (build.__doc__ or "") + _COMMON_DOC.format(
+      num_trials=num_trials_doc, extra=" (with `lower` and `pause`)" if memory else "")
   TASKS.add(*tags)(factory)
 
 
@@ -268,61 +259,30 @@ COURSE_SPACING = (0.6, 1.0)  # m between successive bars' near faces
 _COURSE_TIME_LIMIT = 300.0
 
 
-def crossing_environment(schedule, random=None, base_distance=2.0, noise=True,
-                         d_trig=stepover_lib.DEFAULT_D_TRIG,
-                         physics_timestep=timing.DEFAULT_PHYSICS_TIMESTEP,
-                         control_timestep=timing.DEFAULT_CONTROL_TIMESTEP,
-                         time_limit=_TRIAL_TIME_LIMIT, environment_kwargs=None,
-                         nominal_stride=None,
-                         start_jitter=stepover_lib.DEFAULT_START_JITTER, oracle=False,
-                         num_bars=1, spacing=COURSE_SPACING,
-                         lower=crossing_lib.Lower.NEVER, pause=0.0):
+def crossing_environment(schedule, environment_kwargs=None, num_bars=1,
+                         spacing=COURSE_SPACING, lower=crossing_lib.Lower.NEVER, pause=0.0,
+                         **options):
   """An environment running a custom four-leg schedule: bars across both tracks,
-  trials that end with the whole robot across (`crossing.Crossing`)."""
+  trials that end with the whole robot across (`crossing.Crossing`); `options` as
+  `stepover_environment`'s."""
+  opts = _custom_options(options, "crossing_environment")
+  task = _crossing_task(schedule, opts, num_bars=num_bars, spacing=spacing, lower=lower,
+                        pause=pause)
+  return _environment(task, opts.random, _time_limit(opts), environment_kwargs)
+
+
+def _crossing_task(schedule, opts, num_bars=1, spacing=COURSE_SPACING,
+                   lower=crossing_lib.Lower.NEVER, pause=0.0):
   arena = arena_lib.StepOverArena(obstacle_width=arena_lib.FULL_WIDTH, obstacle_y=0.0,
                                   num_obstacles=max(1, int(num_bars)))
-  task = crossing_lib.Crossing(
-      quadruped.Quadruped(), ir_array_lib.IRArray(), arena,
-      schedule=schedule, num_bars=num_bars, spacing=spacing, lower=lower, pause=pause,
-      base_distance=base_distance, d_trig=d_trig, noise=noise,
-      physics_timestep=physics_timestep, control_timestep=control_timestep,
-      nominal_stride=nominal_stride, start_jitter=start_jitter, oracle=oracle)
-  return _environment(task, random, time_limit, environment_kwargs)
+  return crossing_lib.Crossing(
+      quadruped.Quadruped(), ir_array_lib.IRArray(), arena, schedule=schedule,
+      num_bars=num_bars, spacing=spacing, lower=lower, pause=pause,
+      **opts.task_kwargs())
 
 
-_CROSS_DOC = _COMMON_DOC + """    {extra}
-"""
-
-
-def _register_crossing(name, tags, build, num_trials_doc, extra="",
-                       default_time_limit=_TRIAL_TIME_LIMIT, **fixed):
-  """Registers a four-leg task whose schedule is `build(n, height, rng)`."""
-  memory = name == "memory_removed"
-
-  def factory(random=None, num_trials=None, base_distance=2.0,
-              obstacle_height=schedules.PAPER_HEIGHT, noise=True,
-              d_trig=stepover_lib.DEFAULT_D_TRIG,
-              physics_timestep=timing.DEFAULT_PHYSICS_TIMESTEP,
-              control_timestep=timing.DEFAULT_CONTROL_TIMESTEP,
-              time_limit=default_time_limit,
-              environment_kwargs=None, nominal_stride=None,
-              start_jitter=stepover_lib.DEFAULT_START_JITTER, oracle=False,
-              lower=crossing_lib.Lower.AFTER_FORE, pause=0.0):
-    height = _check_height(obstacle_height)
-    schedule = build(num_trials, height, _schedule_rng(random))
-    options = dict(fixed)
-    if memory:
-      options.update(lower=lower, pause=pause)
-    elif lower != crossing_lib.Lower.AFTER_FORE or pause:
-      raise ValueError(f"lower and pause are options of memory_removed, not {name}.")
-    return crossing_environment(schedule, random, base_distance, noise, d_trig,
-                                physics_timestep, control_timestep, time_limit,
-                                environment_kwargs, nominal_stride=nominal_stride,
-                                start_jitter=start_jitter, oracle=oracle, **options)
-  factory.__name__ = name
-  factory.__doc__ = (build.__doc__ or "") + _CROSS_DOC.format(
-      num_trials=num_trials_doc, extra=extra)
-  TASKS.add(*tags)(factory)
+def _register_four_legs(name, tags, build, num_trials_doc, **kwargs):
+  _register(name, tags, build, num_trials_doc, four_legs=True, **kwargs)
 
 
 def _cross_random(n_positions, default):
@@ -333,12 +293,13 @@ def _cross_random(n_positions, default):
   return build
 
 
-_register_crossing("cross_single_ap", ("four_legs", "short"), _single_ap,
-                   "obstacle trials after the opening walk (10).")
-_register_crossing("cross_random_psl_n6", ("four_legs", "random"), _cross_random(6, 200),
-                   "obstacle trials after the opening walk (200).")
-_register_crossing("cross_random_psl_n10000", ("four_legs", "random"),
-                   _cross_random(10000, 200), "obstacle trials after the opening walk (200).")
+_register_four_legs("cross_single_ap", ("four_legs", "short"), _single_ap,
+                    "obstacle trials after the opening walk (10).")
+_register_four_legs("cross_random_psl_n6", ("four_legs", "random"),
+                    _cross_random(6, 200), "obstacle trials after the opening walk (200).")
+_register_four_legs("cross_random_psl_n10000", ("four_legs", "random"),
+                    _cross_random(10000, 200),
+                    "obstacle trials after the opening walk (200).")
 
 
 def _course(n, h, rng):
@@ -347,9 +308,9 @@ def _course(n, h, rng):
   return schedules.random_psl_block(10000, _count(n, 50), rng, h)
 
 
-_register_crossing("course", ("four_legs",), _course,
-                   "courses after the opening walk (50).", num_bars=COURSE_BARS,
-                   spacing=COURSE_SPACING, default_time_limit=_COURSE_TIME_LIMIT)
+_register_four_legs("course", ("four_legs",), _course,
+                    "courses after the opening walk (50).", num_bars=COURSE_BARS,
+                    spacing=COURSE_SPACING, time_limit=_COURSE_TIME_LIMIT)
 
 
 def _memory(n, h, rng):
@@ -360,17 +321,38 @@ def _memory(n, h, rng):
   return schedules.random_psl_block(10000, _count(n, 30), rng, h)
 
 
-_register_crossing(
-    "memory_removed", ("four_legs", "memory"), _memory,
-    "trials after the opening walk (30).",
-    extra=("lower: `after_fore` (the memory) or `before_fore` (the control: seen, "
-           "never stepped over).\n    pause: s the robot stands from the lowering."))
+_register_four_legs("memory_removed", ("four_legs", "memory"), _memory,
+                    "trials after the opening walk (30).")
 
 _DOMAINS = {DOMAIN: TASKS}
 
 ALL_TASKS = tuple((domain, name) for domain, tasks in _DOMAINS.items() for name in tasks)
 TASKS_BY_DOMAIN = collections.OrderedDict(
     (domain, tuple(tasks)) for domain, tasks in _DOMAINS.items())
+
+
+def check_task_kwargs(task_name, task_kwargs, base_distance=None):
+  """Checks the options of task `task_name` without building it (a step-over task's
+  values too; `walk`'s names only).
+
+  Args:
+    task_name: a task of the stepover domain.
+    task_kwargs: its options.
+    base_distance: the `base_distance` option, if given apart (m).
+
+  Raises:
+    ValueError: as `load`'s.
+  """
+  if task_name not in TASKS:
+    raise ValueError(f"Unknown task {task_name!r}; allowed: {list(TASKS)}.")
+  kwargs = dict(task_kwargs or {})
+  if base_distance is not None:
+    kwargs["base_distance"] = base_distance
+  allowed = set(inspect.signature(TASKS[task_name]).parameters) - {"environment_kwargs"}
+  options_lib.refuse_unknown(task_name, kwargs, allowed)
+  if task_name != "walk":
+    options_lib.TaskOptions.of(task_name, kwargs,
+                               memory=options_lib.MEMORY_OPTIONS[0] in allowed)
 
 
 def load(domain_name, task_name, task_kwargs=None, environment_kwargs=None):
@@ -395,8 +377,5 @@ def load(domain_name, task_name, task_kwargs=None, environment_kwargs=None):
   factory = tasks[task_name]
   task_kwargs = dict(task_kwargs or {})
   allowed = set(inspect.signature(factory).parameters) - {"environment_kwargs"}
-  unknown = set(task_kwargs) - allowed
-  if unknown:
-    raise ValueError(f"Unknown task_kwargs {sorted(unknown)} for task {task_name!r}; "
-                     f"allowed: {sorted(allowed)}.")
+  options_lib.refuse_unknown(task_name, task_kwargs, allowed)
   return factory(environment_kwargs=environment_kwargs, **task_kwargs)

@@ -130,6 +130,23 @@ class PawTracker:
     return PawEvent.NONE
 
 
+def check_timesteps(physics_timestep, control_timestep):
+  """ValueError unless both are positive finite numbers of seconds and the control
+  step is a whole multiple of the physics step."""
+  for key, value in (("physics_timestep", physics_timestep),
+                     ("control_timestep", control_timestep)):
+    if isinstance(value, bool) or not (isinstance(value, (int, float))
+                                       and math.isfinite(value)):
+      raise ValueError(f"{key} must be a finite number, got {value!r}.")
+  if physics_timestep <= 0 or control_timestep <= 0:
+    raise ValueError("physics_timestep and control_timestep must be positive, got "
+                     f"{physics_timestep} and {control_timestep}.")
+  ratio = control_timestep / physics_timestep
+  if abs(ratio - round(ratio)) > 1e-6:
+    raise ValueError(f"control_timestep ({control_timestep}) must be a whole multiple "
+                     f"of physics_timestep ({physics_timestep}).")
+
+
 class StepOverTask(composer.Task):
   """Base task: a quadruped with an IR array in a `StepOverArena`."""
 
@@ -148,18 +165,10 @@ class StepOverTask(composer.Task):
       control_timestep: control (and sensing) period, s; a multiple of the above.
       start_x: x of the trunk centre at the start of each episode, m.
     """
-    for key, value in (("physics_timestep", physics_timestep),
-                       ("control_timestep", control_timestep), ("start_x", start_x)):
-      if isinstance(value, bool) or not (isinstance(value, (int, float))
-                                         and math.isfinite(value)):
-        raise ValueError(f"{key} must be a finite number, got {value!r}.")
-    if physics_timestep <= 0 or control_timestep <= 0:
-      raise ValueError("physics_timestep and control_timestep must be positive, got "
-                       f"{physics_timestep} and {control_timestep}.")
-    ratio = control_timestep / physics_timestep
-    if abs(ratio - round(ratio)) > 1e-6:
-      raise ValueError(f"control_timestep ({control_timestep}) must be a whole multiple "
-                       f"of physics_timestep ({physics_timestep}).")
+    check_timesteps(physics_timestep, control_timestep)
+    if isinstance(start_x, bool) or not (isinstance(start_x, (int, float))
+                                         and math.isfinite(start_x)):
+      raise ValueError(f"start_x must be a finite number, got {start_x!r}.")
     self._postures = {}
     self._arena = arena
     self._walker = walker

@@ -57,6 +57,21 @@ class Lower(str, enum.Enum):
   BEFORE_FORE = "before_fore"   # RF's toe within BEFORE_FORE_GAP, no fore leg over it
 
 
+def check_lowering(lower, pause):
+  """`lower` as a `Lower`; ValueError, naming what is allowed, for a bad `lower` or
+  `pause` (s)."""
+  try:
+    lower = Lower(lower)
+  except ValueError:
+    raise ValueError(f"lower must be one of {[m.value for m in Lower]}, got "
+                     f"{lower!r}.") from None
+  if isinstance(pause, bool) or not (isinstance(pause, (int, float))
+                                     and 0 <= pause <= MAX_PAUSE):
+    raise ValueError(f"pause must be a number of seconds in [0, {MAX_PAUSE:g}], got "
+                     f"{pause!r}.")
+  return lower
+
+
 class Crossing(stepover_lib.StepOver):
   """Trials of a schedule in which all four legs cross every bar."""
 
@@ -82,15 +97,7 @@ class Crossing(stepover_lib.StepOver):
     if not (0.4 <= low <= high <= 2.0):
       raise ValueError(f"spacing must be (low, high) m with 0.4 <= low <= high <= 2 (the "
                        f"robot must clear one bar before the next), got {spacing!r}.")
-    try:
-      lower = Lower(lower)
-    except ValueError:
-      raise ValueError(f"lower must be one of {[m.value for m in Lower]}, got "
-                       f"{lower!r}.") from None
-    if isinstance(pause, bool) or not (isinstance(pause, (int, float))
-                                       and 0 <= pause <= MAX_PAUSE):
-      raise ValueError(f"pause must be a number of seconds in [0, {MAX_PAUSE:g}], got "
-                       f"{pause!r}.")
+    lower = check_lowering(lower, pause)
     super().__init__(walker, ir_array, arena, schedule, **kwargs)
     self._num_bars, self._spacing = num_bars, (low, high)
     self._lower, self._pause = lower, float(pause)

@@ -39,7 +39,7 @@ class Trial:
     return self.obstacle_height > 0
 
 
-def _fresh(trials, gait="default"):
+def fresh(trials, gait="default"):
   """A fresh learner's block: the opening no-obstacle walk, then `trials`."""
   return (Trial(0.0, 0.0, gait, reset_learner=True),) + tuple(trials)
 
@@ -50,12 +50,12 @@ def repeat_psl(psl, n, height=PAPER_HEIGHT, gait="default"):
 
 def single_ap(num_trials=10, height=PAPER_HEIGHT):
   """Figs. 5-7: psl = 0.57 repeated."""
-  return _fresh(repeat_psl(0.57, num_trials, height))
+  return fresh(repeat_psl(0.57, num_trials, height))
 
 
 def paired(psl_a, psl_b, n=10, n_walk=5, height=PAPER_HEIGHT):
   """Figs. 8-9: n at a, n at b, n_walk without obstacle, n at a, n at b."""
-  return _fresh(repeat_psl(psl_a, n, height) + repeat_psl(psl_b, n, height)
+  return fresh(repeat_psl(psl_a, n, height) + repeat_psl(psl_b, n, height)
                 + repeat_psl(0.0, n_walk, 0.0) + repeat_psl(psl_a, n, height)
                 + repeat_psl(psl_b, n, height))
 
@@ -67,7 +67,7 @@ def psl_sweep(n=10, psls=PSL_SWEEP, height=PAPER_HEIGHT):
   """Fig. 10: n trials at each psl, a fresh learner for each psl."""
   out = ()
   for psl in psls:
-    out += _fresh(repeat_psl(psl, n, height))
+    out += fresh(repeat_psl(psl, n, height))
   return out
 
 
@@ -78,7 +78,7 @@ def random_psl(n_positions, num_trials, rng, height=PAPER_HEIGHT, gait="default"
 
 
 def random_psl_block(n_positions, num_trials, rng, height=PAPER_HEIGHT):
-  return _fresh(random_psl(n_positions, num_trials, rng, height))
+  return fresh(random_psl(n_positions, num_trials, rng, height))
 
 
 def gait_change(rng, counts=(100, 200, 200), n_positions=10000):
@@ -86,7 +86,7 @@ def gait_change(rng, counts=(100, 200, 200), n_positions=10000):
   trials = ()
   for gait, n in zip(("default", "fast", "slow"), counts):
     trials += random_psl(n_positions, n, rng, gait=gait)
-  return _fresh(trials)
+  return fresh(trials)
 
 
 SIZE_ORDERS = {"paper": (0.0085, 0.005, 0.01), "rising": (0.005, 0.0085, 0.01),
@@ -100,7 +100,7 @@ def size_change(rng, counts=(100, 200, 200), n_positions=10000,
   trials = ()
   for height, n in zip(heights, counts):
     trials += random_psl(n_positions, n, rng, height=height)
-  return _fresh(trials)
+  return fresh(trials)
 
 
 def truncate(schedule, num_trials):

@@ -91,6 +91,23 @@ def _nominal_strides(nominal_stride):
   return {k: float(v) for k, v in items.items()}
 
 
+def check_options(base_distance=2.0, d_trig=DEFAULT_D_TRIG, settle_time=DEFAULT_SETTLE,
+                  start_jitter=DEFAULT_START_JITTER, nominal_stride=None, oracle=False):
+  """ValueError, naming what is allowed, for a `StepOver` option out of its range."""
+  for key, value in (("base_distance", base_distance), ("d_trig", d_trig),
+                     ("settle_time", settle_time)):
+    if isinstance(value, bool) or not (isinstance(value, (int, float))
+                                       and math.isfinite(value) and value > 0):
+      raise ValueError(f"{key} must be a positive number, got {value!r}.")
+  if isinstance(start_jitter, bool) or not (
+      isinstance(start_jitter, (int, float)) and 0 <= start_jitter < 0.05):
+    raise ValueError(f"start_jitter must be a number of metres in [0, 0.05), got "
+                     f"{start_jitter!r}.")
+  _nominal_strides(nominal_stride)
+  if not isinstance(oracle, bool):
+    raise ValueError(f"oracle must be True or False, got {oracle!r}.")
+
+
 class StepOver(base.StepOverTask):
   """Trials of a schedule: approach, step-over reflex, outcome."""
 
@@ -113,15 +130,8 @@ class StepOver(base.StepOverTask):
         beam (exact, noise-free; for the oracle-detector ablation).
       **kwargs: `noise`, `physics_timestep`, `control_timestep`, `start_x`.
     """
-    for key, value in (("base_distance", base_distance), ("d_trig", d_trig),
-                       ("settle_time", settle_time)):
-      if isinstance(value, bool) or not (isinstance(value, (int, float))
-                                         and math.isfinite(value) and value > 0):
-        raise ValueError(f"{key} must be a positive number, got {value!r}.")
-    if isinstance(start_jitter, bool) or not (
-        isinstance(start_jitter, (int, float)) and 0 <= start_jitter < 0.05):
-      raise ValueError(f"start_jitter must be a number of metres in [0, 0.05), got "
-                       f"{start_jitter!r}.")
+    check_options(base_distance, d_trig, settle_time, start_jitter, nominal_stride,
+                  oracle)
     schedule = tuple(schedule)
     if not schedule or not all(isinstance(t, schedules_lib.Trial) for t in schedule):
       raise ValueError("schedule must be a non-empty sequence of schedules.Trial.")
@@ -136,8 +146,6 @@ class StepOver(base.StepOverTask):
       self.nominal_stride(gait)   # a missing calibration fails here, not mid-run
     self._index = -1
     self._rf = base.PawTracker(walker, names.RIGHT_FORE_INDEX)
-    if not isinstance(oracle, bool):
-      raise ValueError(f"oracle must be True or False, got {oracle!r}.")
     if oracle:
       reading = observables_lib.FreshGeneric(self._oracle_reading)
       reading.enabled = True
