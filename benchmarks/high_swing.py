@@ -3,7 +3,7 @@
 For each trailing leg (LF, LH, RH) and each high swing (hip μ, knee flexion in units
 of θ_sw): a walk on flat ground with the `cpg` controller; after `--settle_strides`
 strides, at a touchdown of the leg, an 8 cm bar is placed on that leg's track `gap`
-ahead of its toe and the leg's next swing is made high (`CPG.arm_high_swing`, held at
+ahead of its toe and the leg's next swing is made high (`CPG.arm_swing`, held at
 its end until the paw is placed). The run's outcome, from physics: `collision` (any
 geom of the leg touched the bar; where), `clean` (its heel landed past the bar's far
 face), `short`. It prints, per leg and swing, the gaps that were clean and the widest
@@ -27,7 +27,7 @@ from stepover_suite.common import constants as names
 from stepover_suite import controllers
 from stepover_suite import suite
 from stepover_suite.controllers import cpg as cpg_lib
-from stepover_suite.tasks import base as task_base
+from stepover_suite.tasks import paws
 
 _LEGS = flags.DEFINE_list("legs", ["LF", "LH", "RH"], "Legs to sweep.")
 _MUS = flags.DEFINE_list("mus", ["100", "225", "400"], "High-swing hip mu, deg^2.")
@@ -52,7 +52,7 @@ def run_one(leg, mu, knee, gap, seed, height, carry=0.0, hold=True):
   ctrl.begin_trial()
   physics, task = env.physics, env.task
   walker = task.walker
-  paw = task_base.PawTracker(walker, leg)
+  paw = paws.PawTracker(walker, leg)
   paw.reset(physics, standing=None)
   geoms = {int(physics.bind(g).element_id) for g in walker.leg_geoms(leg)}
   paw_geom = int(walker.indices(physics).paw_geoms[leg])
@@ -62,20 +62,20 @@ def run_one(leg, mu, knee, gap, seed, height, carry=0.0, hold=True):
   while not ts.last():
     ts = env.step(ctrl.step(ts))
     event = paw.update()
-    if stage == "walk" and event == task_base.PawEvent.TOUCHDOWN and (
+    if stage == "walk" and event == paws.PawEvent.TOUCHDOWN and (
         ctrl.cpg.stride >= _SETTLE.value):
       bar = task.arena.place_obstacle(physics, env.random_state,
                                       x=walker.toe_x(physics, leg) + gap, y=y,
                                       height=height)
-      ctrl.cpg.arm_high_swing(leg, mu, knee, carry)
+      ctrl.cpg.arm_swing(leg, mu, knee, carry)
       stage = "armed"
-    elif stage == "armed" and event == task_base.PawEvent.LIFTOFF:
+    elif stage == "armed" and event == paws.PawEvent.LIFTOFF:
       stage = "swing"
-    elif stage == "swing" and event == task_base.PawEvent.TOUCHDOWN:
+    elif stage == "swing" and event == paws.PawEvent.TOUCHDOWN:
       stage, t_down = "landed", physics.data.time
-    if ctrl.cpg.high_swing_state(leg) == cpg_lib.REFLEX_LANDING and (
-        not hold or walker.sole_load(physics, leg) > task_base.TOUCH_THRESHOLD):
-      ctrl.cpg.place_high_swing(leg)
+    if ctrl.cpg.swing_state(leg) == cpg_lib.SWING_LANDING and (
+        not hold or walker.sole_load(physics, leg) > paws.TOUCH_THRESHOLD):
+      ctrl.cpg.clear_swing(leg)
     if stage in ("armed", "swing", "landed") and contact is None:
       for g in physics.data.contact.geom:
         a, b = int(g[0]), int(g[1])

@@ -35,7 +35,7 @@ from stepover_suite import suite
 from stepover_suite.common import metrics
 from stepover_suite.common import overrides
 from stepover_suite.controllers import params as params_lib
-from stepover_suite.tasks import base
+from stepover_suite.common import noise as noise_lib
 
 _SEEDS = flags.DEFINE_integer("seeds", 5, "Number of seeds.")
 _FIRST = flags.DEFINE_integer("first_seed", 0, "Seeds first_seed .. first_seed+seeds-1.")
@@ -142,7 +142,7 @@ def main(argv):
   del argv
   params = overrides.dataclass_from_text(params_lib.LearningParams, _PARAM.value,
                                           "--param")
-  noise = overrides.dataclass_from_text(base.Noise, _NOISE.value, "--noise")
+  noise = overrides.dataclass_from_text(noise_lib.Noise, _NOISE.value, "--noise")
   os.makedirs(_OUT.value, exist_ok=True)
   seeds = range(_FIRST.value, _FIRST.value + _SEEDS.value)
   print(f"seeds {seeds.start}..{seeds.stop - 1}; LearningParams overrides: "

@@ -1,6 +1,6 @@
 """How high and how far the LF paw goes in a swing, and in the trunk's rocking.
 
-The tasks' lift-off rule (`tasks.base.PawTracker`, docs/decisions.md "Strides and the
+The tasks' lift-off rule (`tasks.paws.PawTracker`, docs/decisions.md "Strides and the
 reflex swing") must tell a swing from a standing paw that the rigid trunk rocks off
 the floor. For each μ (and each gait at μ = 100) this walks the `cpg` controller with
 noise for `--seconds` s and prints, for the LF paw's stretches off the floor (no sole
@@ -24,7 +24,7 @@ from absl import flags
 from stepover_suite.common import constants as names
 from stepover_suite import controllers
 from stepover_suite import suite
-from stepover_suite.tasks import base
+from stepover_suite.tasks import paws
 
 _SECONDS = flags.DEFINE_float("seconds", 15.0, "Simulated seconds per walk.")
 _SEED = flags.DEFINE_integer("seed", 0, "Environment seed.")
@@ -60,7 +60,7 @@ def measure(gait, mu, seconds, seed):
                  walker.toe_x(physics, _LF), bool(ctrl.cpg.in_swing[_LF])))
   height, sole, toe, swing = (np.array(c) for c in zip(*rows))
   skip = int(2.0 / env.control_timestep())
-  off = (sole <= base.TOUCH_THRESHOLD) & (height > base.AIR_HEIGHT)
+  off = (sole <= paws.TOUCH_THRESHOLD) & (height > paws.AIR_HEIGHT)
   found = {"swing": [], "stance": []}
   for a, b in _stretches(off[skip:]):
     a, b = a + skip, b + skip
@@ -86,7 +86,7 @@ def main(argv):
                f"{100 * v[:, 1].max():.1f} cm / {v[:, 2].max():.2f} s")
     swings = np.array(found["swing"])
     rocks = np.array(found["stance"]) if found["stance"] else np.zeros((0, 3))
-    lift = lambda v: (v[:, 0] > base.LIFT_HEIGHT) | (v[:, 1] >= base.SWING_TRAVEL)
+    lift = lambda v: (v[:, 0] > paws.LIFT_HEIGHT) | (v[:, 1] >= paws.SWING_TRAVEL)
     separated = bool(lift(swings).all() and not lift(rocks).any())
     ok &= separated and abs(strides - cpg_strides) <= 1
     print(line + f"  separated: {'yes' if separated else 'NO'}; task strides "

@@ -9,7 +9,7 @@ from stepover_suite.common import constants as names
 from stepover_suite import controllers
 from stepover_suite.common import gaits
 from stepover_suite import suite
-from stepover_suite.tasks import base
+from stepover_suite.tasks import paws
 
 LF = names.LEFT_FORE_INDEX
 
@@ -52,7 +52,7 @@ def _floor_liftoffs(env, actions):
       continue
     if left is None:
       left = [float(physics.data.time), False]
-    if walker.paw_height(physics, LF) > base.LIFT_HEIGHT and not left[1]:
+    if walker.paw_height(physics, LF) > paws.LIFT_HEIGHT and not left[1]:
       left[1] = True
       liftoffs.append(left[0])
   return [r["t_start_s"] for r in env.task.stride_records()], liftoffs

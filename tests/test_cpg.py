@@ -146,12 +146,12 @@ def test_reflex_uses_mu_400_and_extra_knee_flexion_for_one_rf_swing():
   while c.z[cpg_lib.RF] > 0:   # into RF's stance
     c.step(1)
   c.arm_reflex()
-  assert c.reflex_state == cpg_lib.REFLEX_ARMED
+  assert c.reflex_state == cpg_lib.SWING_ARMED
   events = 0
   peak = 0.0
   while not events & cpg_lib.EVENT_REFLEX_START:
     events = c.step(1)
-  while c.reflex_state == cpg_lib.REFLEX_ACTIVE:
+  while c.reflex_state == cpg_lib.SWING_ACTIVE:
     knee = np.rad2deg(c.action[3 * cpg_lib.RF + 2])
     assert knee == pytest.approx(20.0)
     peak = max(peak, c.amplitude[cpg_lib.RF])
@@ -162,7 +162,7 @@ def test_reflex_uses_mu_400_and_extra_knee_flexion_for_one_rf_swing():
   assert c.amplitude[0] < 11.0   # the other legs keep the nominal amplitude
   # One swing only: the next RF swing is a normal one.
   c.arm_reflex()
-  assert c.reflex_state == cpg_lib.REFLEX_DONE
+  assert c.reflex_state == cpg_lib.SWING_DONE
   _run(c, 1.5)
   assert np.rad2deg(c.action[3 * cpg_lib.RF + 2]) in (0.0, pytest.approx(10.0))
 
@@ -182,7 +182,7 @@ def test_reflex_paw_is_held_until_placed():
   c = cpg_lib.CPG()
   events = _to_reflex_end(c)
   assert not events & cpg_lib.EVENT_REFLEX_PLACED
-  assert c.reflex_state == cpg_lib.REFLEX_LANDING
+  assert c.reflex_state == cpg_lib.SWING_LANDING
   rf = 3 * cpg_lib.RF
   held = c.action[rf:rf + 3].copy()
   assert held[2] == 0.0   # knee extended: the paw comes down
@@ -191,7 +191,7 @@ def test_reflex_paw_is_held_until_placed():
   np.testing.assert_array_equal(c.action[rf:rf + 3], held)
   assert c.action[1] != lf
   assert c.place_reflex()
-  assert c.reflex_state == cpg_lib.REFLEX_DONE
+  assert c.reflex_state == cpg_lib.SWING_DONE
   c.step(20)
   assert c.action[rf + 1] < held[1]   # the stance retraction resumes
   assert not c.place_reflex()
@@ -203,28 +203,30 @@ def test_a_high_swing_uses_its_mu_and_knee_for_one_swing_of_its_leg(leg):
   _run(c, 2.0)
   while c.z[leg] > 0:   # into the leg's stance
     c.step(1)
-  c.arm_high_swing(leg, 625.0, 3.0, carry=0.02)
-  assert c.high_swing_state(leg) == cpg_lib.REFLEX_ARMED
+  c.arm_swing(leg, 625.0, 3.0, carry=0.02)
+  assert c.swing_state(leg) == cpg_lib.SWING_ARMED
   events, peak = 0, 0.0
-  while not events & (cpg_lib.EVENT_HIGH_START << leg):
+  while not events & cpg_lib.swing_event(cpg_lib.EVENT_SWING_START, leg):
     events = c.step(1)
   sign = gaits.KNEE_FLEX_SIGN[leg]
-  while c.high_swing_state(leg) == cpg_lib.REFLEX_ACTIVE:
+  while c.swing_state(leg) == cpg_lib.SWING_ACTIVE:
     assert np.rad2deg(c.action[3 * leg + 2]) == pytest.approx(30.0 * sign)
     peak = max(peak, c.amplitude[leg])
     events = c.step(1)
-  assert events & (cpg_lib.EVENT_HIGH_END << leg)
+  assert events & cpg_lib.swing_event(cpg_lib.EVENT_SWING_END, leg)
   assert peak > 17.0   # heading for sqrt(625) = 25 deg
-  assert c.reflex_state == cpg_lib.REFLEX_IDLE   # RF's reflex untouched
+  assert c.reflex_state == cpg_lib.SWING_IDLE   # RF's reflex untouched
   # Held at the swing's end, the knee still flexed for the carry, then extended.
-  assert c.high_swing_state(leg) == cpg_lib.REFLEX_LANDING
+  assert c.swing_state(leg) == cpg_lib.SWING_LANDING
   hip = c.action[3 * leg + 1]
   c.step(10)
   assert np.rad2deg(c.action[3 * leg + 2]) == pytest.approx(30.0 * sign)
   c.step(20)
   assert c.action[3 * leg + 2] == 0.0 and c.action[3 * leg + 1] == hip
-  assert c.place_high_swing(leg)
-  assert c.high_swing_state(leg) == cpg_lib.REFLEX_IDLE
+  assert c.place_swing(leg) and c.swing_state(leg) == cpg_lib.SWING_DONE
+  assert not c.place_swing(leg)
+  c.clear_swing(leg)
+  assert c.swing_state(leg) == cpg_lib.SWING_IDLE
   c.step(300)   # the next swing is an ordinary one
   assert np.rad2deg(abs(c.action[3 * leg + 2])) in (0.0, pytest.approx(10.0))
 
@@ -234,10 +236,10 @@ def _swing_end_amplitude(mu, rate, leg=3):
   _run(c, 2.0)
   while c.z[leg] > 0:
     c.step(1)
-  c.arm_high_swing(leg, mu, 1.0, rate=rate)
-  while c.high_swing_state(leg) != cpg_lib.REFLEX_ACTIVE:
+  c.arm_swing(leg, mu, 1.0, rate=rate)
+  while c.swing_state(leg) != cpg_lib.SWING_ACTIVE:
     c.step(1)
-  while c.high_swing_state(leg) == cpg_lib.REFLEX_ACTIVE:
+  while c.swing_state(leg) == cpg_lib.SWING_ACTIVE:
     c.step(1)
   return c.amplitude[leg]
 
@@ -252,33 +254,60 @@ def test_a_faster_rate_makes_a_short_swing_short_within_the_swing():
   assert _swing_end_amplitude(400.0, 1.0) == pytest.approx(20.0, abs=0.5)
 
 
-def test_high_swings_are_refused_for_rf_and_bad_values():
+def test_modified_swings_are_refused_for_bad_legs_and_values():
   c = cpg_lib.CPG()
-  with pytest.raises(ValueError, match="other than RF"):
-    c.arm_high_swing(cpg_lib.RF, 400.0, 2.0)
+  with pytest.raises(ValueError, match="leg index in 0..3"):
+    c.arm_swing(4, 400.0, 2.0)
   with pytest.raises(ValueError, match="mu > 0"):
-    c.arm_high_swing(0, -1.0, 2.0)
+    c.arm_swing(0, -1.0, 2.0)
   with pytest.raises(ValueError, match="carry >= 0"):
-    c.arm_high_swing(0, 400.0, 2.0, carry=float("nan"))
+    c.arm_swing(0, 400.0, 2.0, carry=float("nan"))
 
 
 def test_a_state_without_high_swings_loads_with_every_leg_idle():
   c = cpg_lib.CPG()
-  c.arm_high_swing(2, 400.0, 2.0)
+  c.arm_swing(2, 400.0, 2.0)
   old = {k: v for k, v in c.state_dict().items() if k.startswith("cpg_") and k in (
       "cpg_u", "cpg_z", "cpg_s")}
   c.load_state_dict(old)
-  assert c.high_swing_state(2) == cpg_lib.REFLEX_IDLE
+  assert c.swing_state(2) == cpg_lib.SWING_IDLE
+
+
+def test_the_reflex_is_rf_s_swing_modifier():
+  c = cpg_lib.CPG()
+  c.arm_reflex()
+  assert c.swing_state(cpg_lib.RF) == c.reflex_state == cpg_lib.SWING_ARMED
+  assert c.swing_states()[cpg_lib.RF] == cpg_lib.SWING_ARMED
+  assert cpg_lib.EVENT_REFLEX_START == cpg_lib.swing_event(cpg_lib.EVENT_SWING_START,
+                                                           cpg_lib.RF)
+
+
+def test_a_state_with_the_reflex_in_the_scalar_state_loads_into_rf_s_modifier():
+  c = cpg_lib.CPG()
+  _to_reflex_end(c)   # RF held at the reflex swing's end
+  reference = c.state_dict()
+  old = dict(reference)   # the layout saved before the reflex was a swing modifier
+  s = reference["cpg_s"]
+  old["cpg_s"] = np.array([s[0], s[1], cpg_lib.SWING_LANDING, s[2], s[3], s[4], s[5],
+                           reference["cpg_legs"][cpg_lib.NUM_LEGS + cpg_lib.RF]])
+  legs = reference["cpg_legs"].copy()
+  legs[cpg_lib.RF] = legs[cpg_lib.NUM_LEGS + cpg_lib.RF] = 0.0
+  old["cpg_legs"] = legs
+  other = cpg_lib.CPG()
+  other.load_state_dict(old)
+  assert other.reflex_state == cpg_lib.SWING_LANDING
+  for key in reference:
+    np.testing.assert_array_equal(other.state_dict()[key], reference[key])
 
 
 def test_a_state_saved_before_the_swing_rate_loads_with_rate_one():
   c = cpg_lib.CPG()
-  c.arm_high_swing(2, 400.0, 2.0, carry=0.01, rate=5.0)
+  c.arm_swing(2, 400.0, 2.0, carry=0.01, rate=5.0)
   state = c.state_dict()
   state["cpg_leg_p"] = state["cpg_leg_p"][:3 * cpg_lib.NUM_LEGS]   # the older layout
   other = cpg_lib.CPG()
   other.load_state_dict(state)
-  assert other.high_swing_state(2) == cpg_lib.REFLEX_ARMED
+  assert other.swing_state(2) == cpg_lib.SWING_ARMED
   np.testing.assert_array_equal(other.state_dict()["cpg_leg_p"][3 * cpg_lib.NUM_LEGS:],
                                 np.ones(cpg_lib.NUM_LEGS))
 
@@ -289,10 +318,10 @@ def test_reflex_hold_ends_after_its_maximum():
   events = 0
   for _ in range(99):
     events |= c.step(1)
-  assert (c.reflex_state == cpg_lib.REFLEX_LANDING
+  assert (c.reflex_state == cpg_lib.SWING_LANDING
           and not events & cpg_lib.EVENT_REFLEX_PLACED)
   events = c.step(2)
-  assert events & cpg_lib.EVENT_REFLEX_PLACED and c.reflex_state == cpg_lib.REFLEX_DONE
+  assert events & cpg_lib.EVENT_REFLEX_PLACED and c.reflex_state == cpg_lib.SWING_DONE
 
 
 @pytest.mark.parametrize("nominal_from", ["reflex", "cue"])
@@ -307,13 +336,13 @@ def test_adapted_mu_shapes_the_approach_only(nominal_from):
     c.step(1)
   c.arm_reflex()
   _run(c, 0.4)
-  assert c.reflex_state == cpg_lib.REFLEX_ARMED
+  assert c.reflex_state == cpg_lib.SWING_ARMED
   if nominal_from == "reflex":   # armed, not yet swinging: still the approach
     assert c.amplitude[0] == pytest.approx(12.0, abs=0.2)
   else:   # from the cue the other hips run at the nominal μ
     assert c.amplitude[0] < 10.5
   _run(c, 3.0)   # the reflex swing came: nominal μ (≈ 10 deg; coupling adds ≈ 0.2)
-  assert c.reflex_state != cpg_lib.REFLEX_ARMED and c.amplitude[0] < 10.5
+  assert c.reflex_state != cpg_lib.SWING_ARMED and c.amplitude[0] < 10.5
   assert c.mu == 144.0   # the adapted value is kept for the next trial's reset
 
 
@@ -340,9 +369,9 @@ def test_bad_params_are_refused():
     cpg_lib.CPGParams(reflex_hold_max=-0.1)
 
 
-def test_high_swing_states_lists_each_legs_state():
+def test_swing_states_lists_each_legs_state():
   c = cpg_lib.CPG()
   _run(c, 1.0)
-  c.arm_high_swing(2, 625.0, 3.0)
-  assert c.high_swing_states() == [c.high_swing_state(leg) for leg in range(4)]
-  assert c.high_swing_states()[2] == cpg_lib.REFLEX_ARMED
+  c.arm_swing(2, 625.0, 3.0)
+  assert c.swing_states() == [c.swing_state(leg) for leg in range(4)]
+  assert c.swing_states()[2] == cpg_lib.SWING_ARMED

@@ -52,7 +52,7 @@ def test_begin_trial_keeps_learned_state_and_reset_learning_clears_it(env):
   np.testing.assert_array_equal(ctrl.attention.novelty.g, g)
   assert np.all(ctrl.w == 0.05)
   assert np.all(ctrl.stm.x == 0) and ctrl.burst.bl == 0 and ctrl.signal.delta == 0
-  assert ctrl.cpg.time == 0.0 and ctrl.cpg.reflex_state == cpg_lib.REFLEX_IDLE
+  assert ctrl.cpg.time == 0.0 and ctrl.cpg.reflex_state == cpg_lib.SWING_IDLE
   ctrl.reset_learning()
   assert np.all(ctrl.w == 0) and np.all(ctrl.attention.fim.weights == 0)
   assert np.all(ctrl.attention.novelty.g == 1.0)
@@ -74,7 +74,7 @@ def test_detections_then_a_stumble_in_the_air_shorten_the_stride(env):
   assert active.any() and not active[:7].any()
   # Cue; wait for the reflex swing. The paw is still standing (sole loaded) when the
   # swing begins: that is not a contact in the air.
-  while ctrl.cpg.reflex_state != cpg_lib.REFLEX_ACTIVE:
+  while ctrl.cpg.reflex_state != cpg_lib.SWING_ACTIVE:
     ctrl.step(_ts(_obs(cue=1.0)))
   ctrl.step(_ts(_obs(cue=1.0)))
   assert ctrl.signal.delta == 0
@@ -102,10 +102,10 @@ def test_detections_then_a_stumble_in_the_air_shorten_the_stride(env):
 
 def test_mu_is_400_on_rf_during_the_reflex_and_adapted_elsewhere(env):
   ctrl = controllers.make("learning", env)
-  while ctrl.cpg.reflex_state != cpg_lib.REFLEX_ACTIVE:
+  while ctrl.cpg.reflex_state != cpg_lib.SWING_ACTIVE:
     ctrl.step(_ts(_obs(cue=1.0)))
   peak = 0.0
-  while ctrl.cpg.reflex_state == cpg_lib.REFLEX_ACTIVE:
+  while ctrl.cpg.reflex_state == cpg_lib.SWING_ACTIVE:
     ctrl.step(_ts(_obs()))
     peak = max(peak, ctrl.cpg.amplitude[cpg_lib.RF])
     lo, hi = ctrl.params.mu_range
@@ -186,12 +186,12 @@ def test_readings_of_the_reflex_teach_nothing_when_gated(env, gate):
   for _ in range(int(30.0 / 0.008)):   # flat "ground"
     ctrl.step(_ts(_obs()))
   ctrl.begin_trial()
-  while ctrl.cpg.reflex_state != cpg_lib.REFLEX_ACTIVE:
+  while ctrl.cpg.reflex_state != cpg_lib.SWING_ACTIVE:
     ctrl.step(_ts(_obs(cue=1.0)))
   fim, g = ctrl.attention.fim.weights.copy(), ctrl.attention.novelty.g.copy()
   x_before = ctrl.stm.x.copy()
   dip = np.full(10, 0.3) - 0.03   # the trunk pitches: every beam reads 3 cm short
-  while ctrl.cpg.reflex_state == cpg_lib.REFLEX_ACTIVE:
+  while ctrl.cpg.reflex_state == cpg_lib.SWING_ACTIVE:
     ctrl.step(_ts(_obs(ranges=dip, cue=1.0, sole=0.0)))
   n = ctrl.trial_record()["n_detections"]
   if gate:

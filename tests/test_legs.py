@@ -5,7 +5,7 @@ import numpy as np
 from stepover_suite.common import constants as names
 from stepover_suite import controllers
 from stepover_suite import suite
-from stepover_suite.tasks import base
+from stepover_suite.tasks import paws
 from stepover_suite.tasks import legs as legs_lib
 
 QUICK = {"num_trials": 2, "base_distance": 0.4, "time_limit": 40.0}
@@ -32,7 +32,7 @@ def test_the_judges_paws_lift_off_and_touch_down_as_paw_trackers_do():
     ts = env.step(ctrl.step(ts))
     active = judge._flags[0] > 0
     if active and trackers is None:   # the judge started its paws afresh this step
-      trackers = [base.PawTracker(walker, leg) for leg in range(len(names.LEGS))]
+      trackers = [paws.PawTracker(walker, leg) for leg in range(len(names.LEGS))]
       for tracker in trackers:
         tracker.reset(physics, standing=None)
     elif not active:
@@ -41,7 +41,7 @@ def test_the_judges_paws_lift_off_and_touch_down_as_paw_trackers_do():
       continue
     for leg, tracker in enumerate(trackers):
       if compared:   # (reset and first update happen in the same step)
-        events += tracker.update() in (base.PawEvent.LIFTOFF, base.PawEvent.TOUCHDOWN)
+        events += tracker.update() in (paws.PawEvent.LIFTOFF, paws.PawEvent.TOUCHDOWN)
       assert judge.standing(leg) == tracker.standing
       if not tracker.standing and tracker.air_start is not None:
         assert judge.paws[leg, legs_lib._AIR_TOE] == tracker.air_start[1]

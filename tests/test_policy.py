@@ -52,9 +52,9 @@ def test_cue_arms_the_reflex_once_per_trial(env):
   obs = dict(ts.observation)
   obs["stepover_cue"] = np.ones(1)
   ctrl.step(ts._replace(observation=obs))
-  assert ctrl.cpg.reflex_state in (cpg_lib.REFLEX_ARMED, cpg_lib.REFLEX_ACTIVE)
+  assert ctrl.cpg.reflex_state in (cpg_lib.SWING_ARMED, cpg_lib.SWING_ACTIVE)
   ctrl.begin_trial()
-  assert ctrl.cpg.reflex_state == cpg_lib.REFLEX_IDLE
+  assert ctrl.cpg.reflex_state == cpg_lib.SWING_IDLE
 
 
 def test_missing_observations_are_refused(env):

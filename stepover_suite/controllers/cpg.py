@@ -12,13 +12,18 @@ With ω < 0, u rises while z > 0: swing is z > 0 (a positive hip angle swings th
 forward). The amplitude is √μ degrees. Knees are flexed by θ_sw from their stance
 reference θ_st while their hip swings (z > 0), in the leg's flexion direction.
 
-The step-over reflex: once armed, the next swing of the right foreleg runs with
-μ = `mu_reflex` (2 a_k squared, 400) on that oscillator and knee flexion
-`reflex_knee_factor` · θ_sw (2 θ_sw in the paper), for that one swing; at the swing's
-end RF's hip is held until its paw is placed (`reflex_hold_max`). From the moment the
-reflex swing begins (or from the cue, `nominal_mu_from`) the other hips run at the
-nominal μ: the adapted μ shapes the approach, and the step-over itself is the same
-motor act from every gap.
+Swing modifiers, one per leg (`SwingState`): an armed leg's next swing runs with its
+own μ on its oscillator, its own knee flexion (a factor of θ_sw) and its own
+relaxation rate, for that one swing; at the swing's end its hip is held until the
+policy reports the paw placed (`place_swing`), or `reflex_hold_max` plus the leg's
+carry time has passed (its knee stays flexed for the carry time).
+
+The step-over reflex is the right foreleg's modifier: once armed (`arm_reflex`), RF's
+next swing runs with μ = `mu_reflex` (2 a_k squared, 400) and knee flexion
+`reflex_knee_factor` · θ_sw (2 θ_sw in the paper). From the moment the reflex swing
+begins (or from the cue, `nominal_mu_from`) the other hips run at the nominal μ: the
+adapted μ shapes the approach, and the step-over itself is the same motor act from
+every gap. The four-leg controller arms the trailing legs' high swings the same way.
 
 The stride phase: a stride starts at LF's swing onset (LF's z crossing 0 upwards); the
 phase is the time since then over the stride period, cut into `n_phases` bins of
@@ -29,8 +34,7 @@ and the smooth frequency switch make the real period ≈ 1% shorter than the com
 one, which would otherwise shorten the last bin by ≈ 12%.
 
 The per-control-step work (`substeps` Euler steps, the events, the phase and the
-12-joint action) is one numba-compiled call: the CPG is on the hot path of every
-experiment, and a plain-Python version cost ≈ 35 µs per 8 ms control step.
+12-joint action) is one numba-compiled call (docs/decisions.md, "The per-step path").
 """
 
 import dataclasses
@@ -48,19 +52,20 @@ RF = constants.RIGHT_FORE_INDEX
 
 
 
-class ReflexState(enum.IntEnum):
-  """The step-over reflex's state (ints: the numba kernel keeps it in a float array)."""
+class SwingState(enum.IntEnum):
+  """A leg's swing modifier's state (ints: the numba kernel keeps it in a float
+  array). RF's is the step-over reflex's (`CPG.reflex_state`)."""
   IDLE = 0      # not armed
-  ARMED = 1     # the cue came; RF's next swing is the reflex swing
-  ACTIVE = 2    # RF's reflex swing is under way
-  DONE = 3      # the reflex is over; RF's oscillator runs on
-  LANDING = 4   # the swing has ended; RF is held until its paw is placed
-                # (`CPG.place_reflex`) or `reflex_hold_max` has passed, then DONE
+  ARMED = 1     # the leg's next swing is modified (RF: the cue came)
+  ACTIVE = 2    # the modified swing is under way
+  DONE = 3      # over; the leg's oscillator runs on
+  LANDING = 4   # the swing has ended; the hip is held until the paw is placed
+                # (`CPG.place_swing`) or its hold has run out, then DONE
 
 
-REFLEX_IDLE, REFLEX_ARMED, REFLEX_ACTIVE, REFLEX_DONE, REFLEX_LANDING = (
-    int(ReflexState.IDLE), int(ReflexState.ARMED), int(ReflexState.ACTIVE),
-    int(ReflexState.DONE), int(ReflexState.LANDING))
+SWING_IDLE, SWING_ARMED, SWING_ACTIVE, SWING_DONE, SWING_LANDING = (
+    int(SwingState.IDLE), int(SwingState.ARMED), int(SwingState.ACTIVE),
+    int(SwingState.DONE), int(SwingState.LANDING))
 
 
 class NominalMuFrom(str, enum.Enum):
@@ -69,14 +74,22 @@ class NominalMuFrom(str, enum.Enum):
   REFLEX = "reflex"   # at the reflex swing's onset
   CUE = "cue"         # when the reflex is armed
 
-# Event bits returned by `CPG.step`.
-EVENT_STRIDE = 1         # LF swing onset: a new stride began.
-EVENT_REFLEX_START = 2   # The reflex swing of RF began.
-EVENT_REFLEX_END = 4     # The reflex swing of RF ended (its hip at the swing's end).
-EVENT_REFLEX_PLACED = 8  # RF's oscillator runs on after the reflex (paw placed).
-# Per-leg high swings of the other legs (`CPG.arm_high_swing`): bit << leg index.
-EVENT_HIGH_START = 16    # leg i's high swing began: EVENT_HIGH_START << i
-EVENT_HIGH_END = 256     # leg i's high swing ended (hip at the swing's end): << i
+# Event bits returned by `CPG.step`; a swing event of leg i is its bit << i
+# (`swing_event`).
+EVENT_STRIDE = 1           # LF swing onset: a new stride began.
+EVENT_SWING_START = 2      # leg i's modified swing began
+EVENT_SWING_END = 32       # leg i's modified swing ended (its hip at the swing's end)
+EVENT_SWING_RELEASED = 512  # leg i's held oscillator runs on (paw placed, or hold over)
+
+
+def swing_event(event, leg):
+  """The bit of swing event `event` (`EVENT_SWING_*`) of leg `leg`."""
+  return event << leg
+
+
+EVENT_REFLEX_START = swing_event(EVENT_SWING_START, RF)       # RF's reflex swing began
+EVENT_REFLEX_END = swing_event(EVENT_SWING_END, RF)           # ... ended
+EVENT_REFLEX_PLACED = swing_event(EVENT_SWING_RELEASED, RF)   # RF runs on after it
 
 # Layout of the float parameter vector passed to the kernel.
 _P_ALPHA, _P_GAIN, _P_B, _P_DT, _P_WSW, _P_WST, _P_THSW, _P_THST, _P_MUREF, \
@@ -86,10 +99,14 @@ _P_SIGN = 18             # 4 knee flexion signs.
 _P_SIZE = 22
 
 # Layout of the scalar state vector.
-_S_T, _S_STRIDE, _S_REFLEX, _S_MU, _S_PHASE, _S_TIME, _S_PERIOD, _S_HELD = range(8)
-_S_SIZE = 8
-# CPGParams.nominal_mu_from: the adapted μ applies while the reflex state is below this.
-_NOMINAL_FROM = {NominalMuFrom.CUE: REFLEX_ARMED, NominalMuFrom.REFLEX: REFLEX_ACTIVE}
+_S_T, _S_STRIDE, _S_MU, _S_PHASE, _S_TIME, _S_PERIOD = range(6)
+_S_SIZE = 6
+# The layout saved before the reflex became RF's swing modifier: its state and hold
+# timer then sat at these indices of an 8-vector.
+_OLD_S = {"size": 8, "reflex": 2, "held": 7,
+          "map": {_S_T: 0, _S_STRIDE: 1, _S_MU: 3, _S_PHASE: 4, _S_TIME: 5, _S_PERIOD: 6}}
+# CPGParams.nominal_mu_from: the adapted μ applies while RF's state is below this.
+_NOMINAL_FROM = {NominalMuFrom.CUE: SWING_ARMED, NominalMuFrom.REFLEX: SWING_ACTIVE}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -158,10 +175,10 @@ def _integrate(u, z, s, p, cos_t, sin_t, substeps, action, lower, upper, legs, l
   """`substeps` Euler steps of the network; writes the 12-joint action (rad),
   clipped to [lower, upper].
 
-  `legs` holds the high-swing state of each leg other than RF (a `ReflexState`, ints
-  0-4) in [0:4] and its hold timer in [4:8]; `leg_p` each leg's high-swing μ in [0:4],
-  knee factor in [4:8], carry time in [8:12] (the knee stays flexed that long into
-  the hold) and relaxation rate factor in [12:16] (× α in its swing).
+  `legs` holds each leg's swing modifier state (a `SwingState`, ints 0-4) in [0:4]
+  and its hold timer in [4:8]; `leg_p` each leg's modified swing's μ in [0:4], knee
+  factor in [4:8], carry time in [8:12] (the knee stays flexed that long into the
+  hold) and relaxation rate factor in [12:16] (× α in its swing).
 
   Returns the OR of the EVENT_* bits that occurred.
   """
@@ -174,10 +191,9 @@ def _integrate(u, z, s, p, cos_t, sin_t, substeps, action, lower, upper, legs, l
   dz = np.empty(4)
   z_old = np.empty(4)
   for _ in range(substeps):
-    reflex = s[_S_REFLEX]
     # The adapted μ shapes the approach; then the step-over is the reflex's
     # (`CPGParams.nominal_mu_from`: the reflex swing's onset, or the cue).
-    mu_adapted = s[_S_MU] if reflex < p[_P_ADAPTED_BELOW] else p[_P_MUNOM]
+    mu_adapted = s[_S_MU] if legs[RF] < p[_P_ADAPTED_BELOW] else p[_P_MUNOM]
     for i in range(4):
       r = math.sqrt(u[i] * u[i] + z[i] * z[i])
       if r < 1e-9:
@@ -185,19 +201,14 @@ def _integrate(u, z, s, p, cos_t, sin_t, substeps, action, lower, upper, legs, l
       ur[i] = u[i] / r
       zr[i] = z[i] / r
     for i in range(4):
-      if i == RF and reflex == REFLEX_LANDING:
-        du[i] = 0.0   # held at the end of the reflex swing
-        dz[i] = 0.0
-        continue
-      if i != RF and legs[i] == REFLEX_LANDING:
-        du[i] = 0.0   # held at the end of its high swing
+      state = legs[i]
+      if state == SWING_LANDING:
+        du[i] = 0.0   # held at the end of its modified swing
         dz[i] = 0.0
         continue
       mu = mu_adapted
       rate = 1.0
-      if i == RF and reflex == REFLEX_ACTIVE:
-        mu = p[_P_MUREF]
-      elif i != RF and legs[i] == REFLEX_ACTIVE:
+      if state == SWING_ACTIVE:
         mu = leg_p[i]
         rate = leg_p[12 + i]
       r2 = u[i] * u[i] + z[i] * z[i]
@@ -215,11 +226,10 @@ def _integrate(u, z, s, p, cos_t, sin_t, substeps, action, lower, upper, legs, l
         cz += sin_t[i, j] * ur[j] + cos_t[i, j] * zr[j]
       g = alpha * (mu - r2)
       if rate != 1.0:
-        g *= rate   # a high swing's faster relaxation to its μ
+        g *= rate   # a modified swing's faster relaxation to its μ
       du[i] = g * u[i] - w * z[i] + gain * cu
       dz[i] = g * z[i] + w * u[i] + gain * cz
     z_lf_old = z[0]
-    z_rf_old = z[RF]
     for i in range(4):
       z_old[i] = z[i]
       u[i] += dt * du[i]
@@ -227,44 +237,30 @@ def _integrate(u, z, s, p, cos_t, sin_t, substeps, action, lower, upper, legs, l
     s[_S_T] += dt
     s[_S_TIME] += dt
     if z_lf_old <= 0.0 < z[0]:
-      events |= 1
+      events |= EVENT_STRIDE
       s[_S_STRIDE] += 1.0
       s[_S_PERIOD] = s[_S_T]
       s[_S_T] = 0.0
-    if z_rf_old <= 0.0 < z[RF] and reflex == REFLEX_ARMED:
-      s[_S_REFLEX] = REFLEX_ACTIVE
-      events |= 2
-    elif z_rf_old > 0.0 >= z[RF] and reflex == REFLEX_ACTIVE:
-      events |= 4
-      if p[_P_HOLD] > 0.0:
-        s[_S_REFLEX] = REFLEX_LANDING
-        s[_S_HELD] = 0.0
-      else:
-        s[_S_REFLEX] = REFLEX_DONE
-        events |= 8
-    elif reflex == REFLEX_LANDING:
-      s[_S_HELD] += dt
-      if s[_S_HELD] >= p[_P_HOLD]:
-        s[_S_REFLEX] = REFLEX_DONE
-        events |= 8
-    for i in range(4):   # the other legs' high swings, as RF's reflex
+    for i in range(4):   # each leg's swing modifier
       state = legs[i]
-      if i == RF or state == REFLEX_IDLE or state == REFLEX_DONE:
+      if state == SWING_IDLE or state == SWING_DONE:
         continue
-      if state == REFLEX_ARMED and z_old[i] <= 0.0 < z[i]:
-        legs[i] = REFLEX_ACTIVE
-        events |= 16 << i
-      elif state == REFLEX_ACTIVE and z_old[i] > 0.0 >= z[i]:
-        events |= 256 << i
+      if state == SWING_ARMED and z_old[i] <= 0.0 < z[i]:
+        legs[i] = SWING_ACTIVE
+        events |= EVENT_SWING_START << i
+      elif state == SWING_ACTIVE and z_old[i] > 0.0 >= z[i]:
+        events |= EVENT_SWING_END << i
         if p[_P_HOLD] > 0.0:
-          legs[i] = REFLEX_LANDING
+          legs[i] = SWING_LANDING
           legs[4 + i] = 0.0
         else:
-          legs[i] = REFLEX_DONE
-      elif state == REFLEX_LANDING:
+          legs[i] = SWING_DONE
+          events |= EVENT_SWING_RELEASED << i
+      elif state == SWING_LANDING:
         legs[4 + i] += dt
         if legs[4 + i] >= p[_P_HOLD] + leg_p[8 + i]:
-          legs[i] = REFLEX_DONE
+          legs[i] = SWING_DONE
+          events |= EVENT_SWING_RELEASED << i
   phase = int(s[_S_T] / s[_S_PERIOD] * p[_P_NPH])
   if phase > p[_P_NPH] - 1:
     phase = int(p[_P_NPH]) - 1
@@ -274,11 +270,9 @@ def _integrate(u, z, s, p, cos_t, sin_t, substeps, action, lower, upper, legs, l
     factor = 0.0
     if z[i] > 0.0:
       factor = 1.0
-      if i == RF and s[_S_REFLEX] == REFLEX_ACTIVE:
-        factor = p[_P_KREF]
-      elif i != RF and legs[i] == REFLEX_ACTIVE:
+      if legs[i] == SWING_ACTIVE:
         factor = leg_p[4 + i]
-    if i != RF and legs[i] == REFLEX_LANDING and legs[4 + i] < leg_p[8 + i]:
+    if legs[i] == SWING_LANDING and legs[4 + i] < leg_p[8 + i]:
       factor = leg_p[4 + i]   # carried: the knee still flexed in the hold
     action[3 * i] = 0.0
     action[3 * i + 1] = (p[_P_OFFSET + i] + u[i]) * deg
@@ -310,8 +304,8 @@ class CPG:
     self.action = np.zeros(3 * NUM_LEGS)
     self._lower = np.full(3 * NUM_LEGS, -np.inf)
     self._upper = np.full(3 * NUM_LEGS, np.inf)
-    self._legs = np.zeros(2 * NUM_LEGS)     # high-swing state, hold timer per leg
-    self._leg_p = np.zeros(4 * NUM_LEGS)    # high-swing μ, knee factor, carry, rate
+    self._legs = np.zeros(2 * NUM_LEGS)     # swing modifier state, hold timer per leg
+    self._leg_p = np.zeros(4 * NUM_LEGS)    # modified swing μ, knee factor, carry, rate
     self.gait = None
     self._set_static_params()
     self.set_gait(gait)
@@ -359,7 +353,6 @@ class CPG:
     self.z[:] = z
     self._s[:] = 0.0
     self._s[_S_MU] = mu
-    self._s[_S_REFLEX] = REFLEX_IDLE
     self._s[_S_STRIDE] = 0.0
     self._s[_S_PERIOD] = self.gait.period
     self._legs[:] = 0.0
@@ -386,64 +379,69 @@ class CPG:
       raise ValueError(f"mu must be a positive finite number (deg²), got {mu!r}.")
     self._s[_S_MU] = mu
 
-  def arm_reflex(self):
-    """Arms the step-over reflex for RF's next swing; a no-op once armed or used."""
-    if self._s[_S_REFLEX] == REFLEX_IDLE:
-      self._s[_S_REFLEX] = REFLEX_ARMED
-
-  def clear_reflex(self):
-    self._s[_S_REFLEX] = REFLEX_IDLE
-
-  def place_reflex(self):
-    """The reflex paw is placed: RF's held oscillator runs on (a no-op unless
-    LANDING). Returns whether it was LANDING."""
-    if self._s[_S_REFLEX] == REFLEX_LANDING:
-      self._s[_S_REFLEX] = REFLEX_DONE
-      return True
-    return False
-
-  def arm_high_swing(self, leg, mu, knee_factor, carry=0.0, rate=1.0):
-    """Makes leg `leg`'s next swing a high one (a leg other than RF, whose high swing
-    is the reflex): μ `mu` (deg²) on its oscillator and knee flexion `knee_factor` ·
-    θ_sw for that swing, its oscillator relaxing towards μ at `rate` · α (a step's
-    length changes within the swing); its hip is then held, as RF's after the reflex,
-    its knee still flexed for the first `carry` s (the trunk carries the paw on),
-    until `place_high_swing` or `carry` + `reflex_hold_max`. A no-op unless the leg
-    is IDLE or DONE.
+  def arm_swing(self, leg, mu, knee_factor, carry=0.0, rate=1.0):
+    """Makes leg `leg`'s next swing a modified one: μ `mu` (deg²) on its oscillator
+    and knee flexion `knee_factor` · θ_sw for that swing, its oscillator relaxing
+    towards μ at `rate` · α (a step's length changes within the swing); its hip is
+    then held, its knee still flexed for the first `carry` s (the trunk carries the
+    paw on), until `place_swing` or `carry` + `reflex_hold_max`. A no-op unless the
+    leg is IDLE or DONE.
     """
     leg = int(leg)
-    if leg == RF or not 0 <= leg < NUM_LEGS:
-      raise ValueError(f"arm_high_swing takes a leg index other than RF ({RF}) in "
-                       f"0..{NUM_LEGS - 1}, got {leg!r}.")
+    if not 0 <= leg < NUM_LEGS:
+      raise ValueError(f"arm_swing takes a leg index in 0..{NUM_LEGS - 1}, got {leg!r}.")
     if not (math.isfinite(mu) and mu > 0 and math.isfinite(knee_factor)
             and knee_factor >= 0 and math.isfinite(carry) and carry >= 0
             and math.isfinite(rate) and rate > 0):
-      raise ValueError(f"A high swing needs mu > 0 (deg²), knee_factor >= 0, carry >= 0 "
-                       f"(s) and rate > 0, got {mu!r}, {knee_factor!r}, {carry!r}, "
-                       f"{rate!r}.")
-    if self._legs[leg] in (REFLEX_IDLE, REFLEX_DONE):
-      self._legs[leg] = REFLEX_ARMED
+      raise ValueError(f"A modified swing needs mu > 0 (deg²), knee_factor >= 0, carry "
+                       f">= 0 (s) and rate > 0, got {mu!r}, {knee_factor!r}, "
+                       f"{carry!r}, {rate!r}.")
+    if self._legs[leg] in (SWING_IDLE, SWING_DONE):
+      self._legs[leg] = SWING_ARMED
       self._leg_p[leg], self._leg_p[NUM_LEGS + leg] = mu, knee_factor
       self._leg_p[2 * NUM_LEGS + leg] = carry
       self._leg_p[3 * NUM_LEGS + leg] = rate
 
-  def place_high_swing(self, leg):
-    """Leg `leg`'s high-swing paw is placed: its held oscillator runs on and the leg
-    is IDLE again. Returns whether it was LANDING."""
-    if self._legs[leg] in (REFLEX_LANDING, REFLEX_DONE):
-      was = self._legs[leg] == REFLEX_LANDING
-      self._legs[leg] = REFLEX_IDLE
-      return was
+  def place_swing(self, leg):
+    """Leg `leg`'s paw is placed: its held oscillator runs on (LANDING → DONE).
+    Returns whether it was LANDING."""
+    if self._legs[leg] == SWING_LANDING:
+      self._legs[leg] = SWING_DONE
+      return True
     return False
 
-  def high_swing_state(self, leg):
-    """Leg `leg`'s high-swing state, an int equal to a `ReflexState`."""
+  def clear_swing(self, leg):
+    """Leg `leg`'s modifier is IDLE again (its next swing is ordinary)."""
+    self._legs[leg] = SWING_IDLE
+
+  def swing_state(self, leg):
+    """Leg `leg`'s modifier state, an int equal to a `SwingState`."""
     return int(self._legs[leg])
 
-  def high_swing_states(self):
-    """Every leg's `high_swing_state`, a list of floats equal to `ReflexState`s (one
-    call: the per-step path)."""
+  def swing_states(self):
+    """Every leg's `swing_state`, a list of floats equal to `SwingState`s (one call:
+    the per-step path)."""
     return self._legs[:NUM_LEGS].tolist()
+
+  # The step-over reflex: RF's modifier with the reflex's μ and knee flexion.
+
+  def arm_reflex(self):
+    """Arms the step-over reflex for RF's next swing; a no-op once armed or used."""
+    if self._legs[RF] == SWING_IDLE:
+      self.arm_swing(RF, self._p[_P_MUREF], self._p[_P_KREF])
+
+  def clear_reflex(self):
+    self.clear_swing(RF)
+
+  def place_reflex(self):
+    """The reflex paw is placed: RF's held oscillator runs on (a no-op unless
+    LANDING). Returns whether it was LANDING."""
+    return self.place_swing(RF)
+
+  @property
+  def reflex_state(self):
+    """The reflex's state (RF's modifier), an int equal to a `SwingState`."""
+    return int(self._legs[RF])
 
   # -- Integration -----------------------------------------------------------------
 
@@ -503,27 +501,32 @@ class CPG:
     """Number of LF swing onsets since `reset` (the stride index)."""
     return int(self._s[_S_STRIDE])
 
-  @property
-  def reflex_state(self):
-    """The reflex's state, an int equal to a `ReflexState` (plain int: hot path)."""
-    return int(self._s[_S_REFLEX])
-
   def state_dict(self):
     """The CPG state as plain arrays (for `.npz`)."""
     return {"cpg_u": self.u.copy(), "cpg_z": self.z.copy(), "cpg_s": self._s.copy(),
             "cpg_legs": self._legs.copy(), "cpg_leg_p": self._leg_p.copy()}
 
   def load_state_dict(self, state):
-    """Restores `state_dict()`; a state without the per-leg high swings (saved before
-    they existed) loads with every leg IDLE."""
+    """Restores `state_dict()`. Older layouts load too: a state without the per-leg
+    modifiers (every leg other than RF IDLE), without their rates (rate 1), and with
+    the reflex kept in the scalar state (moved to RF's modifier)."""
+    state = dict(state)
+    legs = np.asarray(state.get("cpg_legs", np.zeros(2 * NUM_LEGS)), dtype=float).copy()
+    leg_p = np.asarray(state.get("cpg_leg_p", np.zeros(4 * NUM_LEGS)), dtype=float)
+    if leg_p.shape == (3 * NUM_LEGS,):
+      leg_p = np.concatenate([leg_p, np.ones(NUM_LEGS)])
+    s = np.asarray(state["cpg_s"], dtype=float)
+    if s.shape == (_OLD_S["size"],):
+      legs[RF], legs[NUM_LEGS + RF] = s[_OLD_S["reflex"]], s[_OLD_S["held"]]
+      if legs[RF] != SWING_IDLE:   # the reflex's μ and knee flexion, no carry
+        leg_p = leg_p.copy()
+        leg_p[RF], leg_p[NUM_LEGS + RF] = self._p[_P_MUREF], self._p[_P_KREF]
+        leg_p[2 * NUM_LEGS + RF], leg_p[3 * NUM_LEGS + RF] = 0.0, 1.0
+      s = np.array([s[_OLD_S["map"][k]] for k in range(_S_SIZE)])
+    state.update(cpg_s=s, cpg_legs=legs, cpg_leg_p=leg_p)
     for key, target in (("cpg_u", self.u), ("cpg_z", self.z), ("cpg_s", self._s),
                         ("cpg_legs", self._legs), ("cpg_leg_p", self._leg_p)):
-      if key not in state and key in ("cpg_legs", "cpg_leg_p"):
-        target[:] = 0.0
-        continue
       value = np.asarray(state[key], dtype=float)
-      if key == "cpg_leg_p" and value.shape == (3 * NUM_LEGS,):
-        value = np.concatenate([value, np.ones(NUM_LEGS)])   # saved before the rate
       if value.shape != target.shape or not np.all(np.isfinite(value)):
         raise ValueError(f"CPG state {key!r}: expected {target.shape} finite values, got "
                          f"shape {value.shape}.")

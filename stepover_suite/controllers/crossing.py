@@ -10,7 +10,7 @@ trailing ones (docs/model.md, "Four legs"; docs/decisions.md, "Memory of the bar
 - From then on each trailing leg (LF, LH, RH) estimates its gap to the bar at each
   stance's first loaded step, from its toe's place in that frame plus its bias b_i,
   and chooses its next swing: a high one if the gap lies in its window (`windows`;
-  `CPG.arm_high_swing` with the μ and knee flexion of its kind, a fore leg's hip then
+  `CPG.arm_swing` with the μ and knee flexion of its kind, a fore leg's hip then
   held until the paw is placed, a hind leg's running on), else the ordinary, short
   or long step (μ `short_mu` or `long_mu`, ordinary knee) whose landing leaves the
   largest margin in the window within `plan_depth` steps, from its own measured step
@@ -295,7 +295,7 @@ class CrossingPolicy(learning.LearningPolicy):
     if self._due:   # a remembered bar ahead of a trailing leg
       self._trailing(obs)
     cue = obs[_CUE][0] > 0.5
-    if self._cue_was and not cue and self.cpg.reflex_state == cpg_lib.REFLEX_DONE:
+    if self._cue_was and not cue and self.cpg.reflex_state == cpg_lib.SWING_DONE:
       self.cpg.clear_reflex()   # the next bar's approach (course)
       self.signal.reset()
     self._cue_was = cue
@@ -319,7 +319,7 @@ class CrossingPolicy(learning.LearningPolicy):
                         obs[_BACK_TOUCH].tolist())
     th = self.params.touch_threshold
     cpg = self.cpg
-    states, z = cpg.high_swing_states(), cpg.z.tolist()
+    states, z = cpg.swing_states(), cpg.z.tolist()
     x, toes = self.odometry.x, self.odometry.toe.tolist()
     swing, placed_at, holds = self._swing, self._placed_at, self._holds
     n_bars, next_bar = len(memory.bars), memory.next_bar
@@ -327,12 +327,12 @@ class CrossingPolicy(learning.LearningPolicy):
       state = states[leg]
       if next_bar[leg] < n_bars:   # a bar ahead of it
         self._observe_leg(leg, state, z[leg], sole[leg], fore[leg], back[leg])
-      if (state == cpg_lib.REFLEX_LANDING and (sole[leg] > th or not holds[leg])) or (
-          state == cpg_lib.REFLEX_DONE):   # placed, or the hold ran out
-        cpg.place_high_swing(leg)
+      if (state == cpg_lib.SWING_LANDING and (sole[leg] > th or not holds[leg])) or (
+          state == cpg_lib.SWING_DONE):   # placed, or the hold ran out
+        cpg.clear_swing(leg)
         if swing[leg] == _HIGH:
           placed_at[leg] = self._time
-        state = cpg_lib.REFLEX_IDLE
+        state = cpg_lib.SWING_IDLE
       if swing[leg] == _HIGH and math.isfinite(placed_at[leg]) and (
           self._time - placed_at[leg] > self.params.settle_window):
         self._end_crossing(leg)
@@ -348,7 +348,7 @@ class CrossingPolicy(learning.LearningPolicy):
         # toe's odometric place is comparable between stances.
         self._measured[leg] = True
         self._measure_travel(leg, toe)
-      if self._decided[leg] or state != cpg_lib.REFLEX_IDLE or swing[leg] == _HIGH:
+      if self._decided[leg] or state != cpg_lib.SWING_IDLE or swing[leg] == _HIGH:
         continue
       gap = self.memory.gap(leg, toe)
       if gap is None:
@@ -377,14 +377,14 @@ class CrossingPolicy(learning.LearningPolicy):
       return self._arm_high(leg, gap)
     mu = _STEPS[best][1]
     if mu is not None:
-      self.cpg.arm_high_swing(leg, getattr(prm, mu), 1.0, rate=prm.step_rate)
+      self.cpg.arm_swing(leg, getattr(prm, mu), 1.0, rate=prm.step_rate)
     return best
 
   def _arm_high(self, leg, gap):
     prm = self.crossing_params
     fore = leg in _FORE
     self._est_gap[leg] = gap
-    self.cpg.arm_high_swing(leg, prm.fore_mu if fore else prm.hind_mu,
+    self.cpg.arm_swing(leg, prm.fore_mu if fore else prm.hind_mu,
                             prm.fore_knee if fore else prm.hind_knee)
     self._leg_lifted[leg] = False
     self._placed_at[leg] = np.nan
@@ -415,7 +415,7 @@ class CrossingPolicy(learning.LearningPolicy):
     th = self.params.touch_threshold
     if self._leg_delta[leg]:
       return
-    swinging = z > 0.0 or state == cpg_lib.REFLEX_LANDING
+    swinging = z > 0.0 or state == cpg_lib.SWING_LANDING
     if not swinging:
       self._leg_lifted[leg] = False
     elif not self._leg_lifted[leg]:   # in the air once all its touches read 0
@@ -427,7 +427,7 @@ class CrossingPolicy(learning.LearningPolicy):
       # Rising (the hip behind its centre, efference copy): it started too close;
       # coming down: too far.
       self._learn(leg, -1 if self.cpg.u[leg] < 0.0 else +1)
-    elif back > th or (sole > th and state == cpg_lib.REFLEX_ACTIVE):
+    elif back > th or (sole > th and state == cpg_lib.SWING_ACTIVE):
       self._learn(leg, +1)   # its back, or its sole before the swing's end: on the bar
     if (self._swing[leg] == _HIGH and math.isfinite(self._placed_at[leg])
         and not swinging and (fore > th or back > th)):

@@ -34,7 +34,7 @@ _FORMAT_VERSION = 3   # 2: the CPG state gained the reflex hold timer; 3: reflex
 _RF = names.RIGHT_FORE_INDEX
 # State keys newer than the format version: a state without them loads with zeros.
 _OPTIONAL_KEYS = ("oracle_sum", "oracle_count", "cpg_legs", "cpg_leg_p")
-_STEPPING_OVER = (cpg_lib.REFLEX_ACTIVE, cpg_lib.REFLEX_LANDING, cpg_lib.REFLEX_DONE)
+_STEPPING_OVER = (cpg_lib.SWING_ACTIVE, cpg_lib.SWING_LANDING, cpg_lib.SWING_DONE)
 
 
 class LearningPolicy(policy.CPGPolicy):
@@ -124,7 +124,7 @@ class LearningPolicy(policy.CPGPolicy):
     if self._oracle:
       self._oracle_sum += obs[names.OBS_ORACLE_BAR]
       self._oracle_count += 1
-    if state != cpg_lib.REFLEX_IDLE and state != cpg_lib.REFLEX_ARMED:
+    if state != cpg_lib.SWING_IDLE and state != cpg_lib.SWING_ARMED:
       self._observe_touch(obs, state)   # before the reflex swing no touch means δ
     events = self.cpg.step(self._substeps)
     self.last_events = events
@@ -142,18 +142,18 @@ class LearningPolicy(policy.CPGPolicy):
 
   def _observe_touch(self, obs, state):
     # After the split (the end of the reflex swing): held for landing, or placed.
-    placed = state in (cpg_lib.REFLEX_LANDING, cpg_lib.REFLEX_DONE)
+    placed = state in (cpg_lib.SWING_LANDING, cpg_lib.SWING_DONE)
     if placed:
       self._since_placed += self._dt
     sole = obs[names.OBS_SOLE_TOUCH][_RF]
     fore, back = obs[names.OBS_PAW_FORE_TOUCH][_RF], obs[names.OBS_PAW_BACK_TOUCH][_RF]
     # In the air: from the paw's lift-off (its touches all read 0 after the reflex
     # swing began) to the end of the swing.
-    if state == cpg_lib.REFLEX_ACTIVE and not self._lifted:
+    if state == cpg_lib.SWING_ACTIVE and not self._lifted:
       th = self.params.touch_threshold
       self._lifted = sole <= th and fore <= th and back <= th
     delta = self.signal.observe(
-        sole, fore, back, in_air=state == cpg_lib.REFLEX_ACTIVE and self._lifted,
+        sole, fore, back, in_air=state == cpg_lib.SWING_ACTIVE and self._lifted,
         placed=placed, time_since_placed=self._since_placed)
     if delta:
       adaptation.update_weights(self.w, self.stm.x, delta, self.params)
@@ -181,7 +181,7 @@ class LearningPolicy(policy.CPGPolicy):
     if n_fired:
       self._n_detections += n_fired
       self._activation[:, j] += fired
-      if self.cpg.reflex_state in (cpg_lib.REFLEX_IDLE, cpg_lib.REFLEX_ARMED):
+      if self.cpg.reflex_state in (cpg_lib.SWING_IDLE, cpg_lib.SWING_ARMED):
         self._approach = True
     self.stm.update(j, o, dt)
     bl = self.burst.update(self.w[:, j], o, dt)

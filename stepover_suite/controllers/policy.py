@@ -89,7 +89,7 @@ class CPGPolicy:
     """Arms the reflex on the cue; places the held reflex paw once its sole is loaded."""
     if observation[names.OBS_STEPOVER_CUE][0] > 0.5:
       self.cpg.arm_reflex()
-    if (self.cpg.reflex_state == cpg_lib.REFLEX_LANDING
+    if (self.cpg.reflex_state == cpg_lib.SWING_LANDING
         and observation[names.OBS_SOLE_TOUCH][cpg_lib.RF] > PLACE_THRESHOLD):
       self.cpg.place_reflex()
 

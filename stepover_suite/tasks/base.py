@@ -17,7 +17,6 @@ angle reading and on each joint target per control step (docs/decisions.md, "Noi
 """
 
 import collections
-import enum
 import math
 
 import numpy as np
@@ -29,6 +28,7 @@ from stepover_suite.common import constants as names
 from stepover_suite.common import gaits as gaits_lib
 from stepover_suite.common import noise as noise_lib
 from stepover_suite.entities import observables as observables_lib
+from stepover_suite.tasks import paws
 from stepover_suite.common import records
 
 # A fall: trunk centre below this height (m) or its z axis tilted past 60°.
@@ -39,97 +39,6 @@ FALL_MIN_UPRIGHT = 0.5
 STAND_HEIGHT = 0.1555
 # Strides at the start of a walk left out of its mean stride (the CPG starts from rest).
 TRANSIENT_STRIDES = gaits_lib.START_STRIDES
-# A paw is off the floor when its sole reads no load and its lowest corner is above
-# this height, m (0: no contact with the floor).
-AIR_HEIGHT = 0.0
-# An airborne paw has lifted off (a swing, not the trunk rocking it off the floor for a
-# moment) once it rises this high, m, or travels this far forward, m.
-LIFT_HEIGHT = 0.003
-SWING_TRAVEL = 0.01
-# A paw that touched down less than this long before leaving again bounced, s: its
-# swing goes on (the robot settling onto its paws at the start, a paw glancing off).
-MIN_STANCE = 0.1
-# A sole reading above this is a loaded (standing) paw, N.
-TOUCH_THRESHOLD = 0.05
-
-# Kept here for the tasks' callers: the noise levels live in `stepover_suite.common.noise`.
-Noise = noise_lib.Noise
-NO_NOISE = noise_lib.NO_NOISE
-make_noise = noise_lib.make_noise
-
-
-class PawEvent(enum.IntEnum):
-  """What a paw did in a control step, seen from its sole load and height."""
-  NONE = 0
-  LIFTOFF = 1     # it was standing; now its sole reads no load and it is up
-  TOUCHDOWN = 2   # it was lifted; now its sole reads a load
-  BOUNCE = 3      # it left the floor again less than `MIN_STANCE` after touching down
-
-
-class PawTracker:
-  """Lift-offs and touchdowns of one paw, from its sole touch and position only.
-
-  A standing paw lifts off when it leaves the floor (no sole load, its lowest corner
-  above `AIR_HEIGHT`) and then, before touching down again, rises above
-  `LIFT_HEIGHT` or travels `SWING_TRAVEL` forward: the rigid trunk rocks standing paws
-  off the floor by up to 2.4 mm and 0.7 cm, for up to 0.22 s (docs/decisions.md,
-  "Strides and the reflex swing"; benchmarks/paw_clearance.py). The
-  lift-off's time and place are those of the moment the paw left the floor
-  (`air_start`). It touches down at its next sole load; leaving the floor again
-  within `MIN_STANCE` is a bounce, not a new lift-off.
-  """
-
-  def __init__(self, walker, leg):
-    self._walker, self._leg = walker, int(leg)
-    self.standing = True
-    self.air_start = None   # (time s, toe x m, trunk x m) when the paw left the floor
-    self._touchdown = -np.inf
-    self._physics = self._sensordata = self._mjdata = self._xpos = None
-    self._sole = self._trunk = None
-
-  def reset(self, physics, standing=True):
-    """Starts standing or not, on `physics`; None: from the paw's height there."""
-    views = self._walker.indices(physics)
-    self._physics, self._sensordata, self._xpos = physics, views.sensordata, views.xpos
-    self._mjdata = physics.data.ptr
-    self._sole, self._trunk = int(views.sole_adr[self._leg]), views.trunk_body
-    if standing is None:
-      standing = self._walker.paw_height(physics, self._leg) <= AIR_HEIGHT
-    self.standing = bool(standing)
-    self.air_start = None if self.standing else self._where()
-    self._touchdown = -np.inf
-
-  def _where(self):
-    return (float(self._mjdata.time), self._walker.toe_x(self._physics, self._leg),
-            float(self._xpos[self._trunk, 0]))
-
-  def update(self):
-    """The `PawEvent` of the physics state now (of the physics given to `reset`)."""
-    loaded = self._sensordata[self._sole] > TOUCH_THRESHOLD
-    if not self.standing:
-      if loaded:
-        self.standing = True
-        self._touchdown = float(self._mjdata.time)
-        return PawEvent.TOUCHDOWN
-      return PawEvent.NONE
-    if loaded:
-      self.air_start = None
-      return PawEvent.NONE
-    height = self._walker.paw_height(self._physics, self._leg)
-    if height <= AIR_HEIGHT:
-      self.air_start = None
-      return PawEvent.NONE
-    if self.air_start is None:
-      self.air_start = self._where()
-    if height > LIFT_HEIGHT or (self._walker.toe_x(self._physics, self._leg)
-                                - self.air_start[1] >= SWING_TRAVEL):
-      self.standing = False
-      if self.air_start[0] - self._touchdown < MIN_STANCE - 1e-9:
-        return PawEvent.BOUNCE
-      return PawEvent.LIFTOFF
-    return PawEvent.NONE
-
-
 def check_timesteps(physics_timestep, control_timestep):
   """ValueError unless both are positive finite numbers of seconds and the control
   step is a whole multiple of the physics step."""
@@ -186,7 +95,7 @@ class StepOverTask(composer.Task):
     self._exported = self._export_entity_observables()
     self._task_observables = self._build_task_observables()
     self._fallen = False
-    self._lf = PawTracker(walker, names.LEFT_FORE_INDEX)
+    self._lf = paws.PawTracker(walker, names.LEFT_FORE_INDEX)
     self._strides = []
 
   # -- Composition -------------------------------------------------------------------
@@ -324,7 +233,7 @@ class StepOverTask(composer.Task):
     if (self._xpos[trunk, 2] < FALL_HEIGHT
         or self._xmat[trunk, 8] < FALL_MIN_UPRIGHT):
       self._fallen = True
-    if self._lf.update() == PawEvent.LIFTOFF:
+    if self._lf.update() == paws.PawEvent.LIFTOFF:
       if self._strides:
         self._close_stride(physics, self._lf.air_start)
       self._open_stride(physics, self._lf.air_start)

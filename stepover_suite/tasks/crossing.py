@@ -37,8 +37,8 @@ from stepover_suite.common import constants as names
 from stepover_suite.common import noise as noise_lib
 from stepover_suite.entities import observables as observables_lib
 from stepover_suite.common import records
-from stepover_suite.tasks import base
 from stepover_suite.tasks import legs as legs_lib
+from stepover_suite.tasks import paws
 from stepover_suite.tasks import stepover as stepover_lib
 
 TrialPhase = stepover_lib.TrialPhase
@@ -162,16 +162,10 @@ class Crossing(stepover_lib.StepOver):
 
   # -- Per step ----------------------------------------------------------------------
 
-  def after_step(self, physics, random_state):
-    base.StepOverTask.after_step(self, physics, random_state)
-    self._sim_time = self._mjdata.time
-    if self._fallen:
-      self._finish(records.Outcome.FALL)
-      return
-    if not self._bars:
-      if self._xpos[self._trunk_body, 0] >= self._walk_end_x:
-        self._finish(records.Outcome.NONE)
-      return
+  def _obstacle_step(self, physics):
+    """A control step of a crossing (`StepOver`'s hook, after its fall and walk
+    checks): the pause, every paw's judging, RF's reflex at each bar in turn, the
+    lowering, and the outcome once every paw stands past every bar."""
     if self._pausing:
       self._update_pause()
     judged = self._legs.step()
@@ -223,7 +217,7 @@ class Crossing(stepover_lib.StepOver):
     paw = int(self._walker.indices(physics).paw_geoms[leg])
     if geom != paw:
       return records.Contact.LIMB
-    return stepover_lib.paw_contact_region(physics, paw, pos)
+    return paws.contact_region(physics, paw, pos)
 
   def _update_lowering(self, physics):
     bar = self._bars[0]

@@ -3,7 +3,7 @@
 `LegJudge` keeps, per bar and leg, whether the paw has been over the bar, its lowest
 and highest corner over it, the gap at the swing that brought it over, and whether it
 stands past the bar; per leg, the paw's lift-offs and touchdowns (the rule of
-`base.PawTracker`, here for four paws at once) and the current swing's peak height.
+`paws.paw_event`, for four paws at once) and the current swing's peak height.
 `Crossing.after_step` calls `LegJudge.step` once per control step: the Python version
 of the same bookkeeping was most of the four-leg tasks' excess cost
 (docs/decisions.md, "The per-step path"). Everything is read from physics arrays
@@ -15,7 +15,7 @@ import numpy as np
 
 from stepover_suite.common import body_schema
 from stepover_suite.entities import quadruped
-from stepover_suite.tasks import base
+from stepover_suite.tasks import paws
 
 REGION = 0.40      # m: paws this close to a bar are tracked (lift-offs, peaks)
 NEAR = 0.08        # m: a paw this close to a bar may touch it (or its shank)
@@ -23,9 +23,12 @@ NEAR_BIT = 16      # in `LegJudge.step`'s result: a paw near a bar and a limb wi
                    # reach of it (its contacts are worth checking)
 ALL_PAST_BIT = 32  # in `LegJudge.step`'s result: every paw past every bar
 
-# Columns of the per-leg state (`LegJudge.paws`).
-_STANDING, _HAS_AIR, _AIR_T, _AIR_TOE, _TOUCHDOWN, _PEAK, _OVER_NOW = range(7)
-_PAW_COLUMNS = 7
+# Columns of the per-leg state (`LegJudge.paws`): the lift-off rule's (`paws`), then
+# the current swing's peak height and whether the paw is over a bar now.
+_STANDING, _HAS_AIR, _AIR_T, _AIR_TOE, _TOUCHDOWN = (
+    paws.STANDING, paws.HAS_AIR, paws.AIR_T, paws.AIR_TOE, paws.TOUCHDOWN)
+_PEAK, _OVER_NOW = paws.STATE_SIZE, paws.STATE_SIZE + 1
+_PAW_COLUMNS = paws.STATE_SIZE + 2
 _N_LEGS = 4
 # The compiled step's two flat arrays (few arguments: each costs on the per-step path):
 # its constants [n_bars, n_limbs, paw length, paw geoms (4), sole addresses (4), bar
@@ -36,37 +39,13 @@ _S_PAWS = 2
 _S_BARS = _S_PAWS + _N_LEGS * _PAW_COLUMNS
 # Planes of the per-bar-and-leg state (`LegJudge.bars`).
 _OVER, _LOW, _HIGH, _GAP, _PAST = range(5)
-_NONE, _LIFTOFF, _TOUCHDOWN_EVENT, _BOUNCE = (int(base.PawEvent.NONE),
-                                              int(base.PawEvent.LIFTOFF),
-                                              int(base.PawEvent.TOUCHDOWN),
-                                              int(base.PawEvent.BOUNCE))
-_AIR, _LIFT, _TRAVEL = base.AIR_HEIGHT, base.LIFT_HEIGHT, base.SWING_TRAVEL
-_MIN_STANCE, _TOUCH = base.MIN_STANCE, base.TOUCH_THRESHOLD
+_LIFTOFF, _TOUCHDOWN_EVENT = int(paws.PawEvent.LIFTOFF), int(paws.PawEvent.TOUCHDOWN)
+_TOUCH = paws.TOUCH_THRESHOLD
+_paw_event = paws.paw_event
+_reset_paw = paws.reset_state
+_AIR = paws.AIR_HEIGHT
 _paw_geometry = quadruped.paw_geometry
 _paw_low_over = quadruped.paw_low_over
-
-
-@numba.njit(cache=True)
-def _paw_event(paw, loaded, height, toe, time):
-  """`base.PawTracker.update` on one row of `LegJudge.paws`."""
-  if paw[_STANDING] == 0.0:
-    if loaded:
-      paw[_STANDING] = 1.0
-      paw[_TOUCHDOWN] = time
-      return _TOUCHDOWN_EVENT
-    return _NONE
-  if loaded or height <= _AIR:
-    paw[_HAS_AIR] = 0.0
-    return _NONE
-  if paw[_HAS_AIR] == 0.0:
-    paw[_HAS_AIR] = 1.0
-    paw[_AIR_T], paw[_AIR_TOE] = time, toe
-  if height > _LIFT or toe - paw[_AIR_TOE] >= _TRAVEL:
-    paw[_STANDING] = 0.0
-    if paw[_AIR_T] - paw[_TOUCHDOWN] < _MIN_STANCE - 1e-9:
-      return _BOUNCE
-    return _LIFTOFF
-  return _NONE
 
 
 @numba.njit(cache=True)
@@ -122,11 +101,7 @@ def _judge_step(xpos, xmat, size, sensordata, time, consts, state):
     flags[0] = 1.0
     for leg in range(n_legs):
       paw = paws[leg]
-      standing = heights[leg] <= _AIR
-      paw[_STANDING] = 1.0 if standing else 0.0
-      paw[_HAS_AIR] = 0.0 if standing else 1.0
-      paw[_AIR_T], paw[_AIR_TOE] = time, toes[leg]
-      paw[_TOUCHDOWN] = -np.inf
+      _reset_paw(paw, heights[leg] <= _AIR, time, toes[leg])
       paw[_PEAK] = 0.0
       paw[_OVER_NOW] = 1.0   # a swing under way when entering is not counted
   mask = 0
@@ -305,5 +280,5 @@ class LegJudge:
     return self.bars[_PAST, bar, leg] > 0.5
 
   def standing(self, leg):
-    """Whether paw `leg` stands (as its `base.PawTracker` would say)."""
+    """Whether paw `leg` stands (as its `paws.PawTracker` would say)."""
     return bool(self.paws[leg, _STANDING])

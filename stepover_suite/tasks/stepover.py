@@ -34,6 +34,7 @@ from stepover_suite.entities import ir_array as ir_array_lib
 from stepover_suite.entities import observables as observables_lib
 from stepover_suite.common import records
 from stepover_suite.tasks import base
+from stepover_suite.tasks import paws
 from stepover_suite.tasks import schedules as schedules_lib
 
 # m: at least the longest adapted stride (9.27 cm at μ = 144), so that no ordinary
@@ -46,25 +47,7 @@ DEFAULT_SETTLE = 0.4         # s after the reflex paw's touchdown
 DEFAULT_START_JITTER = 0.003
 APPROACH_DISTANCE = 0.40     # m: strides that begin this close are the approach
 WALK_DISTANCE = 2.0          # m: trials without obstacle
-LIFT_HEIGHT = base.LIFT_HEIGHT
-TOUCH_THRESHOLD = base.TOUCH_THRESHOLD
-_SIDE_X = 0.0085             # m: |x| beyond this (paw frame) is a fore or back contact
-_SOLE_Z = -0.0085            # m: z below this (paw frame) is a sole contact
 _REWARD = {records.Outcome.CLEAN: 1.0, records.Outcome.COLLISION: -1.0}
-
-
-def paw_contact_region(physics, paw_geom, pos):
-  """Where a contact at world point `pos` lies on paw geom `paw_geom`, a
-  `records.Contact`: from the point in the paw body's frame (the touch sites' frame)."""
-  body = physics.model.geom_bodyid[paw_geom]
-  local = physics.data.xmat[body].reshape(3, 3).T @ (pos - physics.data.xpos[body])
-  if local[2] < _SOLE_Z:
-    return records.Contact.SOLE
-  if local[0] > _SIDE_X:
-    return records.Contact.FORE
-  if local[0] < -_SIDE_X:
-    return records.Contact.BACK
-  return records.Contact.SOLE
 
 
 class TrialPhase(enum.Enum):
@@ -145,7 +128,7 @@ class StepOver(base.StepOverTask):
     for gait in {t.gait for t in schedule if t.has_obstacle}:
       self.nominal_stride(gait)   # a missing calibration fails here, not mid-run
     self._index = -1
-    self._rf = base.PawTracker(walker, names.RIGHT_FORE_INDEX)
+    self._rf = paws.PawTracker(walker, names.RIGHT_FORE_INDEX)
     if oracle:
       reading = observables_lib.FreshGeneric(self._oracle_reading)
       reading.enabled = True
@@ -274,6 +257,12 @@ class StepOver(base.StepOverTask):
       if self._xpos[self._trunk_body, 0] >= self._walk_end_x:
         self._finish(records.Outcome.NONE)
       return
+    self._obstacle_step(physics)
+
+  def _obstacle_step(self, physics):
+    """A control step of an obstacle trial that has not ended: RF's reflex, and the
+    outcome once its paw has settled. The hook a protocol over more legs extends
+    (`crossing.Crossing`)."""
     self._step_reflex(physics)
     if (self._phase == TrialPhase.SETTLE
         and self._sim_time - self._touchdown_time >= self._settle - 1e-9):
@@ -287,7 +276,7 @@ class StepOver(base.StepOverTask):
       self._check_contact(physics)
     self._track_reflex_paw(physics)
     if (self._phase == TrialPhase.APPROACH and gap <= self._d_trig
-        and self._rf_sole(physics) > TOUCH_THRESHOLD):
+        and self._rf_sole(physics) > paws.TOUCH_THRESHOLD):
       self._phase = TrialPhase.CUED
       self._cue[0] = 1.0
       self._standing_gap = gap
@@ -299,15 +288,15 @@ class StepOver(base.StepOverTask):
     is where it stood), then its touchdown."""
     if self._phase == TrialPhase.CUED:
       event = self._rf.update()
-      if event == base.PawEvent.LIFTOFF:
+      if event == paws.PawEvent.LIFTOFF:
         self._phase = TrialPhase.REFLEX
         self._gap_at_reflex = self._standing_gap
         self._reflex_toe = self._standing_toe
-      elif self._rf_sole(physics) > TOUCH_THRESHOLD:
+      elif self._rf_sole(physics) > paws.TOUCH_THRESHOLD:
         self._standing_gap = self.gap(physics)
         self._standing_toe = self._toe_x(physics)
     elif self._phase == TrialPhase.REFLEX:
-      if self._rf.update() == base.PawEvent.TOUCHDOWN:
+      if self._rf.update() == paws.PawEvent.TOUCHDOWN:
         self._phase = TrialPhase.SETTLE
         self._touchdown_time = self._sim_time
 
@@ -322,7 +311,7 @@ class StepOver(base.StepOverTask):
                           | ((g[:, 1] == self._paw_geom) & (g[:, 0] == self._obstacle_geom)))
     if not hits.size:
       return
-    self._contact = paw_contact_region(physics, self._paw_geom, contact.pos[hits[0]])
+    self._contact = paws.contact_region(physics, self._paw_geom, contact.pos[hits[0]])
     self._contact_in_air = self._phase in (TrialPhase.APPROACH, TrialPhase.CUED,
                                            TrialPhase.REFLEX)
 

@@ -1,0 +1,46 @@
+"""The lift-off rule every task judges its paws by."""
+
+import numpy as np
+
+from stepover_suite.tasks import paws
+
+E = paws.PawEvent
+
+
+def _paw(standing=True):
+  p = np.zeros(paws.STATE_SIZE)
+  paws.reset_state(p, standing, 0.0, 0.0)
+  return p
+
+
+def test_an_unloaded_paw_lifts_off_once_it_rises_past_the_lift_height():
+  p = _paw()
+  assert paws.paw_event(p, False, 0.001, 0.0, 0.2) == E.NONE   # rocked off the floor
+  assert paws.paw_event(p, False, 0.002, 0.0, 0.21) == E.NONE
+  assert paws.paw_event(p, False, 0.004, 0.0, 0.22) == E.LIFTOFF
+  assert p[paws.AIR_T] == 0.2   # the lift-off is dated from leaving the floor
+  assert paws.paw_event(p, True, 0.0, 0.0, 0.5) == E.TOUCHDOWN
+
+
+def test_travel_forward_also_lifts_off_and_a_load_cancels_the_airborne_moment():
+  p = _paw()
+  paws.paw_event(p, False, 0.001, 0.10, 0.2)
+  assert paws.paw_event(p, True, 0.0, 0.105, 0.21) == E.NONE     # loaded again
+  assert p[paws.HAS_AIR] == 0.0
+  paws.paw_event(p, False, 0.001, 0.20, 0.3)
+  assert paws.paw_event(p, False, 0.001, 0.2 + paws.SWING_TRAVEL, 0.31) == E.LIFTOFF
+
+
+def test_leaving_the_floor_soon_after_a_touchdown_is_a_bounce():
+  p = _paw(standing=False)
+  assert paws.paw_event(p, True, 0.0, 0.0, 1.0) == E.TOUCHDOWN
+  assert paws.paw_event(p, False, 0.01, 0.0, 1.0 + paws.MIN_STANCE / 2) == E.BOUNCE
+  assert paws.paw_event(p, True, 0.0, 0.0, 2.0) == E.TOUCHDOWN
+  paws.paw_event(p, True, 0.0, 0.0, 2.05)   # standing on it
+  assert paws.paw_event(p, False, 0.01, 0.0, 2.0 + paws.MIN_STANCE) == E.LIFTOFF
+
+
+def test_heights_at_or_below_the_floor_never_lift_off():
+  p = _paw()
+  for t in range(10):
+    assert paws.paw_event(p, False, paws.AIR_HEIGHT, 1.0 + t, float(t)) == E.NONE
