@@ -87,15 +87,14 @@ def test_a_single_noisy_jump_is_not_a_bar_and_sightings_fade():
   assert sight.seen == []
 
 
-def test_bar_memory_gaps_carry_each_legs_bias_and_advance_bar_by_bar():
+def test_bar_memory_gaps_advance_bar_by_bar():
   mem = memory.BarMemory()
   assert mem.gap(2, 0.1) is None
   mem.remember(0.5)
   mem.remember(1.3)
-  mem.bias[2] = 0.01
-  assert mem.gap(2, 0.4) == pytest.approx(0.11)
+  assert mem.gap(2, 0.4) == pytest.approx(0.1)
   mem.crossed(2)
-  assert mem.gap(2, 1.0) == pytest.approx(0.31)
+  assert mem.gap(2, 1.0) == pytest.approx(0.3)
   assert mem.any_pending((2,)) and mem.any_pending((2, 3))
   mem.crossed(2)
   assert mem.gap(2, 1.0) is None
@@ -106,12 +105,10 @@ def test_bar_memory_gaps_carry_each_legs_bias_and_advance_bar_by_bar():
   state = mem.state_dict()
   other = memory.BarMemory()
   other.load_state_dict(state)
-  assert other.bars == mem.bars and other.bias[2] == 0.01
+  assert other.bars == mem.bars
   np.testing.assert_array_equal(other.next_bar, mem.next_bar)
   mem.forget()
-  assert mem.bars == [] and mem.bias[2] == 0.01
-  mem.reset_learning()
-  assert mem.bias[2] == 0.0
+  assert mem.bars == [] and not mem.any_pending((2, 3))
 
 
 def test_sense_is_the_odometry_then_the_sightings_in_one_call():

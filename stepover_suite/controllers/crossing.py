@@ -1,534 +1,159 @@
-"""The four-leg controller: the paper's learner for the leading leg, a memory for the
-trailing ones (docs/model.md, "Four legs"; docs/decisions.md, "Memory of the bar").
+"""The four-leg controller: the CPG, the paper's learner for the leading right fore
+leg, and the trailing legs' memory and planner (docs/model.md, "Four legs").
 
-- The right fore leg approaches and steps over as in the paper (`LearningPolicy`:
-  the cue arms its reflex; the learned approach sets the gap).
-- When its reflex swing begins, the bar enters the memory (`memory.BarMemory`): where
-  the IR beams last saw it (`memory.Sightings`), or with no sighting `reflex_gap`
-  ahead of the standing right fore toe, in the odometric frame of `memory.Odometry`
-  (hip and knee readings).
-- From then on each trailing leg (LF, LH, RH) estimates its gap to the bar at each
-  stance's first loaded step, from its toe's place in that frame plus its bias b_i,
-  and chooses its next swing: a high one if the gap lies in its window (`windows`;
-  `CPG.arm_swing` with the μ and knee flexion of its kind, a fore leg's hip then
-  held until the paw is placed, a hind leg's running on), else the ordinary, short
-  or long step (μ `short_mu` or `long_mu`, ordinary knee) whose landing leaves the
-  largest margin in the window within `plan_depth` steps, from its own measured step
-  travels (docs/decisions.md, "The trailing legs' windows and steps"). After its
-  high swing, or with the bar estimated `behind` its toe, the leg has crossed.
-- δ_i from each trailing leg's own touches (at most one per bar): a fore-side touch
-  in an ordinary, short or long swing, or in the rising half of its high swing (the hip
-  behind its centre), −1 (the bar was nearer than it thought); a fore-side touch in
-  the falling half, a back touch, a sole touch before the swing's end, or a fore or
-  back touch within the learner's `settle_window` after it, +1 (farther). A δ_i of a
-  high swing from estimated gap g moves the leg's window edge past g (+1: its high
-  edge to g − `window_step`; −1: its low edge to g + `window_step`); each high swing
-  without a touch relaxes the edges `window_relax` of the way back to `windows`; the
-  bias b_i += `bias_step` · δ_i. Both are off by default (`window_step`, `bias_step`
-  0: measured, neither helped; docs/decisions.md, "The trailing legs' learning
-  signal"), and δ_i is recorded.
-- While the `pause` observation is 1 the controller stands: the CPG and the learner
-  are not stepped and the last joint targets are held; the odometry goes on.
-- With several bars (`course`) the reflex is re-armed for the next bar once the cue
-  falls, and the learner's δ is reset: one δ per bar.
+`CrossingPolicy` composes two parts that share one CPG:
+- `lead`, a `learning.LearningPolicy`: the right fore leg approaches and steps over as
+  in the paper (the cue arms its reflex; the learned approach sets the gap);
+- `trailing`, a `trailing.TrailingLegs`: when RF's reflex swing begins the bar enters
+  its memory, and from then on each trailing leg plans its steps and its high swing
+  over the remembered bar.
 
-State: `state_dict()` adds the odometry, the memory, the biases, the windows, the
-step travels and the per-leg signals to the learner's; `save`/`load` write and read
-it as `.npz`.
+While the `pause` observation is 1 the controller stands: the CPG and the learner are
+not stepped and the last joint targets are held; the odometry goes on. With several
+bars (`course`) the reflex is re-armed for the next bar once the cue falls, and the
+learner's δ is reset: one δ per bar.
+
+State: `state_dict()` is the two parts' (each under its own keys) and the re-arming
+flag; `save`/`load` write and read it as `.npz`.
 """
-
-import dataclasses
-import enum
-import json
-import math
 
 import numpy as np
 
-from stepover_suite.common import timing
-from stepover_suite.common import calibration
 from stepover_suite.common import constants as names
-from stepover_suite.common import records
 from stepover_suite.controllers import cpg as cpg_lib
 from stepover_suite.controllers import learning
-from stepover_suite.controllers import memory as memory_lib
 from stepover_suite.controllers import params as params_lib
+from stepover_suite.controllers import trailing as trailing_lib
 
 REQUIRED_OBSERVATIONS = learning.REQUIRED_OBSERVATIONS + (names.OBS_PAUSE,
                                                            names.OBS_KNEE_ANGLES)
-_RF = names.RIGHT_FORE_INDEX
-# The observations read at every step (module constants: one lookup each).
-_PAUSE, _CUE, _HIPS, _KNEES = (names.OBS_PAUSE, names.OBS_STEPOVER_CUE,
-                               names.OBS_HIP_ANGLES, names.OBS_KNEE_ANGLES)
-_SOLE, _FORE_TOUCH, _BACK_TOUCH, _IR = (names.OBS_SOLE_TOUCH, names.OBS_PAW_FORE_TOUCH,
-                                        names.OBS_PAW_BACK_TOUCH, names.OBS_IR_RANGES)
-TRAILING = tuple(names.LEGS.index(n) for n in ("LF", "LH", "RH"))
-_FORE = {names.LEGS.index(n) for n in names.FORE_LEGS}
+_PAUSE, _CUE = names.OBS_PAUSE, names.OBS_STEPOVER_CUE
 
 
-def _default_reflex_gap():
-  low, high = calibration.reflex_clean_window(timing.DEFAULT_PHYSICS_TIMESTEP)
-  return round(0.5 * (low + high), 5)
-
-
-class Swing(enum.IntEnum):
-  """What a trailing leg's next swing is, as decided in its stance."""
-  ORDINARY = 0
-  HIGH = 1
-  SHORT = 2
-  LONG = 3
-
-
-# Plain ints for the per-step path (an enum member lookup costs a function call).
-_ORDINARY, _HIGH, _SHORT, _LONG = (int(Swing.ORDINARY), int(Swing.HIGH),
-                                    int(Swing.SHORT), int(Swing.LONG))
-# The steps the planner chooses from: (CrossingParams field of its prior travel, of its
-# hip μ; None: the CPG's own).
-_STEPS = {_ORDINARY: ("ordinary_travel", None), _SHORT: ("short_travel", "short_mu"),
-          _LONG: ("long_travel", "long_mu")}
-
-
-@dataclasses.dataclass(frozen=True)
-class CrossingParams:
-  """Parameters of the trailing legs (docs/decisions.md, "Memory of the bar").
-
-  Attributes:
-    fore_mu, fore_knee: LF's high swing: hip μ, deg², knee flexion in units of θ_sw.
-    hind_mu, hind_knee: the hind legs' high swing.
-    fore_hold, hind_hold: after the high swing the hip is held until the paw is
-      placed (else it runs on at once).
-    windows: per leg (LF, RF, LH, RH; RF's is unused, its step-over is the reflex),
-      the (low, high) gaps from which its high swing is clean in a crossing, m
-      (docs/decisions.md, "The trailing legs' windows and steps").
-    short_mu, long_mu: hip μ of a short and of a long swing (ordinary knee), deg².
-    ordinary_travel, short_travel, long_travel: how far an ordinary, a short and a
-      long swing with a bar ahead carry the toe before the leg has measured its own
-      (odometry), m.
-    step_rate: in a short or long swing the hip's oscillator relaxes towards its μ
-      at this multiple of the CPG's α.
-    plan_depth: steps looked ahead by the planner.
-    plan_hysteresis: a step is preferred to the high swing now only if it leaves
-      this much more margin, m.
-    travel_rate: weight of a new swing in the running mean of the leg's travels.
-    sight_behind, sight_ahead: when RF's reflex begins, the bar is looked for among
-      the sightings from this far behind to this far ahead of RF's toe, m.
-    reflex_gap: with no sighting there, the bar's near face is taken to be this far
-      ahead of RF's toe, m (the centre of the reflex's clean window).
-    bias_step: change of b_i per δ_i, m.
-    max_bias: |b_i| is kept within this, m.
-    window_step: a δ_i of the leg's high swing from an estimated gap g moves the
-      window's edge past g by this much (+1: its high edge to g − step; −1: its low
-      edge to g + step), m; 0: the windows stay as given.
-    window_relax: after each high swing without a touch each edge moves back this
-      fraction of the way to its given value.
-    min_window: the learned window is kept at least this wide, m.
-    behind: a bar estimated this far behind the toe is taken as crossed without a
-      high swing, m (paw 2 cm, plus the estimate's error).
-
-  The touch threshold and the settle window after a high swing are the learner's
-  (`LearningParams.touch_threshold`, `settle_window`).
-  """
-  fore_mu: float = 625.0
-  fore_knee: float = 3.0
-  hind_mu: float = 625.0
-  hind_knee: float = 3.0
-  fore_hold: bool = True
-  hind_hold: bool = False
-  windows: tuple = ((0.012, 0.04), (0.0, 0.0), (0.02, 0.06), (0.025, 0.10))
-  short_mu: float = 1.0
-  long_mu: float = 400.0
-  ordinary_travel: float = 0.085
-  short_travel: float = 0.07
-  long_travel: float = 0.105
-  step_rate: float = 1.0
-  plan_depth: int = 3
-  plan_hysteresis: float = 0.003
-  travel_rate: float = 0.3
-  sight_behind: float = 0.02
-  sight_ahead: float = 0.12
-  reflex_gap: float = dataclasses.field(default_factory=_default_reflex_gap)
-  bias_step: float = 0.0
-  max_bias: float = 0.015
-  window_step: float = 0.0
-  window_relax: float = 0.05
-  min_window: float = 0.02
-  behind: float = 0.05
-
-  def __post_init__(self):
-    for f in dataclasses.fields(self):
-      value = getattr(self, f.name)
-      if f.name in ("fore_hold", "hind_hold"):
-        if not isinstance(value, bool):
-          raise ValueError(f"CrossingParams.{f.name} must be True or False, got "
-                           f"{value!r}.")
-        continue
-      if f.name == "windows":
-        try:
-          windows = tuple((float(lo), float(hi)) for lo, hi in value)
-        except (TypeError, ValueError):
-          windows = ()
-        if len(windows) != 4 or not all(0 <= lo < hi < 0.2 for k, (lo, hi) in
-                                        enumerate(windows) if k != _RF):
-          raise ValueError(f"CrossingParams.windows must be 4 (low, high) pairs in m, "
-                           f"LF RF LH RH, with 0 <= low < high < 0.2 (RF's unused), "
-                           f"got {value!r}.")
-        object.__setattr__(self, f.name, windows)
-        continue
-      if isinstance(value, bool) or not (isinstance(value, (int, float))
-                                         and math.isfinite(value) and value >= 0):
-        raise ValueError(f"CrossingParams.{f.name} must be a number >= 0, got "
-                         f"{value!r}.")
-    if self.step_rate <= 0:
-      raise ValueError(f"CrossingParams.step_rate must be > 0, got {self.step_rate!r}.")
-    for name in ("fore_mu", "hind_mu", "short_mu", "long_mu"):
-      if getattr(self, name) <= 0:
-        raise ValueError(f"CrossingParams.{name} must be > 0 deg², got "
-                         f"{getattr(self, name)!r}.")
-    if not self.short_travel < self.ordinary_travel < self.long_travel:
-      raise ValueError("CrossingParams' travels must be short_travel < ordinary_travel "
-                       f"< long_travel, got {self.short_travel!r}, "
-                       f"{self.ordinary_travel!r}, {self.long_travel!r}.")
-    narrow = [names.LEGS[k] for k, (lo, hi) in enumerate(self.windows)
-              if k != _RF and hi - lo < self.min_window]
-    if narrow:
-      raise ValueError(f"CrossingParams.windows of {narrow} are narrower than "
-                       f"min_window ({self.min_window!r} m).")
-    if self.window_relax > 1:
-      raise ValueError(f"CrossingParams.window_relax is a fraction in [0, 1], got "
-                       f"{self.window_relax!r}.")
-    if int(self.plan_depth) != self.plan_depth or self.plan_depth < 1:
-      raise ValueError(f"CrossingParams.plan_depth must be an integer >= 1, got "
-                       f"{self.plan_depth!r}.")
-
-
-def _plan_value(gap, low, high, travels, depth):
-  """The best margin (m) inside [low, high] reachable from a stance at `gap` within
-  `depth` more steps (negative: the nearest miss)."""
-  value = min(gap - low, high - gap)
-  if depth <= 0 or gap <= high:
-    return value
-  for travel in travels.values():
-    value = max(value, _plan_value(gap - travel, low, high, travels, depth - 1))
-  return value
-
-
-class CrossingPolicy(learning.LearningPolicy):
-  """`LearningPolicy` plus the memory-guided trailing legs and the pause."""
-
-  _NAN_STATE_KEYS = ("memory_bars", "crossing_legs", "crossing_time", "sightings",
-                     "sightings_last", "crossing_travel")
+class CrossingPolicy:
+  """The leading leg's learner and the trailing legs' planner on one CPG."""
 
   def __init__(self, observation_spec, action_spec, control_timestep, params=None,
                cpg_params=None, trace=False, crossing_params=None):
-    """Builds a fresh learner with an empty memory and zero biases.
+    """Builds a fresh learner with an empty memory.
 
     Args:
       observation_spec, action_spec, control_timestep, params, cpg_params, trace: as
-        `LearningPolicy`.
+        `learning.LearningPolicy`.
       crossing_params: `CrossingParams` of the trailing legs.
+
+    Raises:
+      ValueError: the environment is not a four-leg task, or a bad parameter.
     """
     missing = [k for k in REQUIRED_OBSERVATIONS if k not in observation_spec]
     if missing:
       raise ValueError(f"The environment lacks the observations {missing}; the crossing "
                        "controller needs a four-leg task (cross_*, course, "
                        "memory_removed).")
-    self.crossing_params = crossing_params or CrossingParams()
-    touch = (params or params_lib.LearningParams()).touch_threshold
-    self.odometry = memory_lib.Odometry(touch_threshold=touch)
-    self.memory = memory_lib.BarMemory()
-    self.sightings = memory_lib.Sightings()
-    self._travel = self._prior_travels()
-    self._holds = [self.crossing_params.fore_hold if leg in _FORE
-                   else self.crossing_params.hind_hold for leg in range(cpg_lib.NUM_LEGS)]
-    self._prior_window = np.array(self.crossing_params.windows, dtype=float)
-    self.window = self._prior_window.copy()   # (LF RF LH RH) × (low, high), m: learned
-    super().__init__(observation_spec, action_spec, control_timestep, params=params,
-                     cpg_params=cpg_params, trace=trace)
+    params = params or params_lib.LearningParams()
+    self.trailing = trailing_lib.TrailingLegs(
+        crossing_params, touch_threshold=params.touch_threshold,
+        settle_window=params.settle_window, control_timestep=control_timestep)
+    self.lead = learning.LearningPolicy(observation_spec, action_spec, control_timestep,
+                                        params=params, cpg_params=cpg_params,
+                                        trace=trace)
+    self._cue_was = False
+
+  # The parts, and the learner's read-outs, as the runner and users read them.
+
+  @property
+  def cpg(self):
+    return self.lead.cpg
+
+  @property
+  def params(self):
+    return self.lead.params
+
+  @property
+  def crossing_params(self):
+    return self.trailing.params
+
+  @property
+  def memory(self):
+    return self.trailing.memory
+
+  @property
+  def odometry(self):
+    return self.trailing.odometry
+
+  @property
+  def sightings(self):
+    return self.trailing.sightings
+
+  @property
+  def last_events(self):
+    return self.lead.last_events
+
+  def trial_record(self):
+    return self.lead.trial_record()
+
+  def stride_records(self):
+    return self.lead.stride_records()
+
+  def trace_records(self):
+    return self.lead.trace_records()
+
+  def activation_pattern(self):
+    return self.lead.activation_pattern()
+
+  def leg_records(self):
+    return self.trailing.leg_records()
 
   # -- Episodes --------------------------------------------------------------------
 
-  def _prior_travels(self):
-    """Each leg's travel per kind of step before it has measured any, m."""
-    prm = self.crossing_params
-    return {kind: np.full(cpg_lib.NUM_LEGS, getattr(prm, travel))
-            for kind, (travel, _) in _STEPS.items()}
-
   def reset_learning(self):
-    self.window = self._prior_window.copy()
-    self.memory.reset_learning()
-    self._travel = self._prior_travels()   # measured again by the odometry
-    super().reset_learning()
+    """A fresh learner and planner (priors again); then a fresh trial."""
+    self.trailing.reset_learning()
+    self.lead.reset_learning()
+    self._cue_was = False
 
   def begin_trial(self):
-    super().begin_trial()
-    n = cpg_lib.NUM_LEGS
-    self.odometry.reset()
-    self.memory.forget()
-    self.sightings.reset()
-    self._swing = np.zeros(n, int)          # Swing decided for the next swing
-    self._decided = np.zeros(n, bool)       # decided in this stance
-    self._measured = np.zeros(n, bool)      # its toe measured in this stance
-    self._leg_delta = np.zeros(n, int)      # δ_i at the bar being crossed
-    self._leg_lifted = np.zeros(n, bool)
-    self._placed_at = np.full(n, np.nan)    # odometric time of the high swing's placing
-    self._time = 0.0
+    self.trailing.begin_trial()
+    self.lead.begin_trial()
     self._cue_was = False
-    self._leg_rows = []                      # per bar crossed by a trailing leg
-    self._est_gap = np.full(n, np.nan)
-    self._sighted = False
-    self._lift_x = np.full(n, np.nan)        # odometric toe x at the last decision
-    self._pending = np.zeros(n, bool)        # a bar was ahead of the leg there
-    self._due = False                        # memory.any_pending(TRAILING), kept
 
   # -- Per step ----------------------------------------------------------------------
 
   def step(self, timestep):
+    """The 12 joint targets (rad) for the next control step."""
     obs = timestep.observation
     paused = obs[_PAUSE][0] > 0.5
-    memory_lib.sense(self.odometry, self.sightings, obs[_HIPS], obs[_KNEES], obs[_SOLE],
-                     obs[_IR], self._time, not paused)
+    self.trailing.sense(obs, not paused)
+    lead = self.lead
     if paused:   # stand: hold the last targets (the odometry follows any settling of
-      return self._action.copy()   # the trunk)
-    action = super().step(timestep)
-    self._time += self._dt
-    if self.last_events & cpg_lib.EVENT_REFLEX_START:
-      self._commit_bar()
-    if self._due:   # a remembered bar ahead of a trailing leg
-      self._trailing(obs)
+      return lead.held_action()   # the trunk)
+    action = lead.step(timestep)
+    self.trailing.step(obs, lead.cpg, lead.last_events & cpg_lib.EVENT_REFLEX_START)
     cue = obs[_CUE][0] > 0.5
-    if self._cue_was and not cue and self.cpg.reflex_state == cpg_lib.SWING_DONE:
-      self.cpg.clear_reflex()   # the next bar's approach (course)
-      self.signal.reset()
+    if self._cue_was and not cue and lead.cpg.reflex_state == cpg_lib.SWING_DONE:
+      lead.cpg.clear_reflex()   # the next bar's approach (course)
+      lead.signal.reset()
     self._cue_was = cue
     return action
-
-  def _commit_bar(self):
-    """RF's reflex swing begins: the bar ahead enters the memory."""
-    toe = self.odometry.toe_world(_RF)
-    prm = self.crossing_params
-    seen = self.sightings.bar_between(toe - prm.sight_behind, toe + prm.sight_ahead)
-    self._sighted = seen is not None
-    self.memory.remember(seen if seen is not None else toe + prm.reflex_gap)
-    self.memory.crossed(_RF)
-    self._due = self.memory.any_pending(TRAILING)
-
-  def _trailing(self, obs):
-    """The trailing legs' step while `_due` (a remembered bar ahead of one of them)."""
-    memory = self.memory
-    # Plain floats and lists: a few reads per leg (the per-step path).
-    sole, fore, back = (obs[_SOLE].tolist(), obs[_FORE_TOUCH].tolist(),
-                        obs[_BACK_TOUCH].tolist())
-    th = self.params.touch_threshold
-    cpg = self.cpg
-    states, z = cpg.swing_states(), cpg.z.tolist()
-    x, toes = self.odometry.x, self.odometry.toe.tolist()
-    swing, placed_at, holds = self._swing, self._placed_at, self._holds
-    n_bars, next_bar = len(memory.bars), memory.next_bar
-    for leg in TRAILING:
-      state = states[leg]
-      if next_bar[leg] < n_bars:   # a bar ahead of it
-        self._observe_leg(leg, state, z[leg], sole[leg], fore[leg], back[leg])
-      if (state == cpg_lib.SWING_LANDING and (sole[leg] > th or not holds[leg])) or (
-          state == cpg_lib.SWING_DONE):   # placed, or the hold ran out
-        cpg.clear_swing(leg)
-        if swing[leg] == _HIGH:
-          placed_at[leg] = self._time
-        state = cpg_lib.SWING_IDLE
-      if swing[leg] == _HIGH and math.isfinite(placed_at[leg]) and (
-          self._time - placed_at[leg] > self.params.settle_window):
-        self._end_crossing(leg)
-      # Standing: the CPG in stance and the paw loaded (its toe fixed on the floor).
-      if not z[leg] < 0.0:
-        self._decided[leg] = self._measured[leg] = False
-        continue
-      if sole[leg] <= th:
-        continue
-      toe = x + toes[leg]   # odometry.toe_world(leg)
-      if not self._measured[leg]:
-        # The stance's first loaded step: the same posture every stance, so that the
-        # toe's odometric place is comparable between stances.
-        self._measured[leg] = True
-        self._measure_travel(leg, toe)
-      if self._decided[leg] or state != cpg_lib.SWING_IDLE or swing[leg] == _HIGH:
-        continue
-      gap = self.memory.gap(leg, toe)
-      if gap is None:
-        continue
-      self._decided[leg] = True
-      self._swing[leg] = self._decide(leg, gap)
-
-  def _decide(self, leg, gap):
-    """The next swing from an estimated gap (m): high now, or the step (ordinary,
-    short or long) whose landing leaves the most margin inside the high swing's
-    window."""
-    prm = self.crossing_params
-    if gap < -prm.behind:   # the bar well behind the paw's heel: it is past
-      self.memory.crossed(leg)
-      self._due = self.memory.any_pending(TRAILING)
-      return _ORDINARY
-    low, high = self.window[leg]
-    travels = {kind: t[leg] for kind, t in self._travel.items()}
-    now = min(gap - low, high - gap)
-    best, value = _HIGH, now
-    for kind, travel in travels.items():
-      v = _plan_value(gap - travel, low, high, travels, prm.plan_depth - 1)
-      if v > value + prm.plan_hysteresis:
-        best, value = kind, v
-    if best == _HIGH:
-      return self._arm_high(leg, gap)
-    mu = _STEPS[best][1]
-    if mu is not None:
-      self.cpg.arm_swing(leg, getattr(prm, mu), 1.0, rate=prm.step_rate)
-    return best
-
-  def _arm_high(self, leg, gap):
-    prm = self.crossing_params
-    fore = leg in _FORE
-    self._est_gap[leg] = gap
-    self.cpg.arm_swing(leg, prm.fore_mu if fore else prm.hind_mu,
-                            prm.fore_knee if fore else prm.hind_knee)
-    self._leg_lifted[leg] = False
-    self._placed_at[leg] = np.nan
-    return _HIGH
-
-  def _measure_travel(self, leg, toe):
-    """The step from the last decision point to this one (odometry), averaged per
-    leg and kind of the swing between (not HIGH), over the swings made with a bar
-    ahead (after the fore legs stepped over, the trunk moves on faster)."""
-    last = self._lift_x[leg]
-    kind = int(self._swing[leg])   # decided at the last stance: the swing just made
-    prm = self.crossing_params
-    pending = self._pending[leg]
-    self._pending[leg] = self.memory.pending(leg)
-    if pending and math.isfinite(last) and kind in _STEPS:
-      prior = getattr(prm, _STEPS[kind][0])
-      # One swing's step, not two (a stance missed) nor a slip: within half the prior.
-      if abs(toe - last - prior) < 0.5 * prior:
-        self._travel[kind][leg] += prm.travel_rate * (toe - last
-                                                      - self._travel[kind][leg])
-    self._lift_x[leg] = toe
-    if self._swing[leg] != _HIGH:
-      self._swing[leg] = _ORDINARY   # until this stance decides otherwise
-
-  def _observe_leg(self, leg, state, z, sole, fore, back):
-    """δ_i from leg `leg`'s touches while a bar is ahead of it (one per bar); `z`: its
-    oscillator's z (> 0: swinging)."""
-    th = self.params.touch_threshold
-    if self._leg_delta[leg]:
-      return
-    swinging = z > 0.0 or state == cpg_lib.SWING_LANDING
-    if not swinging:
-      self._leg_lifted[leg] = False
-    elif not self._leg_lifted[leg]:   # in the air once all its touches read 0
-      self._leg_lifted[leg] = sole <= th and fore <= th and back <= th
-    elif self._swing[leg] != _HIGH:
-      if fore > th:
-        self._learn(leg, -1)   # an ordinary, short or long swing ran into it
-    elif fore > th:
-      # Rising (the hip behind its centre, efference copy): it started too close;
-      # coming down: too far.
-      self._learn(leg, -1 if self.cpg.u[leg] < 0.0 else +1)
-    elif back > th or (sole > th and state == cpg_lib.SWING_ACTIVE):
-      self._learn(leg, +1)   # its back, or its sole before the swing's end: on the bar
-    if (self._swing[leg] == _HIGH and math.isfinite(self._placed_at[leg])
-        and not swinging and (fore > th or back > th)):
-      self._learn(leg, +1)
-
-  def _learn(self, leg, delta):
-    prm = self.crossing_params
-    self._leg_delta[leg] = delta
-    self.memory.bias[leg] = float(np.clip(self.memory.bias[leg] + prm.bias_step * delta,
-                                          -prm.max_bias, prm.max_bias))
-    if prm.window_step and self._swing[leg] == _HIGH:
-      self._learn_window(leg, delta, self._est_gap[leg])
-
-  def _learn_window(self, leg, delta, gap):
-    """Moves leg `leg`'s window edge past the gap (m) its high swing failed from
-    (docs/decisions.md, "The trailing legs' learning signal")."""
-    prm = self.crossing_params
-    low, high = self.window[leg]
-    step, width = prm.window_step, prm.min_window
-    if delta > 0 and gap <= high + step:     # too far: the high edge below it
-      self.window[leg, 1] = max(gap - step, low + width)
-    elif delta < 0 and gap >= low - step:    # too close: the low edge above it
-      self.window[leg, 0] = min(gap + step, high - width)
-
-  def _relax_window(self, leg):
-    rate = self.crossing_params.window_relax
-    if rate:
-      self.window[leg] += rate * (self._prior_window[leg] - self.window[leg])
-
-  def _leg_row(self, leg):
-    return {"bar": int(self.memory.next_bar[leg]), "leg": names.LEGS[leg],
-            **records.ControllerLegRecord(
-                delta=int(self._leg_delta[leg]),
-                memory_gap_m=float(self._est_gap[leg]),
-                bias_m=float(self.memory.bias[leg]),
-                window_low_m=float(self.window[leg, 0]),
-                window_high_m=float(self.window[leg, 1])).as_row()}
-
-  def _end_crossing(self, leg):
-    if self.crossing_params.window_step and not self._leg_delta[leg]:
-      self._relax_window(leg)
-    self._leg_rows.append(self._leg_row(leg))
-    self.memory.crossed(leg)
-    self._due = self.memory.any_pending(TRAILING)
-    self._swing[leg] = _ORDINARY
-    self._placed_at[leg] = np.nan
-    self._leg_delta[leg] = 0
-
-  # -- Records -----------------------------------------------------------------------
-
-  def leg_records(self):
-    """Per trailing leg and bar it stepped over high in this trial: bar, leg and the
-    `records.ControllerLegRecord` fields."""
-    rows = [dict(r) for r in self._leg_rows]
-    for leg in TRAILING:   # a high swing still in its settle window at the trial's end
-      if self._swing[leg] == _HIGH and math.isfinite(self._placed_at[leg]):
-        rows.append(self._leg_row(leg))
-    return rows
 
   # -- Saving ------------------------------------------------------------------------
 
   def state_dict(self):
-    state = super().state_dict()
-    state["crossing_params_json"] = np.array(json.dumps(
-        dataclasses.asdict(self.crossing_params), sort_keys=True))
-    state.update(self.odometry.state_dict())
-    state.update(self.memory.state_dict())
-    state.update(self.sightings.state_dict())
-    state["crossing_legs"] = np.concatenate([
-        self._swing, self._decided, self._leg_delta, self._leg_lifted,
-        self._placed_at, self._est_gap, self._measured, self._pending]).astype(float)
-    state["crossing_time"] = np.array([self._time, float(self._cue_was)])
-    state["crossing_window"] = self.window.copy()
-    state["crossing_travel"] = np.stack([self._travel[_ORDINARY],
-                                         self._travel[_SHORT], self._travel[_LONG],
-                                         self._lift_x])
+    state = self.lead.state_dict()
+    state.update(self.trailing.state_dict())
+    state["crossing_cue_was"] = np.array(float(self._cue_was))
     return state
 
-  def _load_extra(self, state, path):
-    saved = json.loads(str(state["crossing_params_json"]))
-    ours = json.loads(json.dumps(dataclasses.asdict(self.crossing_params)))
-    differ = sorted(k for k in set(saved) | set(ours) if saved.get(k) != ours.get(k))
-    if differ:
-      raise ValueError(f"{path!r} was saved with other CrossingParams: {differ}.")
-    self.odometry.load_state_dict(state)
-    self.memory.load_state_dict(state)
-    self.sightings.load_state_dict(state)
-    n = cpg_lib.NUM_LEGS
-    legs = np.asarray(state["crossing_legs"], dtype=float).reshape(8, n)
-    self._swing[:] = legs[0].astype(int)
-    self._decided[:] = legs[1] > 0.5
-    self._leg_delta[:] = legs[2].astype(int)
-    self._leg_lifted[:] = legs[3] > 0.5
-    self._placed_at[:] = legs[4]
-    self._est_gap[:] = legs[5]
-    self._measured[:] = legs[6] > 0.5
-    self._pending[:] = legs[7] > 0.5
-    travel = np.asarray(state["crossing_travel"], dtype=float)
-    self._travel[_ORDINARY][:], self._travel[_SHORT][:] = travel[0], travel[1]
-    self._travel[_LONG][:], self._lift_x[:] = travel[2], travel[3]
-    t = np.asarray(state["crossing_time"], dtype=float)
-    self._time, self._cue_was = float(t[0]), bool(t[1])
-    self.window[:] = state["crossing_window"]
-    self._due = self.memory.any_pending(TRAILING)
+  def save(self, path):
+    """Writes the whole controller state to `path` (.npz, no pickle)."""
+    np.savez(path, **self.state_dict())
+
+  def load(self, path):
+    """Restores a state written by `save` (errors as `LearningPolicy.load`)."""
+    state = learning.read_state(path)
+    self.lead.load_state_dict(state, path)
+    self.trailing.load_state_dict(state, path)
+    if "crossing_cue_was" not in state:
+      raise ValueError(f"{path!r} is not a four-leg controller state: missing "
+                       "['crossing_cue_was'].")
+    self._cue_was = bool(state["crossing_cue_was"])

@@ -40,9 +40,6 @@ _STEPPING_OVER = (cpg_lib.SWING_ACTIVE, cpg_lib.SWING_LANDING, cpg_lib.SWING_DON
 class LearningPolicy(policy.CPGPolicy):
   """The CPG policy plus the attention and adaptation mechanisms."""
 
-  # State keys that may hold NaN (a subclass's "not yet" values).
-  _NAN_STATE_KEYS = ()
-
   def __init__(self, observation_spec, action_spec, control_timestep, params=None,
                cpg_params=None, trace=False):
     """Builds a fresh learner (W = 0, g = 1, FIM weights 0, traces 0, bl = 0).
@@ -280,16 +277,12 @@ class LearningPolicy(policy.CPGPolicy):
       ValueError: the file is not a learner state, is corrupt, or was saved with other
         parameters or shapes.
     """
-    if not os.path.exists(path):
-      raise FileNotFoundError(f"No saved learner state at {path!r}.")
-    if not zipfile.is_zipfile(path):
-      raise ValueError(f"{path!r} is not a learner state: not an .npz archive (a state "
-                       "is written by LearningPolicy.save).")
-    try:
-      with np.load(path, allow_pickle=False) as data:
-        state = {k: data[k] for k in data.files}
-    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as e:
-      raise ValueError(f"{path!r} is not a readable .npz learner state: {e}") from e
+    self.load_state_dict(read_state(path), path)
+
+  def load_state_dict(self, state, path="state"):
+    """Restores `state_dict()` (its keys of a larger state too); `path` names the
+    source in errors (as `load`'s)."""
+    state = dict(state)
     expected = self.state_dict()
     for key in _OPTIONAL_KEYS:   # absent from states saved before they existed
       state.setdefault(key, np.zeros_like(expected[key]))
@@ -313,8 +306,7 @@ class LearningPolicy(policy.CPGPolicy):
       if got.shape != value.shape:
         raise ValueError(f"{path!r}: {key!r} has shape {got.shape}, expected "
                          f"{value.shape}.")
-      if (got.dtype.kind == "f" and key not in self._NAN_STATE_KEYS
-          and not np.all(np.isfinite(got))):
+      if got.dtype.kind == "f" and not np.all(np.isfinite(got)):
         raise ValueError(f"{path!r}: {key!r} holds non-finite values.")
     self.w[:] = state["w"]
     self.burst.bl, self.burst.s = float(state["bl"]), float(state["s"])
@@ -327,9 +319,23 @@ class LearningPolicy(policy.CPGPolicy):
     self.attention.load_state_dict(state)
     self.stm.load_state_dict(state)
     self.cpg.load_state_dict(state)
-    self._load_extra(state, path)
 
-  def _load_extra(self, state, path):
-    """A subclass's own state, from a checked `state` (read from `path`)."""
-    del state, path
+
+def read_state(path):
+  """The arrays of a controller state saved as `.npz` at `path`, by name.
+
+  Raises:
+    FileNotFoundError: no file at `path`.
+    ValueError: not a readable `.npz` archive.
+  """
+  if not os.path.exists(path):
+    raise FileNotFoundError(f"No saved learner state at {path!r}.")
+  if not zipfile.is_zipfile(path):
+    raise ValueError(f"{path!r} is not a learner state: not an .npz archive (a state "
+                     "is written by a controller's save).")
+  try:
+    with np.load(path, allow_pickle=False) as data:
+      return {k: data[k] for k in data.files}
+  except (OSError, ValueError, zipfile.BadZipFile, EOFError) as e:
+    raise ValueError(f"{path!r} is not a readable .npz learner state: {e}") from e
 

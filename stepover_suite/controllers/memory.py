@@ -13,9 +13,7 @@ The IR array cannot see under the trunk, so the trailing legs step over from a m
   carries it. Sightings fade after `lifetime` s: seeing alone makes no lasting memory.
 - `BarMemory`: each remembered bar's near face in that odometric frame. A bar enters
   it when the right fore leg's reflex swing begins: at the sightings ahead of the
-  standing right fore toe, or, with none, `reflex_gap` ahead of it. Each leg's
-  estimate of its gap to it carries a bias b_i that the leg learns from its own
-  touches.
+  standing right fore toe, or, with none, `reflex_gap` ahead of it.
 """
 
 import numba
@@ -230,7 +228,6 @@ class BarMemory:
   Attributes:
     bars: remembered near faces, m, in the order met.
     next_bar: per leg, the index of the first bar it has not yet crossed.
-    bias: per leg, the learned correction b_i added to its gap estimates, m.
   """
 
   MAX_BARS = 32
@@ -238,14 +235,9 @@ class BarMemory:
   def __init__(self):
     self.bars = []
     self.next_bar = np.zeros(NUM_LEGS, int)
-    self.bias = np.zeros(NUM_LEGS)
-
-  def reset_learning(self):
-    self.bias[:] = 0.0
-    self.forget()
 
   def forget(self):
-    """A new trial: no bar remembered (the learned biases stay)."""
+    """A new trial: no bar remembered."""
     self.bars = []
     self.next_bar[:] = 0
 
@@ -259,7 +251,7 @@ class BarMemory:
     k = self.next_bar[leg]
     if k >= len(self.bars):
       return None
-    return self.bars[k] - toe + self.bias[leg]
+    return self.bars[k] - toe
 
   def pending(self, leg):
     """Whether a remembered bar lies ahead of leg `leg` (not yet crossed)."""
@@ -280,11 +272,9 @@ class BarMemory:
   def state_dict(self):
     bars = np.full(self.MAX_BARS, np.nan)
     bars[:len(self.bars)] = self.bars
-    return {"memory_bars": bars, "memory_next": self.next_bar.astype(float),
-            "memory_bias": self.bias.copy()}
+    return {"memory_bars": bars, "memory_next": self.next_bar.astype(float)}
 
   def load_state_dict(self, state):
     bars = np.asarray(state["memory_bars"], dtype=float)
     self.bars = [float(b) for b in bars[np.isfinite(bars)]]
     self.next_bar[:] = np.asarray(state["memory_next"]).astype(int)
-    self.bias[:] = state["memory_bias"]

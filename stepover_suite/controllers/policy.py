@@ -65,6 +65,10 @@ class CPGPolicy:
     self.last_events = 0
     self._strides = []
 
+  def held_action(self):
+    """The last joint targets again (rad): standing still, the CPG not stepped."""
+    return self._action.copy()
+
   def _follow_gait(self, observation):
     gait_obs = observation[names.OBS_GAIT]
     if self._gait_obs is None or gait_obs.tobytes() != self._gait_obs:

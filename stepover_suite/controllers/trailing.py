@@ -1,0 +1,462 @@
+"""The trailing legs' part of the four-leg controller: a memory of the bar and a step
+planner (docs/model.md, "Four legs"; docs/decisions.md, "Memory of the bar").
+
+- When RF's reflex swing begins (`commit_bar`), the bar enters the memory
+  (`memory.BarMemory`): where the IR beams last saw it (`memory.Sightings`), or with
+  no sighting `reflex_gap` ahead of the standing right fore toe, in the odometric
+  frame of `memory.Odometry` (hip and knee readings).
+- From then on each trailing leg (LF, LH, RH) estimates its gap to the bar at each
+  stance's first loaded step, from its toe's place in that frame, and chooses its next
+  swing: a high one if the gap lies in its window (`CrossingParams.windows`;
+  `CPG.arm_swing` with the μ and knee flexion of its kind, a fore leg's hip then
+  held until the paw is placed, a hind leg's running on), else the ordinary, short or
+  long step (μ `short_mu` or `long_mu`, ordinary knee) whose landing leaves the
+  largest margin in the window within `plan_depth` steps, from its own measured step
+  travels (docs/decisions.md, "The trailing legs' windows and steps"). After its high
+  swing, or with the bar estimated `behind` its toe, the leg has crossed.
+- δ_i from each trailing leg's own touches (at most one per bar) is recorded: a
+  fore-side touch in an ordinary, short or long swing, or in the rising half of its
+  high swing (the hip behind its centre), −1 (the bar was nearer than it thought); a
+  fore-side touch in the falling half, a back touch, a sole touch before the swing's
+  end, or a fore or back touch within the learner's `settle_window` after it, +1
+  (farther). Nothing is learned from it (docs/decisions.md, "The trailing legs'
+  learning signal").
+
+State: `state_dict()` / `load_state_dict()`: the odometry, the memory, the sightings,
+the step travels and each leg's planning state, as named arrays (saved as `.npz` by
+the controller).
+"""
+
+import dataclasses
+import enum
+import json
+import math
+
+import numpy as np
+
+from stepover_suite.common import calibration
+from stepover_suite.common import constants as names
+from stepover_suite.common import records
+from stepover_suite.common import timing
+from stepover_suite.controllers import cpg as cpg_lib
+from stepover_suite.controllers import memory as memory_lib
+
+_RF = names.RIGHT_FORE_INDEX
+# The observations read at every step (module constants: one lookup each).
+_HIPS, _KNEES = names.OBS_HIP_ANGLES, names.OBS_KNEE_ANGLES
+_SOLE, _FORE_TOUCH, _BACK_TOUCH, _IR = (names.OBS_SOLE_TOUCH, names.OBS_PAW_FORE_TOUCH,
+                                        names.OBS_PAW_BACK_TOUCH, names.OBS_IR_RANGES)
+TRAILING = tuple(names.LEGS.index(n) for n in ("LF", "LH", "RH"))
+_FORE = {names.LEGS.index(n) for n in names.FORE_LEGS}
+_NUM_LEGS = cpg_lib.NUM_LEGS
+# Per-leg planning state saved by `state_dict` (key: dtype kind).
+_LEG_STATE = {"swing": int, "decided": bool, "measured": bool, "leg_delta": int,
+              "leg_lifted": bool, "placed_at": float, "est_gap": float,
+              "lift_x": float, "pending": bool}
+_NAN_KEYS = ("trailing_placed_at", "trailing_est_gap", "trailing_lift_x", "memory_bars",
+             "sightings", "sightings_last")
+
+
+def _default_reflex_gap():
+  low, high = calibration.reflex_clean_window(timing.DEFAULT_PHYSICS_TIMESTEP)
+  return round(0.5 * (low + high), 5)
+
+
+class Swing(enum.IntEnum):
+  """What a trailing leg's next swing is, as decided in its stance."""
+  ORDINARY = 0
+  HIGH = 1
+  SHORT = 2
+  LONG = 3
+
+
+# Plain ints for the per-step path (an enum member lookup costs a function call).
+_ORDINARY, _HIGH, _SHORT, _LONG = (int(Swing.ORDINARY), int(Swing.HIGH),
+                                    int(Swing.SHORT), int(Swing.LONG))
+# The steps the planner chooses from: (CrossingParams field of its prior travel, of its
+# hip μ; None: the CPG's own).
+_STEPS = {_ORDINARY: ("ordinary_travel", None), _SHORT: ("short_travel", "short_mu"),
+          _LONG: ("long_travel", "long_mu")}
+
+
+@dataclasses.dataclass(frozen=True)
+class CrossingParams:
+  """Parameters of the trailing legs (docs/decisions.md, "Memory of the bar").
+
+  Attributes:
+    fore_mu, fore_knee: LF's high swing: hip μ, deg², knee flexion in units of θ_sw.
+    hind_mu, hind_knee: the hind legs' high swing.
+    fore_hold, hind_hold: after the high swing the hip is held until the paw is
+      placed (else it runs on at once).
+    windows: per leg (LF, RF, LH, RH; RF's is unused, its step-over is the reflex),
+      the (low, high) gaps from which its high swing is clean in a crossing, m
+      (docs/decisions.md, "The trailing legs' windows and steps").
+    short_mu, long_mu: hip μ of a short and of a long swing (ordinary knee), deg².
+    ordinary_travel, short_travel, long_travel: how far an ordinary, a short and a
+      long swing with a bar ahead carry the toe before the leg has measured its own
+      (odometry), m.
+    step_rate: in a short or long swing the hip's oscillator relaxes towards its μ
+      at this multiple of the CPG's α.
+    plan_depth: steps looked ahead by the planner.
+    plan_hysteresis: a step is preferred to the high swing now only if it leaves
+      this much more margin, m.
+    travel_rate: weight of a new swing in the running mean of the leg's travels.
+    sight_behind, sight_ahead: when RF's reflex begins, the bar is looked for among
+      the sightings from this far behind to this far ahead of RF's toe, m.
+    reflex_gap: with no sighting there, the bar's near face is taken to be this far
+      ahead of RF's toe, m (the centre of the reflex's clean window).
+    behind: a bar estimated this far behind the toe is taken as crossed without a
+      high swing, m (paw 2 cm, plus the estimate's error).
+
+  The touch threshold and the settle window after a high swing are the learner's
+  (`LearningParams.touch_threshold`, `settle_window`).
+  """
+  fore_mu: float = 625.0
+  fore_knee: float = 3.0
+  hind_mu: float = 625.0
+  hind_knee: float = 3.0
+  fore_hold: bool = True
+  hind_hold: bool = False
+  windows: tuple = ((0.012, 0.04), (0.0, 0.0), (0.02, 0.06), (0.025, 0.10))
+  short_mu: float = 1.0
+  long_mu: float = 400.0
+  ordinary_travel: float = 0.085
+  short_travel: float = 0.07
+  long_travel: float = 0.105
+  step_rate: float = 1.0
+  plan_depth: int = 3
+  plan_hysteresis: float = 0.003
+  travel_rate: float = 0.3
+  sight_behind: float = 0.02
+  sight_ahead: float = 0.12
+  reflex_gap: float = dataclasses.field(default_factory=_default_reflex_gap)
+  behind: float = 0.05
+
+  def __post_init__(self):
+    for f in dataclasses.fields(self):
+      value = getattr(self, f.name)
+      if f.name in ("fore_hold", "hind_hold"):
+        if not isinstance(value, bool):
+          raise ValueError(f"CrossingParams.{f.name} must be True or False, got "
+                           f"{value!r}.")
+        continue
+      if f.name == "windows":
+        try:
+          windows = tuple((float(lo), float(hi)) for lo, hi in value)
+        except (TypeError, ValueError):
+          windows = ()
+        if len(windows) != 4 or not all(0 <= lo < hi < 0.2 for k, (lo, hi) in
+                                        enumerate(windows) if k != _RF):
+          raise ValueError(f"CrossingParams.windows must be 4 (low, high) pairs in m, "
+                           f"LF RF LH RH, with 0 <= low < high < 0.2 (RF's unused), "
+                           f"got {value!r}.")
+        object.__setattr__(self, f.name, windows)
+        continue
+      if isinstance(value, bool) or not (isinstance(value, (int, float))
+                                         and math.isfinite(value) and value >= 0):
+        raise ValueError(f"CrossingParams.{f.name} must be a number >= 0, got "
+                         f"{value!r}.")
+    if self.step_rate <= 0:
+      raise ValueError(f"CrossingParams.step_rate must be > 0, got {self.step_rate!r}.")
+    for name in ("fore_mu", "hind_mu", "short_mu", "long_mu"):
+      if getattr(self, name) <= 0:
+        raise ValueError(f"CrossingParams.{name} must be > 0 deg², got "
+                         f"{getattr(self, name)!r}.")
+    if not self.short_travel < self.ordinary_travel < self.long_travel:
+      raise ValueError("CrossingParams' travels must be short_travel < ordinary_travel "
+                       f"< long_travel, got {self.short_travel!r}, "
+                       f"{self.ordinary_travel!r}, {self.long_travel!r}.")
+    if int(self.plan_depth) != self.plan_depth or self.plan_depth < 1:
+      raise ValueError(f"CrossingParams.plan_depth must be an integer >= 1, got "
+                       f"{self.plan_depth!r}.")
+
+
+def _plan_value(gap, low, high, travels, depth):
+  """The best margin (m) inside [low, high] reachable from a stance at `gap` within
+  `depth` more steps (negative: the nearest miss)."""
+  value = min(gap - low, high - gap)
+  if depth <= 0 or gap <= high:
+    return value
+  for travel in travels.values():
+    value = max(value, _plan_value(gap - travel, low, high, travels, depth - 1))
+  return value
+
+
+class TrailingLegs:
+  """The memory-guided steps of the trailing legs, for a CPG it is given.
+
+  Args:
+    params: `CrossingParams`.
+    touch_threshold: a touch reading above this is a touch, N (the learner's).
+    settle_window: after a high swing's placing, touches count for this long, s.
+    control_timestep: s.
+  """
+
+  def __init__(self, params=None, touch_threshold=0.05, settle_window=0.2,
+               control_timestep=timing.DEFAULT_CONTROL_TIMESTEP):
+    self.params = params or CrossingParams()
+    self._th = float(touch_threshold)
+    self._settle = float(settle_window)
+    self._dt = float(control_timestep)
+    self.odometry = memory_lib.Odometry(touch_threshold=touch_threshold)
+    self.memory = memory_lib.BarMemory()
+    self.sightings = memory_lib.Sightings()
+    self.window = np.array(self.params.windows, dtype=float)   # (LF RF LH RH) × (lo, hi)
+    self._holds = [self.params.fore_hold if leg in _FORE else self.params.hind_hold
+                   for leg in range(_NUM_LEGS)]
+    self.reset_learning()
+
+  def reset_learning(self):
+    """Forgets the measured step travels (priors again); a new trial."""
+    prm = self.params
+    self._travel = {kind: np.full(_NUM_LEGS, getattr(prm, travel))
+                    for kind, (travel, _) in _STEPS.items()}
+    self.begin_trial()
+
+  def begin_trial(self):
+    n = _NUM_LEGS
+    self.odometry.reset()
+    self.memory.forget()
+    self.sightings.reset()
+    self._swing = np.zeros(n, int)          # Swing decided for the next swing
+    self._decided = np.zeros(n, bool)       # decided in this stance
+    self._measured = np.zeros(n, bool)      # its toe measured in this stance
+    self._leg_delta = np.zeros(n, int)      # δ_i at the bar being crossed
+    self._leg_lifted = np.zeros(n, bool)
+    self._placed_at = np.full(n, np.nan)    # odometric time of the high swing's placing
+    self._time = 0.0
+    self._leg_rows = []                      # per bar crossed by a trailing leg
+    self._est_gap = np.full(n, np.nan)
+    self._sighted = False
+    self._lift_x = np.full(n, np.nan)        # odometric toe x at the last decision
+    self._pending = np.zeros(n, bool)        # a bar was ahead of the leg there
+    self._due = False                        # memory.any_pending(TRAILING), kept
+
+  # -- Per step ----------------------------------------------------------------------
+
+  def sense(self, obs, moving):
+    """The odometry and the sightings from this step's readings (`moving`: the robot
+    walks; standing still, the sightings are not updated)."""
+    memory_lib.sense(self.odometry, self.sightings, obs[_HIPS], obs[_KNEES], obs[_SOLE],
+                     obs[_IR], self._time, moving)
+
+  def step(self, obs, cpg, reflex_started):
+    """One walking control step after the CPG's: `reflex_started`, RF's reflex swing
+    began in it (the bar ahead is committed); then the trailing legs' swings."""
+    self._time += self._dt
+    if reflex_started:
+      self.commit_bar()
+    if self._due:   # a remembered bar ahead of a trailing leg
+      self._trailing(obs, cpg)
+
+  def commit_bar(self):
+    """RF's reflex swing begins: the bar ahead enters the memory."""
+    toe = self.odometry.toe_world(_RF)
+    prm = self.params
+    seen = self.sightings.bar_between(toe - prm.sight_behind, toe + prm.sight_ahead)
+    self._sighted = seen is not None
+    self.memory.remember(seen if seen is not None else toe + prm.reflex_gap)
+    self.memory.crossed(_RF)
+    self._due = self.memory.any_pending(TRAILING)
+
+  def _trailing(self, obs, cpg):
+    """The trailing legs' step while `_due` (a remembered bar ahead of one of them)."""
+    memory = self.memory
+    # Plain floats and lists: a few reads per leg (the per-step path).
+    sole, fore, back = (obs[_SOLE].tolist(), obs[_FORE_TOUCH].tolist(),
+                        obs[_BACK_TOUCH].tolist())
+    th = self._th
+    states, z = cpg.swing_states(), cpg.z.tolist()
+    x, toes = self.odometry.x, self.odometry.toe.tolist()
+    swing, placed_at, holds = self._swing, self._placed_at, self._holds
+    n_bars, next_bar = len(memory.bars), memory.next_bar
+    for leg in TRAILING:
+      state = states[leg]
+      if next_bar[leg] < n_bars:   # a bar ahead of it
+        self._observe_leg(leg, state, z[leg], sole[leg], fore[leg], back[leg], cpg)
+      if (state == cpg_lib.SWING_LANDING and (sole[leg] > th or not holds[leg])) or (
+          state == cpg_lib.SWING_DONE):   # placed, or the hold ran out
+        cpg.clear_swing(leg)
+        if swing[leg] == _HIGH:
+          placed_at[leg] = self._time
+        state = cpg_lib.SWING_IDLE
+      if swing[leg] == _HIGH and math.isfinite(placed_at[leg]) and (
+          self._time - placed_at[leg] > self._settle):
+        self._end_crossing(leg)
+      # Standing: the CPG in stance and the paw loaded (its toe fixed on the floor).
+      if not z[leg] < 0.0:
+        self._decided[leg] = self._measured[leg] = False
+        continue
+      if sole[leg] <= th:
+        continue
+      toe = x + toes[leg]   # odometry.toe_world(leg)
+      if not self._measured[leg]:
+        # The stance's first loaded step: the same posture every stance, so that the
+        # toe's odometric place is comparable between stances.
+        self._measured[leg] = True
+        self._measure_travel(leg, toe)
+      if self._decided[leg] or state != cpg_lib.SWING_IDLE or swing[leg] == _HIGH:
+        continue
+      gap = self.memory.gap(leg, toe)
+      if gap is None:
+        continue
+      self._decided[leg] = True
+      self._swing[leg] = self._decide(leg, gap, cpg)
+
+  def _decide(self, leg, gap, cpg):
+    """The next swing from an estimated gap (m): high now, or the step (ordinary,
+    short or long) whose landing leaves the most margin inside the high swing's
+    window."""
+    prm = self.params
+    if gap < -prm.behind:   # the bar well behind the paw's heel: it is past
+      self.memory.crossed(leg)
+      self._due = self.memory.any_pending(TRAILING)
+      return _ORDINARY
+    low, high = self.window[leg]
+    travels = {kind: t[leg] for kind, t in self._travel.items()}
+    now = min(gap - low, high - gap)
+    best, value = _HIGH, now
+    for kind, travel in travels.items():
+      v = _plan_value(gap - travel, low, high, travels, prm.plan_depth - 1)
+      if v > value + prm.plan_hysteresis:
+        best, value = kind, v
+    if best == _HIGH:
+      return self._arm_high(leg, gap, cpg)
+    mu = _STEPS[best][1]
+    if mu is not None:
+      cpg.arm_swing(leg, getattr(prm, mu), 1.0, rate=prm.step_rate)
+    return best
+
+  def _arm_high(self, leg, gap, cpg):
+    prm = self.params
+    fore = leg in _FORE
+    self._est_gap[leg] = gap
+    cpg.arm_swing(leg, prm.fore_mu if fore else prm.hind_mu,
+                  prm.fore_knee if fore else prm.hind_knee)
+    self._leg_lifted[leg] = False
+    self._placed_at[leg] = np.nan
+    return _HIGH
+
+  def _measure_travel(self, leg, toe):
+    """The step from the last decision point to this one (odometry), averaged per
+    leg and kind of the swing between (not HIGH), over the swings made with a bar
+    ahead (after the fore legs stepped over, the trunk moves on faster)."""
+    last = self._lift_x[leg]
+    kind = int(self._swing[leg])   # decided at the last stance: the swing just made
+    prm = self.params
+    pending = self._pending[leg]
+    self._pending[leg] = self.memory.pending(leg)
+    if pending and math.isfinite(last) and kind in _STEPS:
+      prior = getattr(prm, _STEPS[kind][0])
+      # One swing's step, not two (a stance missed) nor a slip: within half the prior.
+      if abs(toe - last - prior) < 0.5 * prior:
+        self._travel[kind][leg] += prm.travel_rate * (toe - last
+                                                      - self._travel[kind][leg])
+    self._lift_x[leg] = toe
+    if self._swing[leg] != _HIGH:
+      self._swing[leg] = _ORDINARY   # until this stance decides otherwise
+
+  def _observe_leg(self, leg, state, z, sole, fore, back, cpg):
+    """δ_i from leg `leg`'s touches while a bar is ahead of it (one per bar); `z`: its
+    oscillator's z (> 0: swinging)."""
+    th = self._th
+    if self._leg_delta[leg]:
+      return
+    swinging = z > 0.0 or state == cpg_lib.SWING_LANDING
+    if not swinging:
+      self._leg_lifted[leg] = False
+    elif not self._leg_lifted[leg]:   # in the air once all its touches read 0
+      self._leg_lifted[leg] = sole <= th and fore <= th and back <= th
+    elif self._swing[leg] != _HIGH:
+      if fore > th:
+        self._leg_delta[leg] = -1   # an ordinary, short or long swing ran into it
+    elif fore > th:
+      # Rising (the hip behind its centre, efference copy): it started too close;
+      # coming down: too far.
+      self._leg_delta[leg] = -1 if cpg.u[leg] < 0.0 else +1
+    elif back > th or (sole > th and state == cpg_lib.SWING_ACTIVE):
+      self._leg_delta[leg] = +1   # its back, or its sole before the swing's end: on it
+    if (self._swing[leg] == _HIGH and math.isfinite(self._placed_at[leg])
+        and not swinging and (fore > th or back > th)):
+      self._leg_delta[leg] = +1
+
+  def _leg_row(self, leg):
+    return {"bar": int(self.memory.next_bar[leg]), "leg": names.LEGS[leg],
+            **records.ControllerLegRecord(
+                delta=int(self._leg_delta[leg]),
+                memory_gap_m=float(self._est_gap[leg]),
+                bias_m=0.0,
+                window_low_m=float(self.window[leg, 0]),
+                window_high_m=float(self.window[leg, 1])).as_row()}
+
+  def _end_crossing(self, leg):
+    self._leg_rows.append(self._leg_row(leg))
+    self.memory.crossed(leg)
+    self._due = self.memory.any_pending(TRAILING)
+    self._swing[leg] = _ORDINARY
+    self._placed_at[leg] = np.nan
+    self._leg_delta[leg] = 0
+
+  # -- Records -----------------------------------------------------------------------
+
+  def leg_records(self):
+    """Per trailing leg and bar it stepped over high in this trial: bar, leg and the
+    `records.ControllerLegRecord` fields."""
+    rows = [dict(r) for r in self._leg_rows]
+    for leg in TRAILING:   # a high swing still in its settle window at the trial's end
+      if self._swing[leg] == _HIGH and math.isfinite(self._placed_at[leg]):
+        rows.append(self._leg_row(leg))
+    return rows
+
+  # -- State -------------------------------------------------------------------------
+
+  def state_dict(self):
+    """The part's whole state as named arrays."""
+    state = {"trailing_params_json": np.array(json.dumps(
+        dataclasses.asdict(self.params), sort_keys=True))}
+    state.update(self.odometry.state_dict())
+    state.update(self.memory.state_dict())
+    state.update(self.sightings.state_dict())
+    for name in _LEG_STATE:
+      state[f"trailing_{name}"] = getattr(self, f"_{name}").astype(float)
+    state["trailing_time"] = np.array(self._time)
+    state["trailing_travel"] = np.stack([self._travel[_ORDINARY], self._travel[_SHORT],
+                                         self._travel[_LONG]])
+    return state
+
+  def load_state_dict(self, state, source="state"):
+    """Restores `state_dict()`.
+
+    Raises:
+      ValueError: a key missing, saved with other `CrossingParams`, or a value of
+        another shape or non-finite (`source` names it).
+    """
+    expected = self.state_dict()
+    missing = sorted(set(expected) - set(state))
+    if missing:
+      raise ValueError(f"{source!r} is not a four-leg controller state: missing "
+                       f"{missing}.")
+    saved = json.loads(str(state["trailing_params_json"]))
+    ours = json.loads(str(expected["trailing_params_json"]))
+    differ = sorted(k for k in set(saved) | set(ours) if saved.get(k) != ours.get(k))
+    if differ:
+      raise ValueError(f"{source!r} was saved with other CrossingParams: {differ}.")
+    for key, value in expected.items():
+      got = np.asarray(state[key])
+      if key != "trailing_params_json" and got.shape != value.shape:
+        raise ValueError(f"{source!r}: {key!r} has shape {got.shape}, expected "
+                         f"{value.shape}.")
+      if got.dtype.kind == "f" and key not in _NAN_KEYS and not np.all(np.isfinite(got)):
+        raise ValueError(f"{source!r}: {key!r} holds non-finite values.")
+    self.odometry.load_state_dict(state)
+    self.memory.load_state_dict(state)
+    self.sightings.load_state_dict(state)
+    for name, kind in _LEG_STATE.items():
+      value = np.asarray(state[f"trailing_{name}"], dtype=float)
+      getattr(self, f"_{name}")[:] = value > 0.5 if kind is bool else (
+          value.astype(int) if kind is int else value)
+    self._time = float(state["trailing_time"])
+    travel = np.asarray(state["trailing_travel"], dtype=float)
+    for row, kind in enumerate((_ORDINARY, _SHORT, _LONG)):
+      self._travel[kind][:] = travel[row]
+    self._due = self.memory.any_pending(TRAILING)

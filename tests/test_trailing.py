@@ -1,0 +1,74 @@
+"""The trailing legs' planner: its look-ahead, its measured travels, its parameters,
+and its state."""
+
+import numpy as np
+import pytest
+
+from stepover_suite.common import constants as names
+from stepover_suite.controllers import trailing
+
+
+def test_the_planner_prefers_a_step_that_lands_inside_the_window():
+  travels = {trailing.Swing.ORDINARY: 0.072, trailing.Swing.SHORT: 0.056}
+  # From 7 cm a high swing misses the 1-6.5 cm window; a short step lands at 1.4 cm,
+  # an ordinary one at -0.2 cm; two steps ahead nothing better.
+  assert trailing._plan_value(0.07, 0.01, 0.065, travels, 1) == pytest.approx(0.004)
+  assert trailing._plan_value(0.07, 0.01, 0.065, travels, 0) == pytest.approx(-0.005)
+  # From 11 cm: ordinary to 3.8 cm (the window's centre) is best.
+  assert trailing._plan_value(0.11, 0.01, 0.065, travels, 1) == pytest.approx(0.027)
+
+
+def test_a_long_step_reaches_a_window_that_ordinary_and_short_steps_miss():
+  # The right hind leg's travels after the fore legs' step-over, measured on tuning
+  # seeds (ordinary 9.5 cm, short 7.7 cm), and its window in the estimate.
+  two = {trailing.Swing.ORDINARY: 0.095, trailing.Swing.SHORT: 0.077}
+  three = {**two, trailing.Swing.LONG: 0.115}
+  # From 18.5 cm: ordinary to 9 cm and short to 10.8 cm both miss 2.5-8.5 cm; two short
+  # steps reach 3.1 cm (0.6 cm inside); a long step lands at 7 cm (1.5 cm inside).
+  assert trailing._plan_value(0.185, 0.025, 0.085, two, 2) == pytest.approx(0.006)
+  assert trailing._plan_value(0.185, 0.025, 0.085, three, 2) == pytest.approx(0.015)
+
+
+def test_a_steps_travel_is_credited_to_the_kind_of_that_step():
+  ctrl = trailing.TrailingLegs()
+  rh = names.LEGS.index("RH")
+  ctrl.memory.remember(1.0)   # a bar far ahead
+  prm = ctrl.params
+  ctrl._measure_travel(rh, 0.0)            # a stance: decides a short step next
+  ctrl._swing[rh] = trailing.Swing.SHORT
+  ctrl._measure_travel(rh, 0.06)           # the next stance, 6 cm on
+  rate = prm.travel_rate
+  assert ctrl._travel[trailing.Swing.SHORT][rh] == pytest.approx(
+      prm.short_travel + rate * (0.06 - prm.short_travel))
+  assert ctrl._travel[trailing.Swing.ORDINARY][rh] == prm.ordinary_travel
+  ctrl._measure_travel(rh, 0.15)           # an ordinary step of 9 cm
+  assert ctrl._travel[trailing.Swing.ORDINARY][rh] == pytest.approx(
+      prm.ordinary_travel + rate * (0.09 - prm.ordinary_travel))
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"windows": ((0.05, 0.01),) * 4}, "windows"),
+    ({"windows": ((0.01, 0.05),) * 3}, "windows"),
+    ({"short_mu": 0.0}, "short_mu"),
+    ({"hind_hold": 1}, "hind_hold"),
+    ({"short_travel": 0.09}, "short_travel"),
+    ({"long_travel": 0.08}, "long_travel"),
+    ({"long_mu": -1.0}, "long_mu"),
+])
+def test_bad_crossing_params_are_refused(kwargs, match):
+  with pytest.raises(ValueError, match=match):
+    trailing.CrossingParams(**kwargs)
+
+
+def test_the_state_round_trips_and_refuses_a_missing_key():
+  ctrl = trailing.TrailingLegs()
+  ctrl.memory.remember(0.3)
+  ctrl._measure_travel(2, 0.1)   # pylint: disable=protected-access
+  state = ctrl.state_dict()
+  other = trailing.TrailingLegs()
+  other.load_state_dict(state)
+  for key, value in other.state_dict().items():
+    np.testing.assert_array_equal(value, state[key])
+  del state["trailing_swing"]
+  with pytest.raises(ValueError, match="missing \\['trailing_swing'\\]"):
+    other.load_state_dict(state)
