@@ -1,4 +1,4 @@
-"""Trials per second of batch runs with 1 and with 2 workers (issue "batch runs").
+"""Trials per second of batch runs with 1 and with 2 workers (its target below).
 
 Runs the same small batch (`--task`, `--repeats` repeats of `--trials` trials each)
 with `--workers=1` and `--workers=2` (process executor) into temporary directories and

@@ -1,4 +1,4 @@
-"""Cost of one control step of the learning controller (issue "learning controller").
+"""Cost of one control step of the learning controller (docs/decisions.md, "The per-step path").
 
 Walks the `walk` task with the `learning` controller (after a 2 m warm-up that trains
 the forward model) and times every `ctrl.step(timestep)` and every `env.step(action)`

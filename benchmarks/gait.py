@@ -1,10 +1,10 @@
-"""Gait table of the walking quadruped (issue "walking quadruped").
+"""Gait table of the walking quadruped (targets below).
 
 For μ = 16, 36, 64, 100, 144 at the default gait and for the `fast` and `slow` gaits at
 μ = 100, walks 2 m on the `walk` task with the `cpg` controller (one walk per seed) and
 prints the figures of `stepover_suite.studies.gait_report.measure`: stride length, speed,
 lateral drift and final yaw over the 2 m, falls, swing and stance durations and duty
-factor, and each leg's swing-onset lag behind LF. Then it checks the issue's targets
+factor, and each leg's swing-onset lag behind LF. Then it checks its targets
 (PASS/FAIL each; drift and falls over every seed).
 
   python benchmarks/gait.py                         # 4 ms physics (the suite's default)
@@ -39,7 +39,7 @@ CONFIGS = (("default", 16.0), ("default", 36.0), ("default", 64.0), ("default", 
 TARGET_LAGS = np.array([0.0, 0.5, 0.75, 0.25])
 
 def check(rows):
-  """Prints each target of the issue with PASS/FAIL; returns the number failed."""
+  """Prints each target with PASS/FAIL; returns the number failed."""
   by = {(r["gait"], r["mu"]): r for r in rows}
   default = [by[("default", m)]["stride_cm"] for m in (16.0, 36.0, 64.0, 100.0, 144.0)]
   checks = [

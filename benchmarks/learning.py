@@ -1,4 +1,4 @@
-"""Does the robot learn to step over? (issue "experiments").
+"""Does the robot learn to step over? (the learning curves over seeds).
 
 Runs, over `--seeds` seeds, with the `learning` controller and (for contrast) the `cpg`
 controller on the same seeds:

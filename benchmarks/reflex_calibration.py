@@ -1,4 +1,4 @@
-"""Calibration sweep of the step-over reflex (issue "experiments").
+"""Calibration sweep of the step-over reflex (outcome and δ against the gap).
 
 Sweeps where the right fore paw stands when the cue comes, i.e. the gap between toe and
 obstacle at the reflex swing, across a whole stride in `--step` steps (≤ 5 mm), by

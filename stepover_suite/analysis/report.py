@@ -15,6 +15,7 @@ from stepover_suite.common import calibration
 from stepover_suite.common import metrics
 from stepover_suite.analysis import figures
 from stepover_suite.analysis import tables
+from stepover_suite.analysis import targets as targets_lib
 
 
 # -- Figures --------------------------------------------------------------------------
@@ -147,6 +148,10 @@ def _header(output_dir):
   return lines
 
 
+_CHANGES = targets_lib.CHANGES
+_CLAIMS = targets_lib.PAPER_CLAIMS
+
+
 def _baseline(output_dir, task, fn, fmt=".0%"):
   t = tables.read(os.path.join(output_dir, tables.BASELINE_DIR), task)
   if t is None:
@@ -164,7 +169,7 @@ def _paper_rows(output_dir):
     failed = tables.failed_before_clean(single)
     after = tables.ci(tables.clean_after_first(single), ".0%")
     rows.append((
-        "Fig. 5", "learns after 2–3 failed trials",
+        "Fig. 5", _CLAIMS["single_ap"],
         f"failed before the first clean trial: {tables.ci(failed)} (median "
         f"{np.nanmedian(failed):g}); clean after it: {after}; {len(set(sequences))} "
         f"distinct δ sequences in {len(sequences)} repeats", f"clean {base('single_ap')}"))
@@ -172,17 +177,16 @@ def _paper_rows(output_dir):
     minus = obstacle.groupby("repeat")["delta"].apply(lambda d: (d == -1).sum())
     plus = obstacle.groupby("repeat")["delta"].apply(lambda d: (d == 1).sum())
     rows.append(
-        ("Figs. 6–7", "three δ = −1 signals at psl 0.57",
+        ("Figs. 6–7", _CLAIMS["single_ap signals"],
          f"signals per repeat: −1: {tables.ci(minus)}, +1: {tables.ci(plus)}", "–"))
   traces = tables.read(output_dir, "single_ap", "traces")
   if traces is not None and len(traces):
     last = traces.groupby("repeat").tail(1)
-    rows.append(("Fig. 6", "w9,11 ≈ −0.1 after three signals; bl of order −1e-3",
+    rows.append(("Fig. 6", _CLAIMS["single_ap trace"],
                  f"traced cell's final w: {tables.ci(last['w'])}; min bl: "
                  f"{tables.ci(traces.groupby('repeat')['bl'].min(), '.1e')}", "–"))
-  for task, claim in (("paired_equivalent", "learning only in the first trials of a"),
-                      ("paired_disjoint", "3 signals each, none in the replay"),
-                      ("paired_interfering", "re-learning of a after b")):
+  for task in ("paired_equivalent", "paired_disjoint", "paired_interfering"):
+    claim = _CLAIMS[task]
     t = tables.read(output_dir, task)
     if t is None:
       continue
@@ -215,7 +219,7 @@ def _paper_rows(output_dir):
     base_cells = "–" if bt is None else "clean: " + "; ".join(
         f"{psl:g}: {np.mean(g['outcome'] == 'clean'):.0%}"
         for psl, g in tables.obstacle_trials(bt).groupby("psl"))
-    rows.append(("Fig. 10", "psl 0.1: 4 (+); 0.8, 0.9: one each, opposite; 0.85: none",
+    rows.append(("Fig. 10", _CLAIMS["psl_sweep"],
                  "; ".join(per), base_cells))
   for n in (6, 8, 10, 15, 20, 10000):
     t = tables.read(output_dir, f"random_psl_n{n}")
@@ -226,18 +230,12 @@ def _paper_rows(output_dir):
         for _, g in tables.obstacle_trials(t).groupby("repeat")
     ]
     rows.append((
-        f"Fig. 11 (N = {n})", "rise to a maximum, then a reduced oscillation",
+        f"Fig. 11 (N = {n})", _CLAIMS["random_psl"],
         f"first peak (trials ≤ 150) {tables.ci(tables.first_peak(t))}, final "
         f"{tables.ci(tables.final_count(t))} signals per {metrics.WINDOW} trials; last "
         f"{tables.BLOCK} trials clean {tables.ci(last, '.0%')}", f"clean {base(f'random_psl_n{n}')}"))
-  for task, key, claim in (("gait_change", "gait",
-                            "fast gait harder, slow easier; recovers after each change"),
-                           ("size_change", "obstacle_height_m",
-                            "0.5 cm easier, 1 cm harder; recovers after each change"),
-                           ("size_change_rising", "obstacle_height_m",
-                            "(not in the paper: 0.5, 0.85, 1 cm)"),
-                           ("size_change_falling", "obstacle_height_m",
-                            "(not in the paper: 1, 0.85, 0.5 cm)")):
+  for task, key in _CHANGES:
+    claim = _CLAIMS[task]
     t = tables.read(output_dir, task)
     if t is None:
       continue
@@ -250,14 +248,7 @@ def _paper_rows(output_dir):
   return rows
 
 
-# Fig. 12's experiments and what changes between their blocks.
-_CHANGES = (("gait_change", "gait"), ("size_change", "obstacle_height_m"),
-            ("size_change_rising", "obstacle_height_m"),
-            ("size_change_falling", "obstacle_height_m"))
-
-
-def _label(value):
-  return f"{value * 100:g} cm" if isinstance(value, (float, np.floating)) else str(value)
+_label = targets_lib.block_label
 
 
 def _block_rows(output_dir):
@@ -342,87 +333,9 @@ def _yes(ok):
 
 
 def _target_rows(output_dir):
-  """(target, measured, met) for each target of the reproduction the tables cover."""
-  rows = []
-  single = tables.read(output_dir, "single_ap")
-  if single is not None:
-    failed = tables.failed_before_clean(single)
-    after = tables.clean_after_first(single)
-    seqs = tables.delta_sequences(single)
-    median = float(np.nanmedian(failed)) if np.isfinite(failed).any() else np.nan
-    rows.append(("single_ap: median failed trials before the first clean one 2–3 (≥ 5 "
-                 "repeats)", f"{median:g} over {len(failed)} repeats",
-                 _yes(2 <= median <= 3 and len(failed) >= 5)))
-    rows.append(("single_ap: ≥ 80% clean after the first clean trial",
-                 tables.ci(after, ".0%"), _yes(np.nanmean(after) >= 0.8)))
-    rows.append(("single_ap: different δ sequences on different repeats",
-                 f"{len(set(seqs))} distinct in {len(seqs)}", _yes(len(set(seqs)) > 1)))
-  for task, target, test in (("paired_interfering",
-                              "re-learns a after b (a signal in a′) in ≥ 3 of 5 repeats",
-                              lambda b: ((b[:, 3] > 0).sum(),
-                                         (b[:, 3] > 0).sum() >= 3 * len(b) / 5)),
-                             ("paired_disjoint",
-                              "no signal in the replay in ≥ 4 of 5 repeats", lambda b:
-                              ((b[:, 3:].sum(axis=1) == 0).sum(),
-                               (b[:, 3:].sum(axis=1) == 0).sum() >= 4 * len(b) / 5)),
-                             ("paired_equivalent",
-                              "learns only in a (no signal in b, a′, b′)", lambda b:
-                              ((b[:, 1:].sum(axis=1) == 0).sum(),
-                               (b[:, 1:].sum(axis=1) == 0).all()))):
-    t = tables.read(output_dir, task)
-    if t is not None:
-      b = tables.block_signals(t)
-      count, ok = test(b)
-      rows.append((f"Fig. 8, {task}: {target}", f"{count} of {len(b)} repeats", _yes(ok)))
-  peaks = []
-  for n in (6, 8, 10, 15, 20, 10000):
-    t = tables.read(output_dir, f"random_psl_n{n}")
-    if t is not None:
-      peaks.append(np.mean(tables.first_peak(t)))
-  if peaks:
-    rows.append(("Fig. 11: the first peak ≤ 15 signals per 50 trials (every N)",
-                 f"{min(peaks):.1f}–{max(peaks):.1f}", _yes(max(peaks) <= 15)))
-  t6 = tables.read(output_dir, "random_psl_n6")
-  if t6 is not None:
-    final = float(np.mean(tables.final_count(t6)))
-    rows.append(("Fig. 11: N = 6 ends at ≤ 2 signals per 50 trials", f"{final:.1f}",
-                 _yes(final <= 2)))
-  gait = tables.read(output_dir, "gait_change")
-  if gait is not None:
-    blocks = dict(tables.change_blocks(gait, "gait"))
-    if "default" in blocks and "fast" in blocks:
-      default = np.mean(tables.block_rates(blocks["default"])["detections_all"])
-      fast = np.mean(tables.block_rates(blocks["fast"])["detections_first"])
-      rows.append(("Fig. 12a: within 50 trials of the change to fast, detections ≥ half "
-                   "of the default gait's", f"{fast:.1f} against {default:.1f} per trial",
-                   _yes(fast >= 0.5 * default)))
-  falls = []
-  for task, key in _CHANGES:
-    t = tables.read(output_dir, task)
-    if t is None:
-      continue
-    for value, block in tables.change_blocks(t, key):
-      r = tables.block_rates(block)
-      falls.append((f"{task} {_label(value)}", np.mean(r["signals_last"])
-                    < np.mean(r["signals_first"])))
-  if falls:
-    missed = [name for name, ok in falls if not ok]
-    rows.append(("Fig. 12: every block's last 50 trials have fewer signals than its "
-                 "first 50", f"{len(falls) - len(missed)} of {len(falls)} blocks" +
-                 (f" (not: {', '.join(missed)})" if missed else ""), _yes(not missed)))
-  for task in ("size_change", "size_change_rising", "size_change_falling"):
-    t = tables.read(output_dir, task)
-    if t is None:
-      continue
-    rate = {
-        h: np.mean(block["delta"] != 0)
-        for h, block in tables.change_blocks(t, "obstacle_height_m")
-    }
-    if len(rate) == 3:
-      r = [rate.get(h, np.nan) for h in (0.005, 0.0085, 0.01)]
-      rows.append((f"Fig. 12b ({task}): signal rates 0.5 < 0.85 < 1 cm",
-                   " < ".join(f"{v:.1%}" for v in r), _yes(r[0] < r[1] < r[2])))
-  return rows
+  """(target, measured, met) of each of `targets.TARGETS` the tables cover."""
+  return [(claim, measured, _yes(met))
+          for claim, measured, met in targets_lib.evaluate(output_dir)]
 
 
 def _table(header, rows):

@@ -7,7 +7,7 @@ depth (along the walking direction), width and place are each a number or a
 task's schedule may pass numbers instead. Placing, resizing or lowering a bar
 (`lower_obstacle`: sunk into the floor, out of reach of paws and beams) writes
 `body_pos`, `geom_size`, `geom_aabb`, `geom_rbound` and the collision masks of the
-compiled model: no recompilation (≈ 0.2 ms against ≈ 70 ms).
+compiled model: no recompilation.
 
 The paper's obstacle is 0.85 cm tall and 0.3 cm deep ("0.3 cm wide" in the paper: the
 depth along the walking direction, docs/decisions.md "The bar: 0.3 cm deep"); it is 8 cm

@@ -135,7 +135,7 @@ class Environment(composer.Environment):
       opt.disableflags = flags
     mujoco.mj_step(model, data, 1)
     # `physics.check_invalid_state()`, cheaper: MuJoCo's warning counters only grow,
-    # so a new warning shows as a larger total (a context manager costs ≈ 3 µs here).
+    # so a new warning shows as a larger total.
     total = int(warnings.sum())
     if total != self._warnings_total:
       self._warnings_total = total

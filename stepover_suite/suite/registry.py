@@ -52,7 +52,7 @@ def _environment(task, random, time_limit, environment_kwargs):
   kwargs.setdefault("time_limit", time_limit)
   kwargs.setdefault("strip_singleton_obs_buffer_dim", True)
   # The arena moves and resizes the obstacle in the compiled model; recompiling
-  # (composer's default) would cost ≈ 70 ms per episode and undo such changes.
+  # (composer's default) would undo such changes, at a cost per episode.
   kwargs.setdefault("recompile_mjcf_every_episode", False)
   # One mj_step per physics step (composer's legacy step adds an mj_step1 per step to
   # refresh position-dependent fields): observations then describe the state at the
@@ -253,9 +253,8 @@ for _order in ("rising", "falling"):
 
 COURSE_BARS = 5              # bars of `course`
 COURSE_SPACING = (0.6, 1.0)  # m between successive bars' near faces
-# s: 5 bars up to 1 m apart, at the slowest adapted stride (≈ 2.3 cm/s), in the limit
-# of a one-bar trial each; 120 s cut 83 of 150 courses short (docs/decisions.md,
-# "Four legs: results").
+# s: 5 bars up to 1 m apart at the slowest adapted stride (≈ 2.3 cm/s), in the limit
+# of a one-bar trial each (docs/decisions.md, "Four legs").
 _COURSE_TIME_LIMIT = 300.0
 
 
