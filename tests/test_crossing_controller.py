@@ -7,6 +7,7 @@ import pytest
 from stepover_suite.common import constants as names
 from stepover_suite import controllers
 from stepover_suite import suite
+from stepover_suite.controllers import params as params_lib
 from stepover_suite.controllers import trailing
 
 
@@ -114,6 +115,6 @@ def test_a_state_saved_with_other_crossing_params_is_refused(tmp_path):
   path = str(tmp_path / "crossing.npz")
   ctrl.save(path)
   other = controllers.make("crossing", env,
-                           crossing_params=trailing.CrossingParams(fore_mu=600.0))
+                           crossing_params=params_lib.CrossingParams(fore_mu=600.0))
   with pytest.raises(ValueError, match="other CrossingParams: \\[.fore_mu.\\]"):
     other.load(path)

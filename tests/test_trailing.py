@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from stepover_suite.common import constants as names
+from stepover_suite.controllers import params as params_lib
 from stepover_suite.controllers import trailing
 
 
@@ -57,7 +58,7 @@ def test_a_steps_travel_is_credited_to_the_kind_of_that_step():
 ])
 def test_bad_crossing_params_are_refused(kwargs, match):
   with pytest.raises(ValueError, match=match):
-    trailing.CrossingParams(**kwargs)
+    params_lib.CrossingParams(**kwargs)
 
 
 def test_the_state_round_trips_and_refuses_a_missing_key():

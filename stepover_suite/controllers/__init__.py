@@ -10,7 +10,7 @@
 from stepover_suite.controllers.cpg import CPG, CPGParams
 from stepover_suite.common.gaits import GAITS, Gait, get_gait
 from stepover_suite.controllers.crossing import CrossingPolicy
-from stepover_suite.controllers.trailing import CrossingParams
+from stepover_suite.controllers.params import CrossingParams
 from stepover_suite.controllers.learning import LearningPolicy
 from stepover_suite.controllers.params import LearningParams
 from stepover_suite.controllers.policy import CPGPolicy

@@ -35,6 +35,8 @@ one, which would otherwise shorten the last bin by ≈ 12%.
 
 The per-control-step work (`substeps` Euler steps, the events, the phase and the
 12-joint action) is one numba-compiled call (docs/decisions.md, "The per-step path").
+The module is longer than most: the kernel and the class share the layouts of the
+parameter and state vectors, which are written once, here.
 """
 
 import dataclasses

@@ -1,8 +1,15 @@
-"""Every parameter of the learning controller, in one frozen object."""
+"""Every parameter of the learning controller (`LearningParams`) and of the four-leg
+controller's trailing legs (`CrossingParams`), each in one frozen object."""
 
 import dataclasses
 import enum
 import math
+
+from stepover_suite.common import calibration
+from stepover_suite.common import constants as names
+from stepover_suite.common import timing
+
+_RF = names.RIGHT_FORE_INDEX
 
 
 class ColumnRule(str, enum.Enum):
@@ -137,3 +144,100 @@ class LearningParams:
   def mu_range(self):
     """(lowest, highest) adapted μ, deg²."""
     return (self.a_k + self.a_minus) ** 2, (self.a_k + self.a_plus) ** 2
+
+
+def _default_reflex_gap():
+  low, high = calibration.reflex_clean_window(timing.DEFAULT_PHYSICS_TIMESTEP)
+  return round(0.5 * (low + high), 5)
+
+
+@dataclasses.dataclass(frozen=True)
+class CrossingParams:
+  """Parameters of the trailing legs (docs/decisions.md, "Memory of the bar").
+
+  Attributes:
+    fore_mu, fore_knee: LF's high swing: hip μ, deg², knee flexion in units of θ_sw.
+    hind_mu, hind_knee: the hind legs' high swing.
+    fore_hold, hind_hold: after the high swing the hip is held until the paw is
+      placed (else it runs on at once).
+    windows: per leg (LF, RF, LH, RH; RF's is unused, its step-over is the reflex),
+      the (low, high) gaps from which its high swing is clean in a crossing, m
+      (docs/decisions.md, "The trailing legs' windows and steps").
+    short_mu, long_mu: hip μ of a short and of a long swing (ordinary knee), deg².
+    ordinary_travel, short_travel, long_travel: how far an ordinary, a short and a
+      long swing with a bar ahead carry the toe before the leg has measured its own
+      (odometry), m.
+    step_rate: in a short or long swing the hip's oscillator relaxes towards its μ
+      at this multiple of the CPG's α.
+    plan_depth: steps looked ahead by the planner.
+    plan_hysteresis: a step is preferred to the high swing now only if it leaves
+      this much more margin, m.
+    travel_rate: weight of a new swing in the running mean of the leg's travels.
+    sight_behind, sight_ahead: when RF's reflex begins, the bar is looked for among
+      the sightings from this far behind to this far ahead of RF's toe, m.
+    reflex_gap: with no sighting there, the bar's near face is taken to be this far
+      ahead of RF's toe, m (the centre of the reflex's clean window).
+    behind: a bar estimated this far behind the toe is taken as crossed without a
+      high swing, m (paw 2 cm, plus the estimate's error).
+
+  The touch threshold and the settle window after a high swing are the learner's
+  (`LearningParams.touch_threshold`, `settle_window`).
+  """
+  fore_mu: float = 625.0
+  fore_knee: float = 3.0
+  hind_mu: float = 625.0
+  hind_knee: float = 3.0
+  fore_hold: bool = True
+  hind_hold: bool = False
+  windows: tuple = ((0.012, 0.04), (0.0, 0.0), (0.02, 0.06), (0.025, 0.10))
+  short_mu: float = 1.0
+  long_mu: float = 400.0
+  ordinary_travel: float = 0.085
+  short_travel: float = 0.07
+  long_travel: float = 0.105
+  step_rate: float = 1.0
+  plan_depth: int = 3
+  plan_hysteresis: float = 0.003
+  travel_rate: float = 0.3
+  sight_behind: float = 0.02
+  sight_ahead: float = 0.12
+  reflex_gap: float = dataclasses.field(default_factory=_default_reflex_gap)
+  behind: float = 0.05
+
+  def __post_init__(self):
+    for f in dataclasses.fields(self):
+      value = getattr(self, f.name)
+      if f.name in ("fore_hold", "hind_hold"):
+        if not isinstance(value, bool):
+          raise ValueError(f"CrossingParams.{f.name} must be True or False, got "
+                           f"{value!r}.")
+        continue
+      if f.name == "windows":
+        try:
+          windows = tuple((float(lo), float(hi)) for lo, hi in value)
+        except (TypeError, ValueError):
+          windows = ()
+        if len(windows) != 4 or not all(0 <= lo < hi < 0.2 for k, (lo, hi) in
+                                        enumerate(windows) if k != _RF):
+          raise ValueError(f"CrossingParams.windows must be 4 (low, high) pairs in m, "
+                           f"LF RF LH RH, with 0 <= low < high < 0.2 (RF's unused), "
+                           f"got {value!r}.")
+        object.__setattr__(self, f.name, windows)
+        continue
+      if isinstance(value, bool) or not (isinstance(value, (int, float))
+                                         and math.isfinite(value) and value >= 0):
+        raise ValueError(f"CrossingParams.{f.name} must be a number >= 0, got "
+                         f"{value!r}.")
+    if self.step_rate <= 0:
+      raise ValueError(f"CrossingParams.step_rate must be > 0, got {self.step_rate!r}.")
+    for name in ("fore_mu", "hind_mu", "short_mu", "long_mu"):
+      if getattr(self, name) <= 0:
+        raise ValueError(f"CrossingParams.{name} must be > 0 deg², got "
+                         f"{getattr(self, name)!r}.")
+    if not self.short_travel < self.ordinary_travel < self.long_travel:
+      raise ValueError("CrossingParams' travels must be short_travel < ordinary_travel "
+                       f"< long_travel, got {self.short_travel!r}, "
+                       f"{self.ordinary_travel!r}, {self.long_travel!r}.")
+    if int(self.plan_depth) != self.plan_depth or self.plan_depth < 1:
+      raise ValueError(f"CrossingParams.plan_depth must be an integer >= 1, got "
+                       f"{self.plan_depth!r}.")

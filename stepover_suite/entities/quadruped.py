@@ -21,6 +21,9 @@ at every control step of experiments that run for millions of steps.
 The action path is the walker's (`apply_action`): 12 joint position targets in radians,
 checked for shape and finiteness, with the actuator noise of `set_actuator_noise`
 added, written to the position servos.
+
+The module is longer than most: the entity owns its MJCF handles, observables, action
+path and the compiled paw kinematics that read them (`paw_geometry`, `paw_low_over`).
 """
 
 import functools
