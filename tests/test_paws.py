@@ -2,6 +2,8 @@
 
 import numpy as np
 
+from stepover_suite.common import records
+
 from stepover_suite.tasks import paws
 
 E = paws.PawEvent
@@ -44,3 +46,9 @@ def test_heights_at_or_below_the_floor_never_lift_off():
   p = _paw()
   for t in range(10):
     assert paws.paw_event(p, False, paws.AIR_HEIGHT, 1.0 + t, float(t)) == E.NONE
+
+
+def test_a_legs_outcome_at_a_bar():
+  assert paws.leg_outcome(True, True) == records.Outcome.COLLISION
+  assert paws.leg_outcome(False, True) == records.Outcome.CLEAN
+  assert paws.leg_outcome(False, False) == records.Outcome.SHORT

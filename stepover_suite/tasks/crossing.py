@@ -256,12 +256,9 @@ class Crossing(stepover_lib.StepOver):
     for k in range(len(self._bars)):
       for leg in range(len(names.LEGS)):
         contact = self._leg_contact[k, leg]
-        if contact is not None:
-          out.append((records.Outcome.COLLISION, contact))
-        elif past[k, leg]:
-          out.append((records.Outcome.CLEAN, records.Contact.NONE))
-        else:
-          out.append((records.Outcome.SHORT, records.Contact.NONE))
+        touched = contact is not None
+        out.append((paws.leg_outcome(touched, bool(past[k, leg])),
+                    contact if touched else records.Contact.NONE))
     return out
 
   # -- Records -----------------------------------------------------------------------

@@ -138,6 +138,14 @@ class PawTracker:
     return event
 
 
+def leg_outcome(touched, past):
+  """A leg's outcome at a bar, a `records.Outcome`: a collision if it touched the bar,
+  else clean if its paw stands past the bar's far face, else short."""
+  if touched:
+    return records.Outcome.COLLISION
+  return records.Outcome.CLEAN if past else records.Outcome.SHORT
+
+
 def contact_region(physics, paw_geom, pos):
   """Where a contact at world point `pos` lies on paw geom `paw_geom`, a
   `records.Contact`: from the point in the paw body's frame (the touch sites' frame)."""

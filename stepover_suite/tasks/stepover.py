@@ -323,11 +323,10 @@ class StepOver(base.StepOverTask):
   def _placement_outcome(self, physics):
     self._reflex_step = self._toe_x(physics) - self._reflex_toe
     if self._contact != records.Contact.NONE:
-      return records.Outcome.COLLISION
+      return paws.leg_outcome(True, False)
     heel = self._toe_x(physics) - self._walker.paw_length(physics,
                                                           names.RIGHT_FORE_INDEX)
-    far_face = self._obstacle["x"] + self._obstacle["depth"]
-    return records.Outcome.CLEAN if heel > far_face else records.Outcome.SHORT
+    return paws.leg_outcome(False, heel > self._obstacle["x"] + self._obstacle["depth"])
 
   def _finish(self, outcome):
     if self._outcome is None:
