@@ -12,11 +12,8 @@ DIR is either
 Anything else is refused with what it needs. Needs `pip install ".[figures]"`.
 """
 
-from stepover_suite.runner import rendering
 
-rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
 
-# pylint: disable=g-import-not-at-top,wrong-import-position
 import os
 import sys
 

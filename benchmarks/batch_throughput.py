@@ -11,11 +11,8 @@ repeat's start-up (processes, model compilation, the nominal-stride walk), which
       [--trials=10] [--base_distance=2.0]
 """
 
-from stepover_suite.runner import rendering
 
-rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
 
-# pylint: disable=g-import-not-at-top,wrong-import-position
 import os
 import tempfile
 import time

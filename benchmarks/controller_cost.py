@@ -10,11 +10,8 @@ the figure that matters for throughput; the median is a plain step.
   python benchmarks/controller_cost.py [--steps=5000] [--controller=learning]
 """
 
-from stepover_suite.runner import rendering
 
-rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
 
-# pylint: disable=g-import-not-at-top,wrong-import-position
 import time
 
 import numpy as np

@@ -17,11 +17,8 @@ observations and dm_control's bookkeeping), and prints each four-leg task's exce
 over the one-leg task per part: where the cost is.
 """
 
-from stepover_suite.runner import rendering
 
-rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
 
-# pylint: disable=g-import-not-at-top,wrong-import-position
 import time
 
 import numpy as np

@@ -13,11 +13,8 @@ factor, and each leg's swing-onset lag behind LF. Then it checks its targets
 """
 
 from stepover_suite.common import timing
-from stepover_suite.runner import rendering
 
-rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
 
-# pylint: disable=g-import-not-at-top,wrong-import-position
 import sys
 
 import numpy as np

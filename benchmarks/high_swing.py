@@ -13,11 +13,8 @@ run of clean gaps (the clean window); `--seeds` repeats each gap with other nois
       [--knees=2,3,4] [--carries=0,0.1] [--holds=1,0] [--step=0.005] [--seeds=50] [--height=0.0085]
 """
 
-from stepover_suite.runner import rendering
 
-rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
 
-# pylint: disable=g-import-not-at-top,wrong-import-position
 import numpy as np
 from absl import app
 from absl import flags

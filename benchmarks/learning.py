@@ -18,11 +18,8 @@ written to `--output_dir` as CSV.
 fields of the tasks' `Noise` (rad, m); both for probes.
 """
 
-from stepover_suite.runner import rendering
 
-rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
 
-# pylint: disable=g-import-not-at-top,wrong-import-position
 import concurrent.futures
 import os
 

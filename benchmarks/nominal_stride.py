@@ -9,11 +9,8 @@ the stride definition changes, and commit the table).
   python benchmarks/nominal_stride.py [--physics_timesteps=0.004,0.002] [--write]
 """
 
-from stepover_suite.runner import rendering
 
-rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
 
-# pylint: disable=g-import-not-at-top,wrong-import-position
 import json
 
 from absl import app

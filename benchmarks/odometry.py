@@ -9,11 +9,8 @@ error of the gained odometry over any 0.5 m of the walk (the span a memory is ca
   python benchmarks/odometry.py [--seeds=50,51,52] [--distance=1.5]
 """
 
-from stepover_suite.runner import rendering
 
-rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
 
-# pylint: disable=g-import-not-at-top,wrong-import-position
 import numpy as np
 from absl import app
 from absl import flags

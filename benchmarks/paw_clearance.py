@@ -12,11 +12,8 @@ count against the CPG's.
   python benchmarks/paw_clearance.py [--seconds=15] [--seed=0]
 """
 
-from stepover_suite.runner import rendering
 
-rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
 
-# pylint: disable=g-import-not-at-top,wrong-import-position
 import numpy as np
 from absl import app
 from absl import flags

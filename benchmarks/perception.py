@@ -23,11 +23,8 @@ has over th.
       [--sigma_f_ratio=...] [--lms_step=...] [--far_hit=0.30] [--diagnose]
 """
 
-from stepover_suite.runner import rendering
 
-rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
 
-# pylint: disable=g-import-not-at-top,wrong-import-position
 import dataclasses
 import multiprocessing
 import sys

@@ -15,11 +15,8 @@ no side touch reports), and whether any run ended `short`.
 """
 
 from stepover_suite.common import timing
-from stepover_suite.runner import rendering
 
-rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
 
-# pylint: disable=g-import-not-at-top,wrong-import-position
 import json
 
 import numpy as np

@@ -8,11 +8,8 @@ trials, then the growth from trial 50 to the end. Target: ≤ 5%.
   python benchmarks/soak.py [--task=random_psl_n6] [--trials=500] [--seed=0]
 """
 
-from stepover_suite.runner import rendering
 
-rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
 
-# pylint: disable=g-import-not-at-top,wrong-import-position
 import time
 
 from absl import app

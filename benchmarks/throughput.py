@@ -19,11 +19,8 @@ For reference also (b0): (b) with composer's own one-substep-at-a-time stepping
 """
 
 from stepover_suite.common import timing
-from stepover_suite.runner import rendering
 
-rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
 
-# pylint: disable=g-import-not-at-top,wrong-import-position
 import os
 import tempfile
 

@@ -18,6 +18,9 @@ The modules at this level are the command lines (`python -m stepover_suite.run`,
 
 import importlib
 
+from stepover_suite.common import display as _display
+
+_display.quiet_default()   # before anything imports dm_control: no GL warnings headless
 _ALIASES = {"experiment": "stepover_suite.runner.experiment"}
 
 

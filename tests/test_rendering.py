@@ -5,7 +5,6 @@ import os
 import subprocess
 import sys
 
-from stepover_suite.runner import rendering
 
 
 def _env(**overrides):
@@ -13,12 +12,6 @@ def _env(**overrides):
          if k not in ("DISPLAY", "WAYLAND_DISPLAY", "MUJOCO_GL", "PYOPENGL_PLATFORM")}
   env.update(overrides)
   return env
-
-
-def test_quiet_default_only_without_a_display_and_a_choice():
-  assert rendering.quiet_default({}) == "disable"
-  assert rendering.quiet_default({"DISPLAY": ":0"}) is None
-  assert rendering.quiet_default({"MUJOCO_GL": "egl"}) is None
 
 
 def test_a_command_without_a_display_prints_no_rendering_warning(tmp_path):
@@ -31,7 +24,7 @@ def test_a_command_without_a_display_prints_no_rendering_warning(tmp_path):
 
 
 def test_no_backend_is_one_line_naming_the_fix():
-  code = ("from stepover_suite.runner import rendering\n"
+  code = ("from stepover_suite.suite import rendering\n"
           "try:\n"
           "  rendering.ensure_offscreen()\n"
           "except rendering.RenderingError as e:\n"

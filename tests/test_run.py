@@ -166,7 +166,9 @@ def test_ctrl_c_stops_the_run_and_keeps_finished_repeats(reference, tmp_path):
   _wait_for(lambda: store.done_repeats(out))   # a state, not a time window
   os.killpg(proc.pid, signal.SIGINT)   # what a terminal's Ctrl-C sends
   _, err = proc.communicate(timeout=60)
-  assert proc.returncode != 0 and b"--resume" in err
+  assert proc.returncode == 130 and b"--resume" in err
+  assert b"Traceback" not in err   # one line (after the progress lines), no traceback
+  assert err.decode().strip().splitlines()[-1].startswith("run: interrupted"), err
   _no_process_left(proc.pid)
   # Queued repeats are cancelled, not run for nobody: the run stopped short of 8.
   assert len(store.done_repeats(out)) < 8
@@ -177,6 +179,22 @@ def test_ctrl_c_stops_the_run_and_keeps_finished_repeats(reference, tmp_path):
   trials, _ = _rows(out)
   pd.testing.assert_frame_equal(ref_trials, trials[trials.repeat < 3]
                                 .reset_index(drop=True))
+
+
+def test_sigint_to_the_run_alone_stops_its_workers_and_keeps_finished_repeats(tmp_path):
+  """kill -INT of the run's process only (its workers get nothing): it stops them,
+  says so in one line, exits 130 and leaves no process behind."""
+  out = str(tmp_path / "sigint")
+  args = _cli(out, repeats=4, workers=2)
+  proc = _start(args, stderr=subprocess.PIPE)
+  _wait_for(lambda: _running(out))   # workers are inside a repeat
+  start = time.time()
+  os.kill(proc.pid, signal.SIGINT)
+  _, err = proc.communicate(timeout=60)
+  assert time.time() - start < 10.0   # not the rest of a repeat
+  assert proc.returncode == 130 and b"--resume" in err and b"Traceback" not in err
+  assert err.decode().strip().splitlines()[-1].startswith("run: interrupted"), err
+  _no_process_left(proc.pid)
 
 
 def test_existing_directory_and_changed_flags_are_refused(reference):

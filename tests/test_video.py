@@ -12,7 +12,7 @@ from stepover_suite.runner import video
 imageio = pytest.importorskip("imageio")
 
 _ENV = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "MUJOCO_GL")}
-_PROBE = ("from stepover_suite.runner import rendering; rendering.quiet_default(); "
+_PROBE = ("from stepover_suite.suite import rendering; "
           "from stepover_suite import suite; "
           "env = suite.load('stepover', 'walk', task_kwargs={'distance': 0.1}); "
           "env.reset(); rendering.ensure_offscreen(); env.physics.render(16, 16)")

@@ -22,6 +22,8 @@ _FACTORIES = {
 }
 
 CONTROLLERS = tuple(_FACTORIES)
+# Controllers that need a four-leg task's observations (`pause`, `knee_angles`).
+FOUR_LEG_CONTROLLERS = ("crossing",)
 
 
 def make(name, env, **kwargs):

@@ -10,7 +10,6 @@ finishes; a restarted run with `resume=True` runs only the missing repeats.
 
 import concurrent.futures
 import os
-import sys
 
 import pandas as pd
 
@@ -42,6 +41,11 @@ def _run_jobs(batches, pool):
   for output_dir, job in jobs:
     if output_dir not in lengths:
       lengths[output_dir] = worker.environment(job).task.num_trials
+    beyond = sorted(t for t in job.video_trials if t >= lengths[output_dir])
+    if beyond:
+      raise ValueError(f"--video_trials {','.join(map(str, beyond))} beyond the run: "
+                       f"its trials are 0..{lengths[output_dir] - 1} (0: the opening "
+                       "walk)")
   progress = progress_lib.Progress(
       {(output_dir, job.repeat): (lengths[output_dir], job.video_trials)
        for output_dir, job in jobs}, progress_path=lambda key: store.progress_path(*key))
@@ -60,14 +64,17 @@ def _run_jobs(batches, pool):
           os.remove(job.progress_path)
       progress.poll()
   except KeyboardInterrupt:
-    sys.stderr.write(f"\n[stepover run] interrupted: finished repeats are kept, "
-                     f"{len(pending)} not written; rerun with --resume.\n")
-    raise
+    raise Interrupted(f"interrupted: finished repeats are kept, {len(pending)} not "
+                      "written; rerun with --resume") from None
   finally:
     # On any early exit, the repeats not yet started are dropped: shutdown(wait=True)
     # would otherwise run them all, for results nobody writes.
     for future in pending:
       future.cancel()
+
+
+class Interrupted(KeyboardInterrupt):
+  """Ctrl-C during a batch: the finished repeats are written, the rest are not."""
 
 
 def run_batches(batches, resume=False, workers=1, executor="process", scheduler=None):
@@ -89,17 +96,22 @@ def run_batches(batches, resume=False, workers=1, executor="process", scheduler=
     store.prepare_output(output_dir, spec.as_flags(), resume, create=False)
   pool, client = executors.make(executor, workers, scheduler)
   created = []
+  stopped = False
   try:
     for spec, output_dir in batches:
       if store.prepare_output(output_dir, spec.as_flags(), resume):
         created.append(output_dir)
     _run_jobs(batches, pool)
-  except BaseException:
+  except BaseException as e:
+    if isinstance(e, KeyboardInterrupt):   # stop now: nothing more starts
+      executors.stop(pool)
+      stopped = True
     for output_dir in created:   # a run that failed before writing anything
       store.discard_if_empty(output_dir)
     raise
   finally:
-    pool.shutdown(wait=True)
+    if not stopped:
+      pool.shutdown(wait=True)
     if client is not None:
       client.close()
   tables = []

@@ -1,9 +1,20 @@
-"""What the suite's command-line programs share."""
+"""What the suite's command-line programs share: absl flags, `--help` that exits 0,
+and errors in one line.
 
+A usage error (a missing or bad flag, `app.UsageError`, or a `ValueError` from the
+library before anything ran) prints one line, `PROGRAM: what was wrong (what is
+allowed); see --help`, and exits 2. Ctrl-C prints one line and exits 130.
+"""
+
+import os
 import sys
 
 from absl import app
 from absl import flags
+
+USAGE_EXIT = 2
+INTERRUPT_EXIT = 130
+_HELP = ("--help", "-h", "-?", "--helpshort", "--helpfull")
 
 
 def adopt_flags_for_help(module_name):
@@ -13,11 +24,49 @@ def adopt_flags_for_help(module_name):
     flags.FLAGS.register_key_flag_for_module(sys.argv[0], flag)
 
 
+def program_name():
+  return os.path.basename(sys.argv[0]).removesuffix(".py")
+
+
+def usage_exit(message):
+  """Prints `message` as the program's one-line usage error and exits 2."""
+  text = " ".join(str(message).split()).rstrip(".")
+  sys.stderr.write(f"{program_name()}: {text}; see --help\n")
+  sys.exit(USAGE_EXIT)
+
+
+def _parse_flags(argv):
+  """absl's flag parsing, a bad flag as one usage line."""
+  try:
+    return flags.FLAGS(argv)
+  except flags.Error as e:
+    usage_exit(e)
+
+
 def console_main(main, module_name, define_flags=None):
-  """Runs `main` with absl: defines the module's flags first (if it defines them only
-  when run) and lists them under --help."""
+  """Runs `main(argv)` with absl: defines the module's flags first (if it defines them
+  only when run), lists them under --help (which exits 0), and turns usage errors and
+  Ctrl-C into one line."""
   if define_flags is not None:
     define_flags()
   adopt_flags_for_help(module_name)
-  app.run(main)
+  if any(arg in _HELP for arg in sys.argv[1:]):
+    full = "--helpfull" in sys.argv[1:]
+    sys.stdout.write((flags.FLAGS.get_help() if full else
+                      flags.FLAGS.main_module_help()) + "\n")
+    sys.exit(0)
 
+  def run(argv):
+    try:
+      return main(argv)
+    except app.UsageError as e:
+      usage_exit(e)
+    except KeyboardInterrupt as e:
+      sys.stderr.write(f"{program_name()}: {e or 'interrupted'}\n")
+      sys.exit(INTERRUPT_EXIT)
+
+  try:
+    app.run(run, flags_parser=_parse_flags)
+  except KeyboardInterrupt:   # during absl's own start-up or shut-down
+    sys.stderr.write(f"{program_name()}: interrupted\n")
+    sys.exit(INTERRUPT_EXIT)

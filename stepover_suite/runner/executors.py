@@ -15,6 +15,7 @@ its repeat for nobody and then wait on a dead pipe. The workers of a remote clus
 import concurrent.futures
 import logging
 import os
+import signal
 import threading
 import time
 
@@ -53,6 +54,29 @@ def watch_run(run_pid, interval=WATCH_INTERVAL):
                    name="stepover-watchdog").start()
 
 
+def _pool_worker(run_pid):
+  """A process pool worker's initializer: Ctrl-C is the run's to handle (the worker
+  is stopped by it), and the watchdog."""
+  signal.signal(signal.SIGINT, signal.SIG_IGN)
+  watch_run(run_pid)
+
+
+def stop(pool):
+  """Stops a pool at once: nothing more starts, and a process pool's workers are
+  terminated (their repeats are lost; finished ones were written)."""
+  # concurrent.futures has no public way to end a running worker.
+  processes = list((getattr(pool, "_processes", None) or {}).values())
+  for process in processes:
+    if process.is_alive():
+      process.terminate()
+  try:
+    pool.shutdown(wait=False, cancel_futures=True)
+  except TypeError:   # dask's executor takes no cancel_futures
+    pool.shutdown(wait=False)
+  for process in processes:
+    process.join(timeout=2.0)
+
+
 def make(kind, workers, scheduler=None):
   """(executor, dask client or None) for `kind` `process` or `dask`.
 
@@ -67,7 +91,7 @@ def make(kind, workers, scheduler=None):
     if scheduler:
       raise ValueError("A scheduler address needs the dask executor (--executor=dask).")
     return concurrent.futures.ProcessPoolExecutor(
-        workers, initializer=watch_run, initargs=(os.getpid(),)), None
+        workers, initializer=_pool_worker, initargs=(os.getpid(),)), None
   # Warnings only, in this process and in the workers it spawns (they read the
   # environment): dask's INFO lines would bury the progress lines.
   os.environ.setdefault("DASK_LOGGING__DISTRIBUTED", "warning")

@@ -21,13 +21,9 @@ An existing output directory is never overwritten: use `--resume` or a new direc
 import os
 import sys
 
-from stepover_suite.runner import rendering
+from stepover_suite.suite import rendering
 
-# Before dm_control is imported: no display and MUJOCO_GL unset → nothing rendering-
-# related is tried until a trial is filmed (`rendering`).
-rendering.quiet_default()
 
-# pylint: disable=g-import-not-at-top,wrong-import-position
 from absl import app
 from absl import flags
 

@@ -103,6 +103,10 @@ class BatchSpec:
       raise ValueError(f"params override the learning controllers' LearningParams "
                        f"({list(LEARNERS)}); the {self.controller!r} controller has "
                        "none.")
+    four_legs = list(suite.TASKS.tagged("four_legs"))
+    if self.controller in controllers.FOUR_LEG_CONTROLLERS and self.task not in four_legs:
+      raise ValueError(f"the {self.controller!r} controller needs a four-leg task "
+                       f"({', '.join(four_legs)}), got {self.task!r}.")
     self.learning_params()      # refusals now, not in a worker
     suite.check_task_kwargs(self.task, self.task_kwargs(), self.base_distance)
 

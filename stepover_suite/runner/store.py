@@ -72,11 +72,16 @@ def prepare_output(output_dir, run_flags, resume, create=True):
     Whether the directory holds a new run (False: a resumed one).
   """
   meta_path = os.path.join(output_dir, "run.json")
+  check_writable(output_dir)
   if not check_resume(output_dir, "run.json", run_flags, resume):
     return False
   if not create:
     return True
-  os.makedirs(output_dir, exist_ok=True)
+  try:
+    os.makedirs(output_dir, exist_ok=True)
+  except OSError as e:
+    raise RunDirError(f"--output_dir {output_dir!r} cannot be made: "
+                      f"{e.strerror or e}.") from None
   files.write_json(meta_path, {
       "flags": run_flags, "versions": provenance.versions(),
       "git_revision": provenance.git_revision(),
@@ -104,7 +109,24 @@ def discard_if_empty(output_dir):
 
 
 class RunDirError(ValueError):
-  """An output directory that a run may not use (`check_resume`)."""
+  """An output directory that a run may not use (`check_resume`, `check_writable`)."""
+
+
+def check_writable(output_dir):
+  """RunDirError unless `output_dir` is a directory, or can be made as one, that this
+  process may write in."""
+  path = os.path.abspath(output_dir)
+  if os.path.exists(path) and not os.path.isdir(path):
+    raise RunDirError(f"--output_dir {output_dir!r} is a file, not a directory.")
+  parent = path
+  while not os.path.exists(parent):
+    parent = os.path.dirname(parent)
+  if not os.path.isdir(parent):
+    raise RunDirError(f"--output_dir {output_dir!r} cannot be made: {parent!r} is a "
+                      "file.")
+  if not os.access(parent, os.W_OK | os.X_OK):
+    raise RunDirError(f"--output_dir {output_dir!r} cannot be written: {parent!r} is "
+                      "not writable.")
 
 
 def check_resume(output_dir, meta_name, run_flags, resume, what="run"):

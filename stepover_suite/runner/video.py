@@ -15,7 +15,7 @@ of an unrecorded one (tests/test_video.py).
 
 import os
 
-from stepover_suite.runner import rendering
+from stepover_suite.suite import rendering
 
 DEFAULT_FPS = 30.0        # frames per simulated second (rounded to whole control steps)
 DEFAULT_SIZE = (320, 480)  # (height, width), pixels

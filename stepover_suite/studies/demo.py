@@ -19,11 +19,8 @@ import json
 import os
 import time
 
-from stepover_suite.runner import rendering
 
-rendering.quiet_default()   # before dm_control is imported: nothing is rendered here
 
-# pylint: disable=g-import-not-at-top,wrong-import-position
 from absl import app
 from absl import flags
 import pandas as pd

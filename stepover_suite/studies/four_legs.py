@@ -17,11 +17,8 @@ Then `report()` writes DIR/FOUR_LEGS.md and DIR/figures/four_legs_*.png, and
 (`crossing_media.py`).
 """
 
-from stepover_suite.runner import rendering
 
-rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
 
-# pylint: disable=g-import-not-at-top,wrong-import-position
 import dataclasses
 import os
 

@@ -15,11 +15,8 @@ swing onsets).
 """
 
 from stepover_suite.common import timing
-from stepover_suite.runner import rendering
 
-rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
 
-# pylint: disable=g-import-not-at-top,wrong-import-position
 import time
 
 import numpy as np

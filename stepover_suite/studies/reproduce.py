@@ -21,11 +21,8 @@ Besides the paper's experiments:
 """
 
 from stepover_suite.common import timing
-from stepover_suite.runner import rendering
 
-rendering.quiet_default()   # before dm_control is imported: no display, no GL warnings
 
-# pylint: disable=g-import-not-at-top,wrong-import-position
 import dataclasses
 import os
 import sys

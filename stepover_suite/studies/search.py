@@ -33,11 +33,8 @@ import os
 import sys
 import time
 
-from stepover_suite.runner import rendering
 
-rendering.quiet_default()
 
-# pylint: disable=g-import-not-at-top,wrong-import-position
 from absl import app
 from absl import flags
 import numpy as np
@@ -386,13 +383,22 @@ def define_flags():
 
 
 
+def _seeds(flag, values):
+  try:
+    return [int(s) for s in values]
+  except ValueError:
+    raise app.UsageError(f"--{flag} must be comma-separated integers, got "
+                         f"{','.join(values)!r}") from None
+
+
 def main(argv):
   if len(argv) > 1:
     raise app.UsageError(f"Unexpected arguments: {argv[1:]}")
   if not FLAGS.output_dir or not FLAGS.space:
     raise app.UsageError("--output_dir and at least one --space are required.")
+  seeds = _seeds("seeds", FLAGS.seeds)
+  report_seeds = _seeds("report_seeds", FLAGS.report_seeds)
   try:
-    seeds = [int(s) for s in FLAGS.seeds]
     table = run_search(FLAGS.output_dir, FLAGS.space, FLAGS.weights, FLAGS.evaluations,
                        seeds, FLAGS.sampler, FLAGS.seed, FLAGS.workers, FLAGS.executor,
                        FLAGS.scheduler, FLAGS.resume, FLAGS.quick)
@@ -402,7 +408,7 @@ def main(argv):
   print(f"{len(table)} evaluations in {FLAGS.output_dir}; best #{int(best['number'])}: "
         f"objective {best['objective']:.4g}")
   if FLAGS.report_seeds:
-    out = report(FLAGS.output_dir, [int(s) for s in FLAGS.report_seeds], FLAGS.workers,
+    out = report(FLAGS.output_dir, report_seeds, FLAGS.workers,
                  FLAGS.executor, FLAGS.scheduler, FLAGS.quick)
     for name in ("best", "defaults"):
       m = out["metrics"][name]

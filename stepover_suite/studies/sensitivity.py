@@ -18,11 +18,8 @@ import os
 import sys
 import time
 
-from stepover_suite.runner import rendering
 
-rendering.quiet_default()
 
-# pylint: disable=g-import-not-at-top,wrong-import-position
 from absl import app
 from absl import flags
 import numpy as np

@@ -1,37 +1,21 @@
 """Offscreen rendering, set up only when something is filmed.
 
-dm_control picks its OpenGL backend when it is first imported: with `MUJOCO_GL` unset
-it tries GLFW first, which on a machine without a display prints a `GLFWError` warning
-for every command, whether or not anything is rendered; `MUJOCO_GL=egl` fails at import
-where EGL cannot start, even for runs that never render.
-
-- `quiet_default()`, called by the suite's command-line programs before dm_control is
-  imported: with `MUJOCO_GL` unset and no display, it sets `MUJOCO_GL=disable`, so that
-  nothing about rendering is tried or printed.
-- `ensure_offscreen()`, called before the first frame is rendered: if dm_control has no
-  renderer (or GLFW without a display) it loads EGL, or else OSMesa, into dm_control;
-  when neither starts it raises `RenderingError` with one line saying what to install
-  and set.
+`import stepover_suite` leaves dm_control without a renderer on a machine without a
+display (`common.display.quiet_default`). `ensure_offscreen()`, called before the
+first frame is rendered: if dm_control has no renderer (or GLFW without a display) it
+loads EGL, or else OSMesa, into dm_control; when neither starts it raises
+`RenderingError` with one line saying what to install and set.
 """
 
 import os
 
-_DISPLAY_VARS = ("DISPLAY", "WAYLAND_DISPLAY")
+from stepover_suite.common import display
 _HINT = ("install Debian's libegl1 (EGL; with Mesa it renders in software) or "
          "libosmesa6 (OSMesa), then set MUJOCO_GL=egl or MUJOCO_GL=osmesa")
 
 
 class RenderingError(RuntimeError):
   """No offscreen OpenGL backend could be started."""
-
-
-def quiet_default(environ=os.environ):
-  """Sets `MUJOCO_GL=disable` if it is unset and there is no display (before dm_control
-  is imported). Returns the value it set, or None."""
-  if environ.get("MUJOCO_GL") is None and not any(environ.get(v) for v in _DISPLAY_VARS):
-    environ["MUJOCO_GL"] = "disable"
-    return "disable"
-  return None
 
 
 def _load(backend):
@@ -51,7 +35,7 @@ def ensure_offscreen():
   """
   from dm_control import _render  # pylint: disable=g-import-not-at-top
   from dm_control._render import constants  # pylint: disable=g-import-not-at-top
-  headless = not any(os.environ.get(v) for v in _DISPLAY_VARS)
+  headless = display.headless()
   usable = _render.BACKEND not in (None,) + constants.NO_RENDERER and not (
       headless and _render.BACKEND in constants.GLFW)   # GLFW needs a display
   if usable:
