@@ -42,3 +42,48 @@ def test_flat_observations_and_a_trial_as_an_episode():
     assert env.observation_space.contains(obs) and not (terminated or truncated)
   with pytest.raises(ValueError, match="reset\\(seed"):
     gymnasium.make("stepover_suite/Walk-v0", task_kwargs={"random": 1})
+
+
+_HEADLESS_CHECK = """
+import gymnasium, warnings
+import stepover_suite.suite.gymnasium_envs
+from gymnasium.utils.env_checker import check_env
+warnings.simplefilter("ignore")
+env = gymnasium.make("stepover_suite/SingleAp-v0")
+modes = env.unwrapped.metadata["render_modes"]
+assert "human" not in modes, modes
+check_env(env.unwrapped)   # its defaults: every declared render mode
+env.close()
+env.close()
+print("ok", modes)
+"""
+
+
+def test_check_env_with_its_defaults_passes_without_a_display():
+  import os, subprocess, sys  # pylint: disable=g-import-not-at-top,multiple-imports
+  env = {k: v for k, v in os.environ.items()
+         if k not in ("DISPLAY", "WAYLAND_DISPLAY", "MUJOCO_GL")}
+  result = subprocess.run([sys.executable, "-c", _HEADLESS_CHECK], env=env,
+                          capture_output=True, text=True, timeout=300)
+  assert result.returncode == 0, result.stderr[-2000:]
+  assert result.stdout.startswith("ok"), result.stdout
+
+
+def test_a_render_mode_that_cannot_be_served_is_refused_in_one_line():
+  modes = gymnasium_envs._render_modes(0)   # pylint: disable=protected-access
+  if "human" in modes:
+    pytest.skip("this machine has a display")
+  with pytest.raises(ValueError, match="render_mode 'human' cannot be served"):
+    gymnasium.make("stepover_suite/SingleAp-v0", render_mode="human")
+
+
+def test_the_gym_extra_declares_what_its_import_needs():
+  import configparser, os  # pylint: disable=g-import-not-at-top,multiple-imports
+  cfg = configparser.ConfigParser()
+  cfg.read(os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                        "setup.cfg"))
+  gym = cfg["options.extras_require"]["gym"]
+  # shimmy's dm_control wrapper imports gymnasium's MuJoCo renderer, which needs
+  # packaging: nothing else in the gym extra brings it.
+  for name in ("gymnasium", "shimmy", "packaging"):
+    assert name in gym, (name, gym)

@@ -15,6 +15,11 @@ seed `s` (the task is rebuilt, because random schedules are drawn from the seed)
 a seeded reset is deterministic. Options of `make`: `task_kwargs` (the task's, as for
 `suite.load`, without `random`), `environment_kwargs`, `flat_observation` (one float
 vector, gymnasium's `FlattenObservation`), `render_mode` and `render_kwargs` (shimmy's).
+
+The env declares only the render modes this machine can serve: `human` only with a
+display; `rgb_array` and `depth_array` when an offscreen backend starts (EGL, else
+OSMesa: `rendering.ensure_offscreen`); `multi_camera` when the model has cameras.
+`close()` may be called more than once.
 """
 
 import functools
@@ -22,6 +27,8 @@ import functools
 import gymnasium
 
 from stepover_suite import suite
+from stepover_suite.common import display
+from stepover_suite.suite import rendering
 
 NAMESPACE = "stepover_suite"
 
@@ -67,8 +74,22 @@ def _env_class():
     def __init__(self, task_name, task_kwargs, environment_kwargs, render_mode,
                  render_kwargs):
       self._spec_args = (task_name, task_kwargs, environment_kwargs)
-      super().__init__(_load(*self._spec_args, seed=None), render_mode=render_mode,
-                       render_kwargs=render_kwargs)
+      self._closed = False
+      env = _load(*self._spec_args, seed=None)
+      modes = _render_modes(env.physics.model.ncam)
+      self.metadata = dict(base.metadata, render_modes=modes)
+      if render_mode is not None and render_mode not in modes:
+        env.close()
+        raise ValueError(f"render_mode {render_mode!r} cannot be served here; allowed: "
+                         f"{modes} (headless: no 'human'; offscreen needs EGL or "
+                         "OSMesa).")
+      super().__init__(env, render_mode=render_mode, render_kwargs=render_kwargs)
+      self.metadata["render_fps"] = round(1.0 / env.control_timestep())   # frames/s
+
+    def close(self):
+      if not self._closed:
+        self._closed = True
+        super().close()
 
     @property
     def dm_env(self):
@@ -82,6 +103,17 @@ def _env_class():
       return super().reset(seed=seed, options=options)
 
   return _StepOverGymEnv
+
+
+@functools.lru_cache(maxsize=None)
+def _render_modes(n_cameras):
+  """The render modes this machine can serve, for a model with `n_cameras` cameras."""
+  modes = [] if display.headless() else ["human"]
+  try:
+    rendering.ensure_offscreen()
+  except rendering.RenderingError:
+    return modes
+  return modes + ["rgb_array", "depth_array"] + (["multi_camera"] if n_cameras else [])
 
 
 def make_env(task_name, flat_observation=False, **kwargs):
