@@ -72,3 +72,19 @@ def test_standing_paws_load_the_soles_not_the_sides():
   # It stands in its start pose: the CPG's posture at the start of a stride.
   hips = ts.observation["hip_angles"]
   assert np.allclose(hips, gaits.start_posture()[1::3], atol=np.deg2rad(2))
+
+
+def test_a_target_beyond_the_action_spec_acts_as_its_bound():
+  from stepover_suite import suite  # pylint: disable=g-import-not-at-top
+
+  def qpos_after(target):
+    env = suite.load("stepover", "walk", task_kwargs={"random": 0, "distance": 0.05,
+                                                      "noise": False})
+    env.reset()
+    for _ in range(20):
+      env.step(target(env.action_spec()))
+    return env.physics.data.qpos.copy()
+
+  beyond = qpos_after(lambda spec: np.full(spec.shape, 100.0))
+  at_bound = qpos_after(lambda spec: spec.maximum.copy())
+  np.testing.assert_allclose(beyond, at_bound)   # MuJoCo clamps ctrl to ctrlrange

@@ -225,6 +225,11 @@ _OUTCOME_STYLE = {"clean": ("tab:green", "o"), "collision": ("tab:red", "x"),
                   "timeout": ("gray", "d")}
 
 
+def _integer_ticks():
+  from matplotlib import ticker  # pylint: disable=g-import-not-at-top
+  return ticker.MaxNLocator(integer=True)
+
+
 def trial_curve(trials, path, window=(None, None)):
   """Any task: the gap at the reflex per obstacle trial (one line per repeat), each
   point marked by its outcome, learning signals δ as arrows; the clean window shaded
@@ -254,6 +259,7 @@ def trial_curve(trials, path, window=(None, None)):
   if len(gaps.dropna()):
     ax.set_ylim(gaps.min() - 0.6, gaps.max() + 0.6)
   ax.set_xlabel("trial")
+  ax.xaxis.set_major_locator(_integer_ticks())
   ax.set_ylabel("gap at the reflex (cm)")
   task = trials["task"].iloc[0] if len(trials) else ""
   ax.set_title(f"{task}: toe-to-bar gap when the right fore paw lifted for the step-over",

@@ -158,7 +158,11 @@ class Quadruped(composer.Entity):
     return action
 
   def apply_action(self, physics, action, random_state):
-    """Writes the 12 joint targets (rad), plus actuator noise, to the servos."""
+    """Writes the 12 joint targets (rad), plus actuator noise, to the servos.
+
+    A target outside the action spec's bounds (the actuators' `ctrlrange`) is clipped
+    to it by MuJoCo, as in every dm_control task: finite values are never refused.
+    """
     action = self.validate_action(action)
     if self._actuator_noise is not None:
       action = action + self._actuator_noise.draw(random_state)

@@ -8,7 +8,9 @@ from `numpy.random.SeedSequence(--seed)`). A repeat is written atomically, as it
 parquet files under `parts/`, when it finishes; a run killed at any moment and started
 again with `--resume` runs only the missing repeats, so it ends with exactly the rows of
 an uninterrupted run, and the same flags give the same tables (wall times aside).
-Outputs in `--output_dir`: `trials.parquet`, `strides.parquet`, with `--trace_cell`
+Each repeat opens with a walk without obstacle, so `--trials=N` gives N + 1 trials per
+repeat. Outputs in `--output_dir`: `trials.parquet`, `strides.parquet`, for a four-leg
+task `legs.parquet` (a row per trial, bar and leg), with `--trace_cell`
 also `traces.parquet` (one cell through the layers, per stride) and `patterns.parquet`
 (each trial's activation pattern: the cells that fired, and how often), and `run.json`
 (flags, versions, git revision, per-repeat seeds); with `--video_trials=3,10` an mp4
@@ -111,6 +113,8 @@ def main(argv):
   obstacle = trials[trials["obstacle_height_m"] > 0]
   clean = (f"clean {100 * (obstacle['outcome'] == 'clean').mean():.1f}% of "
            f"{len(obstacle)} obstacle trials" if len(obstacle) else "no obstacle trials")
-  print(f"{len(trials)} trials in {FLAGS.output_dir}; {clean}; learning signals "
-        f"{int((trials['delta'] != 0).sum())}")
+  repeats = trials["repeat"].nunique()
+  print(f"{len(trials)} trials in {FLAGS.output_dir} ({repeats} repeat"
+        f"{'s' if repeats != 1 else ''}, each the opening walk and its obstacle "
+        f"trials); {clean}; learning signals {int((trials['delta'] != 0).sum())}")
 
