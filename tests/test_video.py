@@ -49,8 +49,10 @@ def test_video_of_a_trial_is_written_and_changes_nothing(egl, tmp_path):
   path = tmp_path / "filmed" / "videos" / "repeat00000_trial00001.mp4"
   frames = imageio.mimread(str(path), memtest=False)
   sim_time = filmed.loc[filmed["trial"] == 1, "sim_time_s"].item()
-  # ~30 frames per simulated second, of the default size, not blank.
-  assert abs(len(frames) - 31.25 * sim_time) <= 2
+  # The default frame rate (rounded to whole 8 ms control steps), of the default size,
+  # not blank.
+  rate = 1.0 / (max(1, round(1.0 / (video.DEFAULT_FPS * 0.008))) * 0.008)
+  assert abs(len(frames) - rate * sim_time) <= 2
   assert frames[0].shape[:2] == video.DEFAULT_SIZE
   assert frames[-1].std() > 5
   # The tracking camera looks down at the robot: the top third of a frame is floor

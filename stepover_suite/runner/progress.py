@@ -3,7 +3,8 @@
 Workers append one JSON record per finished trial to their repeat's progress file
 (`note`); `Progress` reads them (and the tables of finished repeats) every few seconds.
 The time left weighs the trials still to run by what trials have cost so far, filmed
-ones apart: filming a trial in software costs about twice the trial itself.
+ones apart: a filmed trial costs tens of times an unfilmed one (software rendering;
+`benchmarks/video_cost.py`), so filmed trials are weighed by what the first one cost.
 """
 
 import json

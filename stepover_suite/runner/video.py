@@ -17,8 +17,8 @@ import os
 
 from stepover_suite.suite import rendering
 
-DEFAULT_FPS = 30.0        # frames per simulated second (rounded to whole control steps)
-DEFAULT_SIZE = (320, 480)  # (height, width), pixels
+DEFAULT_FPS = 15.0        # frames per simulated second (rounded to whole control steps)
+DEFAULT_SIZE = (240, 320)  # (height, width), pixels (benchmarks/video_cost.py)
 
 
 def parse_trials(text):
