@@ -61,6 +61,7 @@ def test_odometry_benchmark_reads_the_trunk_travel_within_two_percent():
   assert len(gained) == 3 and all(abs(g - 1) < 0.02 for g in gained)
 
 
+@pytest.mark.slow
 def test_crossing_cost_benchmark_prints_a_ratio_per_four_leg_task():
   out = _script("crossing_cost.py", "--trials=1", "--rounds=1", "--breakdown",
                 timeout=600)

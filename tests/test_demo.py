@@ -8,6 +8,7 @@ import pandas as pd
 import pytest
 
 
+@pytest.mark.slow
 def test_the_demo_prints_each_trial_and_says_where_its_results_are(tmp_path):
   out = tmp_path / "demo"
   result = subprocess.run([sys.executable, "-m", "stepover_suite.demo", "--trials=3",

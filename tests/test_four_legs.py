@@ -24,6 +24,7 @@ def test_the_experiments_cover_every_task_and_memory_condition():
              if not n.startswith("baseline"))
 
 
+@pytest.mark.slow
 def test_a_tiny_run_writes_the_report_and_figures(tmp_path):
   out = str(tmp_path / "fl")
   done = subprocess.run(

@@ -55,6 +55,7 @@ def test_tables_have_the_spec_columns_and_types(reference):
   assert len(meta["repeat_seeds"]) == 3
   assert list(trials.groupby("repeat")["seed"].first()) == meta["repeat_seeds"]
   assert {"mujoco", "dm_control", "numpy", "pandas"} <= set(meta["versions"])
+  assert meta["versions"]["dm_control"] != "unknown"
 
 
 def test_same_flags_same_tables(reference, tmp_path):
@@ -140,6 +141,7 @@ def reference4(tmp_path_factory):
   return out
 
 
+@pytest.mark.slow
 def test_chaos_sigkill_at_random_moments_then_resume_gives_the_same_rows(
     reference4, tmp_path):
   """Five SIGKILLs of the run's process at random moments (seeded), a --resume after
@@ -159,6 +161,7 @@ def test_chaos_sigkill_at_random_moments_then_resume_gives_the_same_rows(
     pd.testing.assert_frame_equal(a, b)
 
 
+@pytest.mark.slow
 def test_ctrl_c_stops_the_run_and_keeps_finished_repeats(reference, tmp_path):
   out = str(tmp_path / "interrupted")
   args = _cli(out, repeats=8)

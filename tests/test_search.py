@@ -37,6 +37,7 @@ def uninterrupted(tmp_path_factory):
   return out
 
 
+@pytest.mark.slow
 def test_a_search_of_four_evaluations_writes_its_tables(uninterrupted):
   table = _table(uninterrupted)
   assert list(table["number"]) == [0, 1, 2, 3]
@@ -46,6 +47,7 @@ def test_a_search_of_four_evaluations_writes_its_tables(uninterrupted):
   assert os.path.exists(os.path.join(uninterrupted, "best.json"))
 
 
+@pytest.mark.slow
 def test_the_same_seed_gives_the_same_evaluations_another_seed_others(uninterrupted,
                                                                       tmp_path):
   again = str(tmp_path / "again")
@@ -56,6 +58,7 @@ def test_the_same_seed_gives_the_same_evaluations_another_seed_others(uninterrup
   assert not _table(other)["alpha_stm"].equals(_table(uninterrupted)["alpha_stm"])
 
 
+@pytest.mark.slow
 def test_sigkill_half_way_then_resume_gives_the_uninterrupted_evaluations(
     uninterrupted, tmp_path):
   out = str(tmp_path / "killed")
@@ -74,6 +77,7 @@ def test_sigkill_half_way_then_resume_gives_the_uninterrupted_evaluations(
   pd.testing.assert_frame_equal(_table(uninterrupted), _table(out))
 
 
+@pytest.mark.slow
 def test_dask_and_process_executors_give_the_same_rows(uninterrupted, tmp_path):
   pytest.importorskip("dask.distributed")
   out = str(tmp_path / "dask")
@@ -105,6 +109,7 @@ def test_the_command_line_refuses_a_bad_space_in_one_line(tmp_path):
   assert "Traceback" not in result.stderr
 
 
+@pytest.mark.slow
 def test_the_report_is_on_held_out_seeds_only(uninterrupted):
   with pytest.raises(ValueError, match="were tuning seeds"):
     search.report(uninterrupted, [1], quick=True)
@@ -114,6 +119,7 @@ def test_the_report_is_on_held_out_seeds_only(uninterrupted):
   assert "random_unclean_last" in out["metrics"]["best"]   # a condition not tuned on
 
 
+@pytest.mark.slow
 def test_an_existing_search_is_resumed_only_with_its_own_flags(uninterrupted):
   with pytest.raises(ValueError, match="exists and is not empty.*--resume"):
     search.run_search(uninterrupted, SPACE, WEIGHTS, 4, [1], quick=True)

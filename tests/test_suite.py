@@ -50,6 +50,12 @@ def test_environment_kwargs_reach_the_environment():
   assert steps == 10
 
 
+def test_unknown_environment_kwargs_are_value_errors_naming_the_allowed():
+  with pytest.raises(ValueError, match="Unknown environment_kwargs \\['bogus'\\]; "
+                                       "allowed: .*time_limit"):
+    suite.load("stepover", "single_ap", environment_kwargs={"bogus": 1})
+
+
 @pytest.mark.parametrize("task", ["walk", "single_ap"])
 def test_bad_seeds_and_time_limits_are_value_errors_naming_the_field(task):
   for random in ("abc", -1, 1.5, True):

@@ -30,6 +30,7 @@ def test_configure_routes_every_group():
     tuning.configure({"gain_a": -1.0})
 
 
+@pytest.mark.slow
 def test_an_evaluation_gives_every_metric_as_a_loss():
   losses, wall = tuning.evaluate({}, list(tuning.METRICS), seed=1, scale=tuning.QUICK)
   assert set(losses) == set(tuning.METRICS) and wall > 0

@@ -42,6 +42,7 @@ def _run(out, extra=()):
   return pd.read_parquet(os.path.join(out, "trials.parquet")).drop(columns="wall_time_s")
 
 
+@pytest.mark.slow
 def test_video_of_a_trial_is_written_and_changes_nothing(egl, tmp_path):
   filmed = _run(tmp_path / "filmed", ["--video_trials=1"])
   plain = _run(tmp_path / "plain")
