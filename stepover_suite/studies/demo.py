@@ -31,7 +31,7 @@ from stepover_suite.runner import experiment
 from stepover_suite.runner import spec as spec_lib
 from stepover_suite import suite
 
-_MARK = "stepover_suite.studies.demo"
+_MARK = "stepover_suite.demo"   # run.json's written_by: the command
 FLAGS = flags.FLAGS
 
 
