@@ -264,31 +264,6 @@ def test_a_four_leg_batch_writes_the_legs_table(tmp_path):
   assert not os.path.exists(os.path.join(one_leg, "legs.parquet"))
 
 
-def test_batch_spec_parses_and_refuses_with_what_is_allowed():
-  spec = spec_lib.BatchSpec("single_ap", trace_cell="9,11", video_trials="5,1")
-  assert spec.trace_cell == (9, 11) and spec.video_trials == frozenset({1, 5})
-  assert spec.as_flags()["trace_cell"] == "9,11" and spec.as_flags()["video_trials"] == "1,5"
-  assert spec_lib.BatchSpec.from_flags(spec.as_flags()) == spec
-  assert spec_lib.BatchSpec("single_ap", trace_cell="auto").trace_cell == "auto"
-  for kwargs, message in (({"task": "hop"}, "Unknown task 'hop'; allowed"),
-                          ({"controller": "rl"}, "Unknown controller 'rl'; allowed"),
-                          ({"repeats": 0}, "repeats must be an integer >= 1"),
-                          ({"trace_cell": "11,3"}, "1 <= i <= 10"),
-                          ({"trace_cell": "x"}, "'auto' or 'i,j'"),
-                          ({"base_distance": -1.0}, "base_distance must be positive"),
-                          ({"video_trials": "a"}, "comma-separated")):
-    with pytest.raises(ValueError, match=message):
-      spec_lib.BatchSpec(**{"task": "single_ap", **kwargs})
-  with pytest.raises(ValueError, match="Unknown batch fields"):
-    spec_lib.BatchSpec.from_flags({"task": "single_ap", "speed": 2})
-  for kwargs, message in (({"params": "gate=1"}, "allowed: a_k"),
-                          ({"controller": "cpg", "params": "th=0.01"}, "has none"),
-                          ({"task_options": "random=3"}, "allowed: .*start_jitter"),
-                          ({"task_options": "start_jitter=1"}, r"in \[0, 0.05\)")):
-    with pytest.raises(ValueError, match=message):
-      spec_lib.BatchSpec(**{"task": "single_ap", **kwargs})
-
-
 def test_params_and_task_options_reach_the_controller_and_the_task(tmp_path):
   out, trials = _batch(tmp_path, "ablation", repeats=1, params="th=0.04",
                        task_options="start_jitter=0")

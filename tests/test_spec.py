@@ -1,0 +1,47 @@
+"""What a batch run runs: a spec is checked when made, in the run's own process, and
+refused with what is allowed."""
+
+import time
+
+import pytest
+
+from stepover_suite.runner import spec as spec_lib
+
+
+def test_batch_spec_parses_and_refuses_with_what_is_allowed():
+  spec = spec_lib.BatchSpec("single_ap", trace_cell="9,11", video_trials="5,1")
+  assert spec.trace_cell == (9, 11) and spec.video_trials == frozenset({1, 5})
+  assert spec.as_flags()["trace_cell"] == "9,11" and spec.as_flags()["video_trials"] == "1,5"
+  assert spec_lib.BatchSpec.from_flags(spec.as_flags()) == spec
+  assert spec_lib.BatchSpec("single_ap", trace_cell="auto").trace_cell == "auto"
+  for kwargs, message in (({"task": "hop"}, "Unknown task 'hop'; allowed"),
+                          ({"controller": "rl"}, "Unknown controller 'rl'; allowed"),
+                          ({"repeats": 0}, "repeats must be an integer >= 1"),
+                          ({"trace_cell": "11,3"}, "1 <= i <= 10"),
+                          ({"trace_cell": "x"}, "'auto' or 'i,j'"),
+                          ({"base_distance": -1.0}, "base_distance must be positive"),
+                          ({"video_trials": "a"}, "comma-separated")):
+    with pytest.raises(ValueError, match=message):
+      spec_lib.BatchSpec(**{"task": "single_ap", **kwargs})
+  with pytest.raises(ValueError, match="Unknown batch fields"):
+    spec_lib.BatchSpec.from_flags({"task": "single_ap", "speed": 2})
+  for kwargs, message in (({"params": "gate=1"}, "allowed: a_k"),
+                          ({"controller": "cpg", "params": "th=0.01"}, "has none"),
+                          ({"task_options": "random=3"}, "allowed: .*start_jitter"),
+                          ({"task_options": "start_jitter=1"}, r"in \[0, 0.05\)")):
+    with pytest.raises(ValueError, match=message):
+      spec_lib.BatchSpec(**{"task": "single_ap", **kwargs})
+
+
+def test_a_controller_the_task_cannot_run_is_refused_without_building_it():
+  start = time.perf_counter()
+  with pytest.raises(ValueError, match="'crossing' controller needs a four-leg task"):
+    spec_lib.BatchSpec("single_ap", "crossing")
+  assert spec_lib.BatchSpec("cross_single_ap", "crossing").controller == "crossing"
+  assert spec_lib.BatchSpec("cross_single_ap", "learning")   # the no-memory baseline
+  assert time.perf_counter() - start < 5.0   # no environment was built
+
+
+def test_repeat_seeds_are_stable_for_any_number_of_repeats():
+  assert spec_lib.repeat_seeds(3, 5)[:2] == spec_lib.repeat_seeds(3, 2)
+  assert len(set(spec_lib.repeat_seeds(3, 5))) == 5
