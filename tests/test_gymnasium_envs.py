@@ -87,3 +87,42 @@ def test_the_gym_extra_declares_what_its_import_needs():
   # packaging: nothing else in the gym extra brings it.
   for name in ("gymnasium", "shimmy", "packaging"):
     assert name in gym, (name, gym)
+
+
+def test_the_flat_observation_is_gymnasiums_flattening():
+  env = gymnasium_envs.StepOverGymEnv("single_ap")
+  flat = gymnasium_envs.FlatObservation(gymnasium_envs.StepOverGymEnv("single_ap"))
+  reference = gymnasium.wrappers.FlattenObservation(
+      gymnasium_envs.StepOverGymEnv("single_ap"))
+  assert flat.observation_space == reference.observation_space
+  obs, _ = env.reset(seed=3)
+  a, _ = flat.reset(seed=3)
+  b, _ = reference.reset(seed=3)
+  np.testing.assert_array_equal(a, b)
+  action = np.zeros(env.action_space.shape)
+  for _ in range(20):
+    a, ra, ta, ua, _ = flat.step(action)
+    b, rb, tb, ub, _ = reference.step(action)
+    np.testing.assert_array_equal(a, b)
+    assert (ra, ta, ua) == (rb, tb, ub)
+  for e in (env, flat, reference):
+    e.close()
+
+
+def test_a_trial_ends_terminated_with_its_outcome_and_truncated_at_the_time_limit():
+  for kwargs, want in (({"time_limit": 0.08}, (False, True)), ({}, None)):
+    env = gymnasium.make("stepover_suite/SingleAp-v0",
+                         task_kwargs=dict(kwargs, base_distance=0.3, num_trials=1))
+    env.reset(seed=0)
+    env.reset()   # the obstacle trial
+    zero = np.zeros(env.action_space.shape)
+    for _ in range(20000):
+      _, reward, terminated, truncated, info = env.step(zero)
+      if terminated or truncated:
+        break
+    if want is not None:
+      assert (terminated, truncated) == want
+    else:   # standing still: the time limit, or an outcome
+      assert terminated or truncated
+    assert isinstance(reward, float) and "timestep.discount" in info
+    env.close()

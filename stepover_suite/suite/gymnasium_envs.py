@@ -24,13 +24,16 @@ OSMesa: `rendering.ensure_offscreen`); `multi_camera` when the model has cameras
 
 import functools
 
+import dm_env
 import gymnasium
+import numpy as np
 
 from stepover_suite import suite
 from stepover_suite.common import display
 from stepover_suite.suite import rendering
 
 NAMESPACE = "stepover_suite"
+_LAST = dm_env.StepType.LAST
 
 
 def gym_id(task_name):
@@ -91,6 +94,19 @@ def _env_class():
         self._closed = True
         super().close()
 
+    def step(self, action):
+      """shimmy's step without its per-step copies: the suite's observables are
+      fresh arrays already (`observables.FreshGeneric`)."""
+      ts = self._env.step(action)
+      terminated = truncated = False
+      if ts.step_type == _LAST:
+        terminated, truncated = ts.discount == 0, ts.discount > 0
+      if self.render_mode == "human":
+        self.viewer.render(self.render_mode)
+      return (dict(ts.observation), float(ts.reward or 0.0), bool(terminated),
+              bool(truncated), {"timestep.discount": ts.discount,
+                                "timestep.step_type": ts.step_type})
+
     @property
     def dm_env(self):
       """The wrapped dm_control environment (its `task` keeps the records)."""
@@ -116,11 +132,34 @@ def _render_modes(n_cameras):
   return modes + ["rgb_array", "depth_array"] + (["multi_camera"] if n_cameras else [])
 
 
+class FlatObservation(gymnasium.ObservationWrapper):
+  """One float vector of every observation, in the Dict space's key order: the same
+  vector as gymnasium's `FlattenObservation`, concatenated without its per-step
+  dispatch on the space."""
+
+  def __init__(self, env):
+    super().__init__(env)
+    space = env.observation_space
+    self.observation_space = gymnasium.spaces.flatten_space(space)
+    self._slices, start = [], 0
+    for key, sub in space.spaces.items():
+      size = int(np.prod(sub.shape))
+      self._slices.append((key, slice(start, start + size)))
+      start += size
+    self._size = start
+
+  def observation(self, observation):
+    out = np.empty(self._size, self.observation_space.dtype)
+    for key, where in self._slices:
+      out[where] = observation[key].ravel()
+    return out
+
+
 def make_env(task_name, flat_observation=False, **kwargs):
   """The gymnasium env of one task (the registered ids' entry point)."""
   env = StepOverGymEnv(task_name, **kwargs)
   if flat_observation:
-    env = gymnasium.wrappers.FlattenObservation(env)
+    env = FlatObservation(env)
   return env
 
 
