@@ -14,7 +14,9 @@ next trial. `reset(seed=s)` starts the schedule afresh from its first trial with
 seed `s` (the task is rebuilt, because random schedules are drawn from the seed), so
 a seeded reset is deterministic. Options of `make`: `task_kwargs` (the task's, as for
 `suite.load`, without `random`), `environment_kwargs`, `flat_observation` (one float
-vector, gymnasium's `FlattenObservation`), `render_mode` and `render_kwargs` (shimmy's).
+vector, `FlatObservation`: the same as gymnasium's `FlattenObservation`), `render_mode`
+and `render_kwargs` (shimmy's). A step costs about 1.1 composer steps
+(`benchmarks/gym_step.py`).
 
 The env declares only the render modes this machine can serve: `human` only with a
 display; `rgb_array` and `depth_array` when an offscreen backend starts (EGL, else
