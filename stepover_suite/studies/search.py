@@ -24,6 +24,9 @@ stderr: evaluations done, best so far, time left.
 `--space=name:low:high[:log]` for numbers (integers for integer fields),
 `--space=name:a|b|c` for choices (e.g. `column_rule:cap|normalize`,
 `gate_reflex:true|false`). Names: `tuning.PARAMETERS`.
+
+One module for one concept, the search, from its spaces to its journal's repair and
+its command line: a little over 400 lines.
 """
 
 import dataclasses
