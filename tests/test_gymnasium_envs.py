@@ -109,7 +109,7 @@ def test_the_flat_observation_is_gymnasiums_flattening():
     e.close()
 
 
-def test_a_trial_ends_terminated_with_its_outcome_and_truncated_at_the_time_limit():
+def test_a_trial_ends_with_gymnasiums_flags_and_truncated_at_the_time_limit():
   for kwargs, want in (({"time_limit": 0.08}, (False, True)), ({}, None)):
     env = gymnasium.make("stepover_suite/SingleAp-v0",
                          task_kwargs=dict(kwargs, base_distance=0.3, num_trials=1))

@@ -1,10 +1,9 @@
 """What a batch run runs: a spec is checked when made, in the run's own process, and
 refused with what is allowed."""
 
-import time
-
 import pytest
 
+from stepover_suite import suite
 from stepover_suite.runner import spec as spec_lib
 
 
@@ -33,13 +32,14 @@ def test_batch_spec_parses_and_refuses_with_what_is_allowed():
       spec_lib.BatchSpec(**{"task": "single_ap", **kwargs})
 
 
-def test_a_controller_the_task_cannot_run_is_refused_without_building_it():
-  start = time.perf_counter()
+def test_a_controller_the_task_cannot_run_is_refused_without_building_it(monkeypatch):
+  def no_environment(*args, **kwargs):
+    raise AssertionError("a spec built an environment")
+  monkeypatch.setattr(suite, "load", no_environment)
   with pytest.raises(ValueError, match="'crossing' controller needs a four-leg task"):
     spec_lib.BatchSpec("single_ap", "crossing")
   assert spec_lib.BatchSpec("cross_single_ap", "crossing").controller == "crossing"
   assert spec_lib.BatchSpec("cross_single_ap", "learning")   # the no-memory baseline
-  assert time.perf_counter() - start < 5.0   # no environment was built
 
 
 def test_repeat_seeds_are_stable_for_any_number_of_repeats():

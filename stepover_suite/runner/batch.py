@@ -25,9 +25,10 @@ def _jobs(spec, output_dir):
   finished = store.done_repeats(output_dir)
   os.makedirs(os.path.join(output_dir, "parts"), exist_ok=True)
   return [spec_lib.RepeatJob(spec.task, spec.controller, r, seeds[r], spec.trials,
-                    spec.base_distance, spec.trace_cell, spec.video_trials,
-                    os.path.join(output_dir, "videos"), store.progress_path(output_dir, r),
-                    spec.params, spec.task_options)
+                             spec.base_distance, spec.trace_cell, spec.video_trials,
+                             os.path.join(output_dir, "videos"),
+                             store.progress_path(output_dir, r), spec.params,
+                             spec.task_options)
           for r in range(spec.repeats) if r not in finished]
 
 
@@ -51,7 +52,8 @@ def _run_jobs(batches, pool):
        for output_dir, job in jobs}, progress_path=lambda key: store.progress_path(*key))
   pending = {}
   try:
-    pending = {pool.submit(worker.run_repeat, job): (output_dir, job) for output_dir, job in jobs}
+    pending = {pool.submit(worker.run_repeat, job): (output_dir, job)
+               for output_dir, job in jobs}
     while pending:
       done, _ = concurrent.futures.wait(
           pending, timeout=2.0, return_when=concurrent.futures.FIRST_COMPLETED)

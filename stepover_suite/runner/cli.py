@@ -1,9 +1,9 @@
 """What the suite's command-line programs share: absl flags, `--help` that exits 0,
 and errors in one line.
 
-A usage error (a missing or bad flag, `app.UsageError`, or a `ValueError` from the
-library before anything ran) prints one line, `PROGRAM: what was wrong (what is
-allowed); see --help`, and exits 2. Ctrl-C prints one line and exits 130.
+A usage error (a bad flag, or an `app.UsageError` from the program's `main`, which
+turns the library's refusals into one) prints one line, `PROGRAM: what was wrong (what
+is allowed); see --help`, and exits 2. Ctrl-C prints one line and exits 130.
 """
 
 import os
@@ -61,12 +61,9 @@ def console_main(main, module_name, define_flags=None):
       return main(argv)
     except app.UsageError as e:
       usage_exit(e)
-    except KeyboardInterrupt as e:
-      sys.stderr.write(f"{program_name()}: {e or 'interrupted'}\n")
-      sys.exit(INTERRUPT_EXIT)
 
   try:
     app.run(run, flags_parser=_parse_flags)
-  except KeyboardInterrupt:   # during absl's own start-up or shut-down
-    sys.stderr.write(f"{program_name()}: interrupted\n")
+  except KeyboardInterrupt as e:   # in main, or in absl's own start-up or shut-down
+    sys.stderr.write(f"{program_name()}: {e or 'interrupted'}\n")
     sys.exit(INTERRUPT_EXIT)

@@ -19,10 +19,10 @@ from dm_control.utils import containers
 
 from stepover_suite.common import timing
 from stepover_suite.entities import arena as arena_lib
-from stepover_suite.suite import environment
-from stepover_suite.suite import options as options_lib
 from stepover_suite.entities import ir_array as ir_array_lib
 from stepover_suite.entities import quadruped
+from stepover_suite.suite import environment
+from stepover_suite.suite import options as options_lib
 from stepover_suite.tasks import crossing as crossing_lib
 from stepover_suite.tasks import schedules
 from stepover_suite.tasks import stepover as stepover_lib
@@ -88,8 +88,6 @@ def walk(random=None, distance=2.0, gait="default", noise=True,
   return _environment(task, random, time_limit, environment_kwargs)
 
 
-
-
 def _schedule_rng(random):
   """The schedule's generator: from the task seed when it is an int."""
   random = options_lib.check_random(random)
@@ -133,10 +131,8 @@ def _time_limit(opts, default=options_lib.TRIAL_TIME_LIMIT):
 
 
 def _count(num_trials, default):
-  n = default if num_trials is None else num_trials
-  if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-    raise ValueError(f"num_trials must be a positive integer, got {num_trials!r}.")
-  return int(n)
+  """The schedule's length: `num_trials` (checked by `TaskOptions`) or the default."""
+  return default if num_trials is None else int(num_trials)
 
 
 _COMMON_DOC = """

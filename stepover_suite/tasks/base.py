@@ -23,13 +23,13 @@ import numpy as np
 from dm_control import composer
 
 
-from stepover_suite.common import timing
 from stepover_suite.common import constants as names
 from stepover_suite.common import gaits as gaits_lib
 from stepover_suite.common import noise as noise_lib
+from stepover_suite.common import records
+from stepover_suite.common import timing
 from stepover_suite.entities import observables as observables_lib
 from stepover_suite.tasks import paws
-from stepover_suite.common import records
 
 # A fall: trunk centre below this height (m) or its z axis tilted past 60°.
 FALL_HEIGHT = 0.07

@@ -322,11 +322,10 @@ class StepOver(base.StepOverTask):
 
   def _placement_outcome(self, physics):
     self._reflex_step = self._toe_x(physics) - self._reflex_toe
-    if self._contact != records.Contact.NONE:
-      return paws.leg_outcome(True, False)
     heel = self._toe_x(physics) - self._walker.paw_length(physics,
                                                           names.RIGHT_FORE_INDEX)
-    return paws.leg_outcome(False, heel > self._obstacle["x"] + self._obstacle["depth"])
+    return paws.leg_outcome(self._contact != records.Contact.NONE,
+                            heel > self._obstacle["x"] + self._obstacle["depth"])
 
   def _finish(self, outcome):
     if self._outcome is None:
