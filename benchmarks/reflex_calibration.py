@@ -24,13 +24,13 @@ from absl import app
 from absl import flags
 
 from stepover_suite.common import calibration
+from stepover_suite.common import constants
 from stepover_suite import controllers
 from stepover_suite import suite
 from stepover_suite.controllers import cpg as cpg_lib
 from stepover_suite.tasks import schedules
-from stepover_suite.tasks import stepover
 
-_D_TRIG = flags.DEFINE_float("d_trig", stepover.DEFAULT_D_TRIG, "Trigger distance, m.")
+_D_TRIG = flags.DEFINE_float("d_trig", constants.DEFAULT_D_TRIG, "Trigger distance, m.")
 _STEP = flags.DEFINE_float("step", 0.003, "Start-distance step, m (<= 5 mm).")
 _BASE = flags.DEFINE_float("base_distance", 0.5, "Shortest start distance, m.")
 _NOISE = flags.DEFINE_bool("noise", False, "Sensor and actuator noise.")
@@ -99,7 +99,7 @@ def main(argv):
   print(f"'short' outcomes: {shorts} (target 0)")
   if _WRITE.value:
     if overrides or _NOISE.value or _HEIGHT.value != schedules.PAPER_HEIGHT or (
-        _D_TRIG.value != stepover.DEFAULT_D_TRIG) or not clean.size:
+        _D_TRIG.value != constants.DEFAULT_D_TRIG) or not clean.size:
       raise app.UsageError("--write records the defaults' window: drop the overrides.")
     key = calibration.timestep_key(timing.DEFAULT_PHYSICS_TIMESTEP)
     table = json.loads(json.dumps(calibration.load_table()))

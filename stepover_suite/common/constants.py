@@ -113,6 +113,12 @@ def obstacle_geom(k):
   return OBSTACLE_GEOM if k == 0 else f"{OBSTACLE_GEOM}_{k}"
 
 
+# m: the step-over cue's trigger distance `d_trig` by default: at least the longest
+# adapted stride (9.27 cm at μ = 144), so that no ordinary swing reaches the bar, and
+# within the held reflex swing's reach, so that no gap ends short (docs/decisions.md,
+# "Trigger distance 9.3 cm").
+DEFAULT_D_TRIG = 0.093
+
 # Observation keys of a stepover environment (names fixed: part of the public interface).
 OBS_IR_RANGES = "ir_ranges"
 OBS_HIP_ANGLES = "hip_angles"
@@ -127,3 +133,7 @@ OBS_KNEE_ANGLES = "knee_angles"
 OBS_PAUSE = "pause"
 # Only with the task option `oracle`: how much the bar shortens each beam, m.
 OBS_ORACLE_BAR = "oracle_bar_shortening"
+# Only with the task option `oracle`: the right fore toe's distance to the bar's near
+# face, m (`ORACLE_FAR_GAP` when there is no bar ahead).
+OBS_ORACLE_GAP = "oracle_bar_gap"
+ORACLE_FAR_GAP = 10.0

@@ -3,6 +3,10 @@
 - `cpg`: the CPG locomotion with the step-over reflex, no learning.
 - `learning`: the paper's controller: the CPG plus the attention (FIM, novelty) and
   adaptation (STM, δ, W, bl, μ) mechanisms.
+- `oracle`: the CPG whose stride the bar's exact distance plans (privileged: the task
+  option `oracle=True`); the upper bound for this CPG and reflex.
+- `ppo`: a trained stable-baselines3 policy sets the CPG's drive (the `rl` extra;
+  `policy_path=`).
 - `crossing`: `learning` for the leading leg plus a memory of the bar for the trailing
   legs (the four-leg tasks).
 """
@@ -11,13 +15,18 @@ from stepover_suite.controllers.cpg import CPG, CPGParams
 from stepover_suite.common.gaits import GAITS, Gait, get_gait
 from stepover_suite.controllers.crossing import CrossingPolicy
 from stepover_suite.controllers.params import CrossingParams
+from stepover_suite.controllers.drive import DrivePolicy
 from stepover_suite.controllers.learning import LearningPolicy
+from stepover_suite.controllers.oracle import OraclePolicy
+from stepover_suite.controllers.ppo import PPOPolicy
 from stepover_suite.controllers.params import LearningParams
 from stepover_suite.controllers.policy import CPGPolicy
 
 _FACTORIES = {
     "cpg": CPGPolicy,
     "learning": LearningPolicy,
+    "oracle": OraclePolicy,
+    "ppo": PPOPolicy,
     "crossing": CrossingPolicy,
 }
 

@@ -64,6 +64,8 @@ def define_flags():
                       "(0 = the opening walk): mp4s in <output_dir>/videos.")
   flags.DEFINE_string("params", None, "LearningParams overrides of the learning "
                       "controller, 'name=value,...', e.g. 'gate_reflex=false'.")
+  flags.DEFINE_string("policy", None, "The ppo controller's saved policy (.zip, from "
+                      "python -m stepover_suite.train_ppo).")
   flags.DEFINE_string("task_options", None, "Other options of the task, 'name=value,...', "
                       "e.g. 'start_jitter=0' or 'oracle=true'.")
 

@@ -12,12 +12,16 @@ from stepover_suite.controllers import params as params_lib
 from stepover_suite.runner import video
 
 RUN_FLAGS = ("task", "controller", "repeats", "trials", "seed", "trace_cell",
-             "base_distance", "video_trials", "params", "task_options")
+             "base_distance", "video_trials", "params", "task_options", "policy")
 # Task options a batch sets through its own fields, not `task_options`.
 _OWN_TASK_OPTIONS = ("random", "num_trials", "base_distance", "environment_kwargs")
 AUTO_CELL = "auto"
 # Controllers with the learning layers (LearningParams, traces).
 LEARNERS = ("learning", "crossing")
+# Controllers that read the task's privileged observations (the task option oracle).
+PRIVILEGED = ("oracle",)
+# Controllers that run a saved policy (`policy`).
+POLICIES = ("ppo",)
 
 
 def parse_trace_cell(value):
@@ -52,7 +56,8 @@ class BatchSpec:
 
   Attributes:
     task: a task of the stepover domain.
-    controller: `learning`, `cpg` or `crossing` (the four-leg tasks).
+    controller: `learning`, `cpg`, `oracle` (the task's privileged observations are
+      switched on for it), `ppo` (with `policy`) or `crossing` (the four-leg tasks).
     repeats: repeats, each with a fresh learner and its own seed.
     trials: the task's `num_trials` option (None: the task's default).
     seed: root seed; repeat r's seed is `repeat_seeds(seed, repeats)[r]`.
@@ -63,6 +68,7 @@ class BatchSpec:
       (None: the defaults), e.g. 'gate_reflex=false' for an ablation.
     task_options: the task's other options, 'name=value,...' (None: its defaults),
       e.g. 'oracle=true' or 'start_jitter=0'.
+    policy: the `ppo` controller's saved policy (a `.zip` path).
   """
   task: str
   controller: str = "learning"
@@ -74,6 +80,7 @@ class BatchSpec:
   video_trials: frozenset = frozenset()
   params: str = None
   task_options: str = None
+  policy: str = None
 
   def __post_init__(self):
     tasks = suite.TASKS_BY_DOMAIN[suite.DOMAIN]
@@ -103,6 +110,12 @@ class BatchSpec:
       raise ValueError(f"params override the learning controllers' LearningParams "
                        f"({list(LEARNERS)}); the {self.controller!r} controller has "
                        "none.")
+    if (self.policy is None) == (self.controller in POLICIES):
+      raise ValueError(f"policy (a saved policy's path) goes with the {list(POLICIES)} "
+                       f"controllers, and they need one; got controller "
+                       f"{self.controller!r}, policy {self.policy!r}.")
+    if self.policy is not None:
+      set_("policy", str(self.policy))
     four_legs = list(suite.TASKS.tagged("four_legs"))
     if self.controller in controllers.FOUR_LEG_CONTROLLERS and self.task not in four_legs:
       raise ValueError(f"the {self.controller!r} controller needs a four-leg task "
@@ -127,7 +140,8 @@ class BatchSpec:
                           else f"{cell[0]},{cell[1]}",
             "base_distance": self.base_distance,
             "video_trials": ",".join(str(t) for t in sorted(self.video_trials)) or None,
-            "params": self.params, "task_options": self.task_options}
+            "params": self.params, "task_options": self.task_options,
+            "policy": self.policy}
 
   @classmethod
   def from_flags(cls, run_flags):
@@ -171,6 +185,7 @@ class RepeatJob:
   progress_path: str = None
   params: str = None
   task_options: str = None
+  policy: str = None
 
 
 def repeat_seeds(seed, repeats):

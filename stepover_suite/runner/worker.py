@@ -19,6 +19,8 @@ def environment(job):
   if job.base_distance is not None:
     kwargs["base_distance"] = job.base_distance
   kwargs.update(spec_lib.task_kwargs(job.task, job.task_options))
+  if job.controller in spec_lib.PRIVILEGED:
+    kwargs["oracle"] = True
   return suite.load(suite.DOMAIN, job.task, task_kwargs=kwargs)
 
 
@@ -30,6 +32,8 @@ def run_repeat(job):
   options = {"trace": True} if trace else {}
   if job.params is not None:
     options["params"] = spec_lib.learning_params(job.params)
+  if job.policy is not None:
+    options["policy_path"] = job.policy
   ctrl = controllers.make(job.controller, env, **options)
   traces, patterns = [], []
   progress_lib.note(job.progress_path)   # a fresh start, also on --resume

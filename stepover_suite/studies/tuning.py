@@ -24,6 +24,7 @@ import time
 import numpy as np
 
 from stepover_suite import controllers
+from stepover_suite.common import constants
 from stepover_suite.common import metrics
 from stepover_suite.runner import experiment
 from stepover_suite.common import noise as noise_lib
@@ -31,7 +32,6 @@ from stepover_suite import suite
 from stepover_suite.controllers import cpg as cpg_lib
 from stepover_suite.controllers import params as params_lib
 from stepover_suite.tasks import schedules
-from stepover_suite.tasks import stepover
 
 _IR_DEFAULTS = {"ir_near": 0.08, "ir_far": 0.30}   # the MJCF's beams, m
 _GROUPS = {
@@ -67,7 +67,7 @@ def _parameters():
         continue
       value = getattr(defaults, f.name)
       out[f.name] = Parameter(group, f.name, value, type(value))
-  out["d_trig"] = Parameter("task", "d_trig", stepover.DEFAULT_D_TRIG, float)
+  out["d_trig"] = Parameter("task", "d_trig", constants.DEFAULT_D_TRIG, float)
   for name, value in _IR_DEFAULTS.items():
     out[name] = Parameter("ir", name, value, float)
   return out
@@ -115,7 +115,7 @@ def configure(values):
   far = by_group["ir"].get("ir_far", _IR_DEFAULTS["ir_far"])
   if not 0 < near < far:
     raise ValueError(f"IR beams need 0 < ir_near < ir_far (m), got {near} and {far}.")
-  d_trig = by_group["task"].get("d_trig", stepover.DEFAULT_D_TRIG)
+  d_trig = by_group["task"].get("d_trig", constants.DEFAULT_D_TRIG)
   if not (math.isfinite(d_trig) and d_trig > 0):
     raise ValueError(f"d_trig must be a positive number of metres, got {d_trig!r}.")
   task = {"noise": noise, "d_trig": d_trig,

@@ -22,6 +22,10 @@ The env declares only the render modes this machine can serve: `human` only with
 display; `rgb_array` and `depth_array` when an offscreen backend starts (EGL, else
 OSMesa: `rendering.ensure_offscreen`); `multi_camera` when the model has cameras.
 `close()` may be called more than once.
+
+The one-leg step-over tasks also have drive ids, `stepover_suite/<CamelName>Drive-v0`
+(`DRIVE_IDS`): the action is the CPG's stride drive, held for one CPG phase
+(`drive_env`).
 """
 
 import functools
@@ -32,19 +36,25 @@ import numpy as np
 
 from stepover_suite import suite
 from stepover_suite.common import display
+from stepover_suite.suite import drive_env
 from stepover_suite.suite import rendering
 
 NAMESPACE = "stepover_suite"
 _LAST = dm_env.StepType.LAST
 
 
-def gym_id(task_name):
-  """The gymnasium id of a task: `single_ap` → `stepover_suite/SingleAp-v0`."""
+def gym_id(task_name, drive=False):
+  """The gymnasium id of a task: `single_ap` → `stepover_suite/SingleAp-v0`; with
+  `drive`, its drive id `stepover_suite/SingleApDrive-v0` (`drive_env`)."""
   camel = "".join(part[:1].upper() + part[1:] for part in task_name.split("_"))
-  return f"{NAMESPACE}/{camel}-v0"
+  return f"{NAMESPACE}/{camel}{'Drive' if drive else ''}-v0"
 
 
 GYM_IDS = {gym_id(name): name for name in suite.TASKS_BY_DOMAIN[suite.DOMAIN]}
+# The one-leg step-over tasks: those the drive action space serves.
+DRIVE_TASKS = tuple(name for name in suite.TASKS_BY_DOMAIN[suite.DOMAIN]
+                    if name != "walk" and name not in suite.TASKS.tagged("four_legs"))
+DRIVE_IDS = {gym_id(name, drive=True): name for name in DRIVE_TASKS}
 
 
 def _compat_base():
@@ -166,10 +176,14 @@ def make_env(task_name, flat_observation=False, **kwargs):
 
 
 def register_envs():
-  """Registers every task's id (idempotent)."""
+  """Registers every task's id and every drive id (idempotent)."""
   for env_id, name in GYM_IDS.items():
     if env_id not in gymnasium.registry:
       gymnasium.register(id=env_id, entry_point=make_env, kwargs={"task_name": name})
+  for env_id, name in DRIVE_IDS.items():
+    if env_id not in gymnasium.registry:
+      gymnasium.register(id=env_id, entry_point=drive_env.DriveEnv,
+                         kwargs={"task_name": name})
 
 
 register_envs()

@@ -12,6 +12,7 @@ import math
 import numpy as np
 
 from stepover_suite.common import calibration
+from stepover_suite.common import constants
 from stepover_suite.common import noise as noise_lib
 from stepover_suite.common import timing
 from stepover_suite.tasks import base
@@ -57,7 +58,8 @@ class TaskOptions:
     nominal_stride: psl's unit, m: one number, a dict by gait, or None for the
       shipped calibration table (`calibration.nominal_stride`).
     start_jitter: half-width of the seeded start placement error, m (0: none).
-    oracle: also observe `oracle_bar_shortening` (the oracle-detector ablation).
+    oracle: also observe the privileged `oracle_bar_shortening` (the oracle-detector
+      ablation) and `oracle_bar_gap` (the `oracle` planner's bar distance).
     physics_timestep, control_timestep: s.
     time_limit: per trial, s (None: the task's default).
     lower: `memory_removed`: `after_fore` (the memory) or `before_fore` (the control:
@@ -69,7 +71,7 @@ class TaskOptions:
   base_distance: float = 2.0
   obstacle_height: float = schedules.PAPER_HEIGHT
   noise: object = True
-  d_trig: float = stepover_lib.DEFAULT_D_TRIG
+  d_trig: float = constants.DEFAULT_D_TRIG
   nominal_stride: object = None
   start_jitter: float = stepover_lib.DEFAULT_START_JITTER
   oracle: bool = False

@@ -37,10 +37,6 @@ from stepover_suite.tasks import base
 from stepover_suite.tasks import paws
 from stepover_suite.tasks import schedules as schedules_lib
 
-# m: at least the longest adapted stride (9.27 cm at μ = 144), so that no ordinary
-# swing reaches the bar, and within the held reflex swing's reach, so that no gap
-# ends short (docs/decisions.md, "Trigger distance 9.3 cm").
-DEFAULT_D_TRIG = 0.093
 DEFAULT_SETTLE = 0.4         # s after the reflex paw's touchdown
 # m: half-width of the uniform error of the start placement (docs/decisions.md,
 # "Repeats that vary").
@@ -74,7 +70,7 @@ def _nominal_strides(nominal_stride):
   return {k: float(v) for k, v in items.items()}
 
 
-def check_options(base_distance=2.0, d_trig=DEFAULT_D_TRIG, settle_time=DEFAULT_SETTLE,
+def check_options(base_distance=2.0, d_trig=names.DEFAULT_D_TRIG, settle_time=DEFAULT_SETTLE,
                   start_jitter=DEFAULT_START_JITTER, nominal_stride=None, oracle=False):
   """ValueError, naming what is allowed, for a `StepOver` option out of its range."""
   for key, value in (("base_distance", base_distance), ("d_trig", d_trig),
@@ -95,7 +91,7 @@ class StepOver(base.StepOverTask):
   """Trials of a schedule: approach, step-over reflex, outcome."""
 
   def __init__(self, walker, ir_array, arena, schedule, base_distance=2.0,
-               d_trig=DEFAULT_D_TRIG, settle_time=DEFAULT_SETTLE, nominal_stride=None,
+               d_trig=names.DEFAULT_D_TRIG, settle_time=DEFAULT_SETTLE, nominal_stride=None,
                start_jitter=DEFAULT_START_JITTER, oracle=False, **kwargs):
     """Builds the task.
 
@@ -109,8 +105,10 @@ class StepOver(base.StepOverTask):
         and physics step), one number for every gait, or a dict {gait name: m}.
       start_jitter: the start gap is off by U(−start_jitter, start_jitter), m, drawn
         from the environment's random state (a hand-placed robot); 0 for none.
-      oracle: also observe `oracle_bar_shortening`, how much the bar shortens each
-        beam (exact, noise-free; for the oracle-detector ablation).
+      oracle: also observe the privileged readings (exact, noise-free):
+        `oracle_bar_shortening`, how much the bar shortens each beam (the
+        oracle-detector ablation), and `oracle_bar_gap`, the right fore toe's
+        distance to the bar (the `oracle` planner).
       **kwargs: `noise`, `physics_timestep`, `control_timestep`, `start_x`.
     """
     check_options(base_distance, d_trig, settle_time, start_jitter, nominal_stride,
@@ -130,9 +128,11 @@ class StepOver(base.StepOverTask):
     self._index = -1
     self._rf = paws.PawTracker(walker, names.RIGHT_FORE_INDEX)
     if oracle:
-      reading = observables_lib.FreshGeneric(self._oracle_reading)
-      reading.enabled = True
-      self._task_observables[names.OBS_ORACLE_BAR] = reading
+      for key, read in ((names.OBS_ORACLE_BAR, self._oracle_reading),
+                        (names.OBS_ORACLE_GAP, self._oracle_gap)):
+        reading = observables_lib.FreshGeneric(read)
+        reading.enabled = True
+        self._task_observables[key] = reading
 
   # -- Schedule --------------------------------------------------------------------
 
@@ -153,6 +153,18 @@ class StepOver(base.StepOverTask):
   def trial_index(self):
     """Index in the schedule of the current (last reset) episode."""
     return self._index
+
+  def seek(self, trial_index):
+    """Makes the next reset run trial `trial_index` of the schedule (0-based; the
+    schedule cycles), as if the trials before it had run.
+
+    Raises:
+      ValueError: `trial_index` is not a non-negative integer.
+    """
+    if isinstance(trial_index, bool) or not isinstance(trial_index, (int, np.integer)) \
+        or trial_index < 0:
+      raise ValueError(f"trial_index must be an integer >= 0, got {trial_index!r}.")
+    self._index = int(trial_index) - 1
 
   @property
   def current_trial(self):
@@ -225,6 +237,10 @@ class StepOver(base.StepOverTask):
     if box is None:
       return np.zeros(len(self._ir_array.sensors))
     return ir_array_lib.bar_shortening(*self._ir_array.beams(physics), *box)
+
+  def _oracle_gap(self, physics):
+    gap = self.gap(physics) if self._arena.obstacle_box() is not None else np.inf
+    return np.array([min(gap, names.ORACLE_FAR_GAP)])
 
   def gap(self, physics):
     """Distance from the right fore toe to the obstacle's near face, m."""

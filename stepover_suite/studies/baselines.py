@@ -1,0 +1,186 @@
+r"""The benchmark's reference table: four controllers on the same tasks.
+
+  python -m stepover_suite.baselines --output_dir=runs/baselines [--workers=2]
+
+Runs, on `TASKS` (single_ap, random_psl_n10000, gait_change, size_change), with the
+reproduce's start distance (`reproduce.default_base_distance`, 1.036 m):
+- `cpg` (no learning), `oracle` (the bar's exact distance plans the stride) and
+  `learning` (the paper's learner): `--repeats` repeats of the task's schedule from
+  root seed `--seed`, as `run` does (`TRIALS` trials each for the learner; the
+  first `FIXED_TRIALS` for the two that do not learn);
+- `ppo`: one training run per repeat (`studies.ppo_train`, seed
+  `repeat_seeds(--seed, repeats)[r]`, `PPO_BUDGET` environment steps, one environment
+  per run, two runs at a time on two workers), on the same schedule (cycled); then its
+  final policy on `EVAL_TRIALS` trials of the schedule drawn from root seed
+  `--eval_seed` + r, which no training run used.
+
+Everything resumes: rerun the same command after a kill. Outputs under
+`--output_dir`: `<controller>/<task>/` (batch runs: `trials.parquet`, `run.json`),
+`ppo/<task>/seed<r>/train/` (`episodes.parquet`, `final.zip`, ...) and
+`ppo/<task>/seed<r>/eval/`. `analysis.baselines` turns them into the table, the
+curves and BASELINES.md (`--write_to`, default `docs/results/baselines`).
+"""
+
+import concurrent.futures
+import dataclasses
+import os
+import shutil
+import sys
+import time
+
+from stepover_suite.analysis import baselines as analysis
+from stepover_suite.runner import batch as batch_lib
+from stepover_suite.runner import spec as spec_lib
+from stepover_suite.studies import ppo_train
+from stepover_suite.studies import reproduce
+
+TASKS = ("single_ap", "random_psl_n10000", "gait_change", "size_change")
+BATCH_CONTROLLERS = ("cpg", "oracle", "learning")
+# Obstacle trials per repeat (gait_change and size_change: split 1:2:2 over their
+# blocks, 60/120/120).
+TRIALS = {"single_ap": 10, "random_psl_n10000": 300, "gait_change": 300,
+          "size_change": 300}
+# The controllers that do not learn (cpg, oracle) and PPO's evaluation: the first
+# trials of the schedule (gait_change, size_change: 20/40/40).
+FIXED_TRIALS = {"single_ap": 10, "random_psl_n10000": 100, "gait_change": 100,
+                "size_change": 100}
+EVAL_TRIALS = FIXED_TRIALS
+# Environment steps (drive decisions) per PPO run: 48 rollouts of 2048.
+PPO_BUDGET = 98304
+CHECKPOINT_ROLLOUTS = 8
+SEED = 2512        # the comparison's root seed (no earlier run used it)
+EVAL_SEED = 2612   # + r: the held-out schedules of PPO policy r
+
+
+@dataclasses.dataclass(frozen=True)
+class Plan:
+  """What the comparison runs."""
+  output_dir: str
+  repeats: int = 5
+  seed: int = SEED
+  eval_seed: int = EVAL_SEED
+  budget: int = PPO_BUDGET
+  tasks: tuple = TASKS
+  trials_scale: float = 1.0   # tests: fewer trials
+
+  def trials(self, task, table=None):
+    n = (table or TRIALS)[task]
+    return max(1, int(round(n * self.trials_scale))) if n >= 100 else n
+
+  def batches(self):
+    base = reproduce.default_base_distance()
+    return [(spec_lib.BatchSpec(task, controller, repeats=self.repeats,
+                                trials=self.trials(task, None if controller == "learning"
+                                                   else FIXED_TRIALS),
+                                seed=self.seed, base_distance=base),
+             os.path.join(self.output_dir, controller, task))
+            for task in self.tasks for controller in BATCH_CONTROLLERS]
+
+  def ppo_dir(self, task, repeat):
+    return os.path.join(self.output_dir, "ppo", task, f"seed{repeat}")
+
+  def trainings(self):
+    seeds = spec_lib.repeat_seeds(self.seed, self.repeats)
+    base = reproduce.default_base_distance()
+    return [(ppo_train.TrainSpec(task, seed=seeds[r], budget=self.budget, n_envs=1,
+                                 rollouts_per_checkpoint=CHECKPOINT_ROLLOUTS, trials=self.trials(task),
+                                 base_distance=base),
+             os.path.join(self.ppo_dir(task, r), "train"))
+            for task in self.tasks for r in range(self.repeats)]
+
+  def evaluations(self):
+    base = reproduce.default_base_distance()
+    return [(spec_lib.BatchSpec(task, "ppo", repeats=1,
+                                trials=self.trials(task, EVAL_TRIALS),
+                                seed=self.eval_seed + r, base_distance=base,
+                                policy=os.path.join(self.ppo_dir(task, r), "train",
+                                                    "final.zip")),
+             os.path.join(self.ppo_dir(task, r), "eval"))
+            for task in self.tasks for r in range(self.repeats)]
+
+
+def _train(spec, output_dir):
+  ppo_train.train(spec, output_dir, resume=True)
+  return output_dir
+
+
+def run_trainings(trainings, workers):
+  """The PPO training runs, `workers` at a time (each in its own process)."""
+  if workers == 1:
+    for spec, output_dir in trainings:
+      _train(spec, output_dir)
+    return
+  with concurrent.futures.ProcessPoolExecutor(workers) as pool:
+    futures = [pool.submit(_train, spec, d) for spec, d in trainings]
+    try:
+      for future in concurrent.futures.as_completed(futures):
+        future.result()
+    except KeyboardInterrupt:
+      for future in futures:
+        future.cancel()
+      raise
+
+
+def run(plan, workers=2, log=sys.stderr):
+  """Every run of `plan` (resumed where it stopped)."""
+  start = time.time()
+  run_trainings(plan.trainings(), workers)
+  print(f"[baselines] PPO trained: {(time.time() - start) / 60:.1f} min", file=log,
+        flush=True)
+  batch_lib.run_batches(plan.batches() + plan.evaluations(), resume=True,
+                        workers=workers)
+  print(f"[baselines] all runs: {(time.time() - start) / 60:.1f} min", file=log,
+        flush=True)
+
+
+_KEEP = ("trials.parquet", "run.json", "episodes.parquet", "final.zip",
+         "final.obs_norm.npz")
+
+
+def publish(output_dir, write_to):
+  """Copies the tables (and the final policies) of a comparison to `write_to`."""
+  for root, _, names in os.walk(output_dir):
+    if os.path.basename(root) in ("parts", "checkpoints"):
+      continue
+    for name in names:
+      if name in _KEEP:
+        dest = os.path.join(write_to, os.path.relpath(root, output_dir))
+        os.makedirs(dest, exist_ok=True)
+        shutil.copyfile(os.path.join(root, name), os.path.join(dest, name))
+
+
+def define_flags():
+  from absl import flags  # pylint: disable=g-import-not-at-top
+  flags.DEFINE_string("output_dir", None, "Where the runs go.")
+  flags.DEFINE_integer("workers", os.cpu_count() or 1, "Parallel runs.", lower_bound=1)
+  flags.DEFINE_integer("repeats", 5, "Repeats (PPO: training seeds).", lower_bound=1)
+  flags.DEFINE_integer("seed", SEED, "Root seed.", lower_bound=0)
+  flags.DEFINE_integer("eval_seed", EVAL_SEED, "Root seed of PPO's held-out schedules "
+                       "(+ the repeat).", lower_bound=0)
+  flags.DEFINE_integer("budget", PPO_BUDGET, "PPO environment steps per run (a "
+                       "multiple of 16384).", lower_bound=16384)
+  flags.DEFINE_string("write_to", "docs/results/baselines", "Where the tables, figures "
+                      "and BASELINES.md go (empty: nowhere).")
+
+
+def main(argv):
+  from absl import app  # pylint: disable=g-import-not-at-top
+  from absl import flags  # pylint: disable=g-import-not-at-top
+  f = flags.FLAGS
+  if len(argv) > 1:
+    raise app.UsageError(f"Unexpected arguments: {argv[1:]}")
+  if f.output_dir is None:
+    raise app.UsageError("--output_dir is required.")
+  try:
+    plan = Plan(f.output_dir, repeats=f.repeats, seed=f.seed, eval_seed=f.eval_seed,
+                budget=f.budget)
+    plan.trainings()   # refusals now
+    run(plan, f.workers)
+  except ImportError as e:
+    sys.exit(f"baselines: {e} (pip install 'stepover_suite[rl]').")
+  except ValueError as e:
+    raise app.UsageError(str(e)) from None
+  if f.write_to:
+    publish(f.output_dir, f.write_to)
+    path = analysis.write(f.write_to)
+    print(f"[baselines] {path}")
