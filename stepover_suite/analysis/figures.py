@@ -279,9 +279,7 @@ def four_leg_learning_curves(trials_by_task, path, window=metrics.WINDOW):
   for name, trials in trials_by_task.items():
     curves = []
     for _, t in trials.sort_values("trial").groupby("repeat"):
-      clean = (t["outcome"] == "clean").astype(float).to_numpy()
-      n = np.minimum(np.arange(1, len(clean) + 1), window)
-      curves.append(np.convolve(clean, np.ones(window))[:len(clean)] / n)
+      curves.append(metrics.moving_clean(t["outcome"].to_numpy(), window))
     length = min(len(c) for c in curves)
     c = np.array([c[:length] for c in curves])
     x = np.arange(1, length + 1)

@@ -42,6 +42,22 @@ def clean_last(outcomes, n=WINDOW):
   return clean_share(np.asarray(outcomes)[-n:])
 
 
+def moving_clean(outcomes, window=WINDOW):
+  """At each trial, the clean share of the (up to) `window` trials ending there."""
+  clean = (np.asarray(outcomes) == CLEAN).astype(float)
+  n = np.minimum(np.arange(1, len(clean) + 1), window)
+  return np.convolve(clean, np.ones(window))[:len(clean)] / n
+
+
+def trials_to_rate(outcomes, rate=0.9, window=WINDOW):
+  """Trials until the clean share of the last `window` trials first reaches `rate`
+  (counting the trial where it does; a full window is needed), or None."""
+  if len(outcomes) < window:
+    return None
+  reached = np.flatnonzero(moving_clean(outcomes, window)[window - 1:] >= rate - 1e-12)
+  return int(reached[0]) + window if reached.size else None
+
+
 def moving_signal_count(deltas, window=WINDOW):
   """At each trial, the learning signals (δ ≠ 0) in the `window` trials ending there."""
   signals = (np.asarray(deltas) != 0).astype(float)

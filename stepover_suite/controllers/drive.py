@@ -10,8 +10,8 @@ nominal stride:
 
     √μ = a_k + a · (a_k − √μ_min)   for a < 0,   a_k + a · (√μ_max − a_k)   for a ≥ 0
 
-so [-1, 1] spans every μ the learner can make (`LearningParams.mu_range`: 16 to 144
-deg², strides of ≈ 3 to 9.3 cm; a_k = 10°). From the cue (or the reflex swing,
+so [-1, 1] spans every μ the paper's learner can make (`MU_RANGE`: 16 to 144 deg²,
+strides of ≈ 3 to 9.3 cm; a_k = 10°), and the suite's learner's 64-144 within it. From the cue (or the reflex swing,
 `CPGParams.nominal_mu_from`) the CPG runs the nominal μ whatever the drive says, as
 it does for the learner.
 
@@ -27,11 +27,12 @@ distance, the `ppo` controller from a trained policy. The gymnasium drive ids
 (`suite.drive_env`) set it from outside instead.
 """
 
+import math
+
 import numpy as np
 
 from stepover_suite.common import constants as names
 from stepover_suite.controllers import cpg as cpg_lib
-from stepover_suite.controllers import params as params_lib
 from stepover_suite.controllers import policy
 
 REQUIRED_OBSERVATIONS = policy.REQUIRED_OBSERVATIONS + (
@@ -44,26 +45,28 @@ _RAW_KEYS = (names.OBS_HIP_ANGLES, names.OBS_SOLE_TOUCH, names.OBS_PAW_FORE_TOUC
              names.OBS_PAW_BACK_TOUCH, names.OBS_STEPOVER_CUE, names.OBS_GAIT)
 
 
-def _amplitudes(params=None):
-  params = params or params_lib.LearningParams()
-  low, high = params.mu_range
-  return float(np.sqrt(low)), params.a_k, float(np.sqrt(high))
+# deg²: the drive's μ range, the paper's (a_k − 6)² to (a_k + 2)² (the suite's learner
+# adapts within 64-144 by default: docs/decisions.md, "μ range").
+MU_RANGE = (16.0, 144.0)
+MU_NOMINAL = 100.0   # deg²: a_k² (a_k = 10°), the drive 0
 
 
-def drive_to_mu(drive, params=None):
-  """μ (deg²) of drive `drive` (clipped to [-1, 1]); `params`: the `LearningParams`
-  whose a_k and μ range it spans (default: the suite's)."""
-  low, nominal, high = _amplitudes(params)
+def _amplitudes():
+  return math.sqrt(MU_RANGE[0]), math.sqrt(MU_NOMINAL), math.sqrt(MU_RANGE[1])
+
+
+def drive_to_mu(drive):
+  """μ (deg²) of drive `drive` (clipped to [-1, 1])."""
+  low, nominal, high = _amplitudes()
   a = min(max(float(drive), -1.0), 1.0)
   amplitude = nominal + a * ((nominal - low) if a < 0 else (high - nominal))
   return amplitude * amplitude
 
 
-def mu_to_drive(mu, params=None):
-  """The drive that sets μ (deg²; clipped to the drive's range): `drive_to_mu`'s
-  inverse."""
-  low, nominal, high = _amplitudes(params)
-  amplitude = min(max(float(np.sqrt(max(mu, 0.0))), low), high)
+def mu_to_drive(mu):
+  """The drive that sets μ (deg²; clipped to `MU_RANGE`): `drive_to_mu`'s inverse."""
+  low, nominal, high = _amplitudes()
+  amplitude = min(max(math.sqrt(max(mu, 0.0)), low), high)
   if amplitude < nominal:
     return (amplitude - nominal) / (nominal - low)
   return (amplitude - nominal) / (high - nominal)

@@ -19,7 +19,6 @@ from stepover_suite.common import calibration
 from stepover_suite.common import constants as names
 from stepover_suite.common import timing
 from stepover_suite.controllers import drive as drive_lib
-from stepover_suite.controllers import params as params_lib
 
 # m: the stance before the last must lie this far beyond d_trig.
 _TRIGGER_MARGIN = 0.003
@@ -53,7 +52,7 @@ class OraclePolicy(drive_lib.DrivePolicy):
     self.target_gap = _window_centre() if target_gap is None else float(target_gap)
     self.d_trig = float(d_trig)
     self.calibration_rate = float(calibration_rate)
-    self._mu_low, self._mu_high = params_lib.LearningParams().mu_range
+    self._mu_low, self._mu_high = drive_lib.MU_RANGE
     self._k0 = calibration.nominal_stride("default", timing.DEFAULT_PHYSICS_TIMESTEP) / \
         drive_lib.drive_to_mu(0.0) ** 0.5
     super().__init__(observation_spec, action_spec, control_timestep, cpg_params)

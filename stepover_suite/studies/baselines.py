@@ -28,7 +28,12 @@ import shutil
 import sys
 import time
 
+import numpy as np
+import pandas as pd
+
 from stepover_suite.analysis import baselines as analysis
+from stepover_suite.common import files
+from stepover_suite.common import metrics
 from stepover_suite.runner import batch as batch_lib
 from stepover_suite.runner import spec as spec_lib
 from stepover_suite.studies import ppo_train
@@ -49,6 +54,17 @@ EVAL_TRIALS = FIXED_TRIALS
 PPO_BUDGET = 98304
 CHECKPOINT_ROLLOUTS = 8
 SEED = 2512        # the comparison's root seed (no earlier run used it)
+# PPO's hyperparameter budget: these candidates (`PPOOptions` overrides), each trained
+# on `TUNING_TASK` from `TUNING_REPEATS` seeds of root `TUNING_SEED` for
+# `TUNING_BUDGET` steps and scored by the clean share of its last `TUNING_LAST`
+# training trials (docs/decisions.md, "PPO on the drive").
+PPO_CANDIDATES = (None, "learning_rate=0.001", "n_steps=512", "ent_coef=0.01",
+                  "gamma=0.995,gae_lambda=0.98")
+TUNING_TASK = "random_psl_n10000"
+TUNING_SEED = 2511
+TUNING_REPEATS = 2
+TUNING_BUDGET = 49152
+TUNING_LAST = 100
 EVAL_SEED = 2612   # + r: the held-out schedules of PPO policy r
 
 
@@ -99,6 +115,35 @@ class Plan:
             for task in self.tasks for r in range(self.repeats)]
 
 
+def tuning_runs(output_dir):
+  """(candidate, spec, dir) of the hyperparameter search."""
+  seeds = spec_lib.repeat_seeds(TUNING_SEED, TUNING_REPEATS)
+  base = reproduce.default_base_distance()
+  out = []
+  for k, ppo in enumerate(PPO_CANDIDATES):
+    for r, seed in enumerate(seeds):
+      spec = ppo_train.TrainSpec(TUNING_TASK, seed=seed, budget=TUNING_BUDGET, n_envs=1,
+                                 rollouts_per_checkpoint=CHECKPOINT_ROLLOUTS
+                                 if ppo is None or "n_steps" not in ppo else 32,
+                                 trials=TRIALS[TUNING_TASK], base_distance=base, ppo=ppo)
+      out.append((ppo, spec, os.path.join(output_dir, "tuning", f"candidate{k}",
+                                           f"seed{r}")))
+  return out
+
+
+def tune(output_dir, workers=2):
+  """Runs the hyperparameter search; returns {candidate: score} (clean share of the
+  last `TUNING_LAST` training trials, mean over the tuning seeds)."""
+  runs = tuning_runs(output_dir)
+  run_trainings([(spec, d) for _, spec, d in runs], workers)
+  scores = {}
+  for ppo, _, d in runs:
+    episodes = pd.read_parquet(os.path.join(d, "episodes.parquet"))
+    outcomes = episodes[episodes["obstacle_height_m"] > 0]["outcome"].to_numpy()
+    scores.setdefault(ppo, []).append(metrics.clean_last(outcomes, TUNING_LAST))
+  return {k: float(np.mean(v)) for k, v in scores.items()}
+
+
 def _train(spec, output_dir):
   ppo_train.train(spec, output_dir, resume=True)
   return output_dir
@@ -137,16 +182,29 @@ _KEEP = ("trials.parquet", "run.json", "episodes.parquet", "final.zip",
          "final.obs_norm.npz")
 
 
+def training_wall(train_dir):
+  """A training run's wall time, s: from its run.json to its last checkpoint (the
+  files' modification times; a resumed run counts its pauses too)."""
+  ckpts = os.path.join(train_dir, "checkpoints")
+  times = [os.path.getmtime(os.path.join(ckpts, n)) for n in os.listdir(ckpts)
+           if n.endswith(".zip")]
+  return max(times) - os.path.getmtime(os.path.join(train_dir, "run.json"))
+
+
 def publish(output_dir, write_to):
-  """Copies the tables (and the final policies) of a comparison to `write_to`."""
+  """Copies the tables (and the final policies) of a comparison to `write_to`, with
+  each training run's wall time (`train/timing.json`)."""
   for root, _, names in os.walk(output_dir):
     if os.path.basename(root) in ("parts", "checkpoints"):
       continue
+    dest = os.path.join(write_to, os.path.relpath(root, output_dir))
     for name in names:
       if name in _KEEP:
-        dest = os.path.join(write_to, os.path.relpath(root, output_dir))
         os.makedirs(dest, exist_ok=True)
         shutil.copyfile(os.path.join(root, name), os.path.join(dest, name))
+    if "episodes.parquet" in names:
+      files.write_json(os.path.join(dest, "timing.json"),
+                       {"wall_s": round(training_wall(root), 1)})
 
 
 def define_flags():
@@ -159,6 +217,8 @@ def define_flags():
                        "(+ the repeat).", lower_bound=0)
   flags.DEFINE_integer("budget", PPO_BUDGET, "PPO environment steps per run (a "
                        "multiple of 16384).", lower_bound=16384)
+  flags.DEFINE_bool("tune", False, "Run PPO's hyperparameter search (tuning seeds) "
+                    "and print its scores, instead of the comparison.")
   flags.DEFINE_string("write_to", "docs/results/baselines", "Where the tables, figures "
                       "and BASELINES.md go (empty: nowhere).")
 
@@ -171,6 +231,11 @@ def main(argv):
     raise app.UsageError(f"Unexpected arguments: {argv[1:]}")
   if f.output_dir is None:
     raise app.UsageError("--output_dir is required.")
+  if f.tune:
+    for ppo, score in tune(f.output_dir, f.workers).items():
+      print(f"[baselines] PPO {ppo or 'SB3 defaults'}: clean {100 * score:.1f}% of the "
+            f"last {TUNING_LAST} training trials")
+    return
   try:
     plan = Plan(f.output_dir, repeats=f.repeats, seed=f.seed, eval_seed=f.eval_seed,
                 budget=f.budget)
