@@ -29,3 +29,13 @@ def test_shares():
 def test_moving_signal_count():
   counts = metrics.moving_signal_count([0, 1, 0, -1, 0, 0, 0, 0, 0, 1], window=3)
   assert counts.tolist() == [0, 1, 1, 2, 1, 1, 0, 0, 0, 1]
+
+
+def test_the_moving_clean_share_and_the_trials_to_reach_a_rate():
+  outcomes = ["collision"] * 3 + ["clean"] * 7 + ["short"] + ["clean"] * 9
+  share = metrics.moving_clean(outcomes, 10)
+  assert share[0] == 0.0 and share[3] == 0.25        # partial windows at the start
+  assert share[9] == 0.7 and share[19] == 0.9
+  assert metrics.trials_to_rate(outcomes, 0.9, 10) == 13   # trials 4-13: 9 of 10 clean
+  assert metrics.trials_to_rate(outcomes, 1.0, 10) is None
+  assert metrics.trials_to_rate(outcomes[:5], 0.1, 10) is None   # no full window

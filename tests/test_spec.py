@@ -5,6 +5,7 @@ import pytest
 
 from stepover_suite import suite
 from stepover_suite.runner import spec as spec_lib
+from stepover_suite.runner import worker
 
 
 def test_batch_spec_parses_and_refuses_with_what_is_allowed():
@@ -45,3 +46,19 @@ def test_a_controller_the_task_cannot_run_is_refused_without_building_it(monkeyp
 def test_repeat_seeds_are_stable_for_any_number_of_repeats():
   assert spec_lib.repeat_seeds(3, 5)[:2] == spec_lib.repeat_seeds(3, 2)
   assert len(set(spec_lib.repeat_seeds(3, 5))) == 5
+
+
+def test_a_saved_policy_goes_with_the_ppo_controller_only():
+  spec = spec_lib.BatchSpec("single_ap", "ppo", policy="runs/ppo/final.zip")
+  assert spec.as_flags()["policy"] == "runs/ppo/final.zip"
+  with pytest.raises(ValueError, match="need one"):
+    spec_lib.BatchSpec("single_ap", "ppo")
+  with pytest.raises(ValueError, match="policy"):
+    spec_lib.BatchSpec("single_ap", "learning", policy="final.zip")
+
+
+def test_the_oracle_runs_with_the_privileged_observations():
+  env = worker.environment(spec_lib.RepeatJob("single_ap", "oracle", 0, 1, num_trials=1))
+  assert "oracle_bar_gap" in env.observation_spec()
+  env = worker.environment(spec_lib.RepeatJob("single_ap", "cpg", 0, 1, num_trials=1))
+  assert "oracle_bar_gap" not in env.observation_spec()

@@ -50,8 +50,9 @@ TRIALS = {"single_ap": 10, "random_psl_n10000": 300, "gait_change": 300,
 FIXED_TRIALS = {"single_ap": 10, "random_psl_n10000": 100, "gait_change": 100,
                 "size_change": 100}
 EVAL_TRIALS = FIXED_TRIALS
-# Environment steps (drive decisions) per PPO run: 48 rollouts of 2048.
-PPO_BUDGET = 98304
+# Environment steps (drive decisions) per PPO run: 96 rollouts of 2048, ≈ 730
+# random_psl_n10000 trials.
+PPO_BUDGET = 196608
 CHECKPOINT_ROLLOUTS = 8
 SEED = 2512        # the comparison's root seed (no earlier run used it)
 # PPO's hyperparameter budget: these candidates (`PPOOptions` overrides), each trained
@@ -65,6 +66,8 @@ TUNING_SEED = 2511
 TUNING_REPEATS = 2
 TUNING_BUDGET = 49152
 TUNING_LAST = 100
+# The candidate the search chose (docs/decisions.md, "PPO on the drive").
+PPO_CHOSEN = "learning_rate=0.001"
 EVAL_SEED = 2612   # + r: the held-out schedules of PPO policy r
 
 
@@ -76,6 +79,7 @@ class Plan:
   seed: int = SEED
   eval_seed: int = EVAL_SEED
   budget: int = PPO_BUDGET
+  ppo: str = PPO_CHOSEN
   tasks: tuple = TASKS
   trials_scale: float = 1.0   # tests: fewer trials
 
@@ -99,8 +103,9 @@ class Plan:
     seeds = spec_lib.repeat_seeds(self.seed, self.repeats)
     base = reproduce.default_base_distance()
     return [(ppo_train.TrainSpec(task, seed=seeds[r], budget=self.budget, n_envs=1,
-                                 rollouts_per_checkpoint=CHECKPOINT_ROLLOUTS, trials=self.trials(task),
-                                 base_distance=base),
+                                 rollouts_per_checkpoint=CHECKPOINT_ROLLOUTS,
+                                 trials=self.trials(task), base_distance=base,
+                                 ppo=self.ppo),
              os.path.join(self.ppo_dir(task, r), "train"))
             for task in self.tasks for r in range(self.repeats)]
 
@@ -169,11 +174,13 @@ def run_trainings(trainings, workers):
 def run(plan, workers=2, log=sys.stderr):
   """Every run of `plan` (resumed where it stopped)."""
   start = time.time()
+  batch_lib.run_batches(plan.batches(), resume=True, workers=workers)
+  print(f"[baselines] cpg, oracle, learning: {(time.time() - start) / 60:.1f} min",
+        file=log, flush=True)
   run_trainings(plan.trainings(), workers)
   print(f"[baselines] PPO trained: {(time.time() - start) / 60:.1f} min", file=log,
         flush=True)
-  batch_lib.run_batches(plan.batches() + plan.evaluations(), resume=True,
-                        workers=workers)
+  batch_lib.run_batches(plan.evaluations(), resume=True, workers=workers)
   print(f"[baselines] all runs: {(time.time() - start) / 60:.1f} min", file=log,
         flush=True)
 

@@ -114,3 +114,32 @@ class DriveEnv(gymnasium.Env):
     if self._env is not None:
       self._env.close()
       self._env = None
+
+
+def evaluate(act, task_name, seed, num_trials, task_kwargs=None):
+  """Scores a drive policy: the records of `num_trials` trials of `task_name`'s
+  schedule (the opening walk too) drawn from task seed `seed`.
+
+  Args:
+    act: a function from the drive observation (float32 vector) to the drive.
+    task_name: a one-leg task.
+    seed: the task seed (the benchmark's held-out seeds: `studies.baselines`).
+    num_trials: the task's `num_trials` option (its obstacle trials).
+    task_kwargs: the task's other options (e.g. `base_distance`).
+
+  Returns:
+    One `records.TrialRecord` row (a dict: outcome, psl, gait, ...) per trial.
+  """
+  env = DriveEnv(task_name, task_kwargs=dict(task_kwargs or {}, num_trials=num_trials))
+  rows = []
+  try:
+    obs, _ = env.reset(seed=seed)
+    while True:
+      obs, _, terminated, truncated, info = env.step([act(obs)])
+      if terminated or truncated:
+        rows.append(info["trial_record"])
+        if len(rows) == env.dm_env.task.num_trials:
+          return rows
+        obs, _ = env.reset()
+  finally:
+    env.close()
