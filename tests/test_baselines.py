@@ -66,6 +66,10 @@ def test_the_plan_runs_every_controller_on_every_task_with_fresh_seeds(tmp_path)
   trainings = plan.trainings()
   assert len(trainings) == 5 * len(study.TASKS)
   assert len({s.seed for s, _ in trainings}) == 5
+  assert all(s.options().learning_rate == 1e-3 for s, _ in trainings)   # the search's
+  for _, d in trainings:   # the policies the evaluations need
+    os.makedirs(d)
+    open(os.path.join(d, "final.zip"), "w").close()
   evaluations = plan.evaluations()
   assert {s.seed for s, _ in evaluations}.isdisjoint({s.seed for s, _ in trainings})
   assert all(s.policy.endswith(os.path.join("train", "final.zip")) for s, _ in evaluations)

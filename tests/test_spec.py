@@ -48,13 +48,17 @@ def test_repeat_seeds_are_stable_for_any_number_of_repeats():
   assert len(set(spec_lib.repeat_seeds(3, 5))) == 5
 
 
-def test_a_saved_policy_goes_with_the_ppo_controller_only():
-  spec = spec_lib.BatchSpec("single_ap", "ppo", policy="runs/ppo/final.zip")
-  assert spec.as_flags()["policy"] == "runs/ppo/final.zip"
+def test_a_saved_policy_goes_with_the_ppo_controller_only(tmp_path):
+  path = str(tmp_path / "final.zip")
+  with pytest.raises(ValueError, match="no such file"):
+    spec_lib.BatchSpec("single_ap", "ppo", policy=path)
+  open(path, "w").close()
+  spec = spec_lib.BatchSpec("single_ap", "ppo", policy=path)
+  assert spec.as_flags()["policy"] == path
   with pytest.raises(ValueError, match="need one"):
     spec_lib.BatchSpec("single_ap", "ppo")
   with pytest.raises(ValueError, match="policy"):
-    spec_lib.BatchSpec("single_ap", "learning", policy="final.zip")
+    spec_lib.BatchSpec("single_ap", "learning", policy=path)
 
 
 def test_the_oracle_runs_with_the_privileged_observations():

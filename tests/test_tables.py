@@ -66,3 +66,12 @@ def test_moving_signal_count_per_repeat():
   counts = tables.moving_signal_count(t, window=3)
   assert counts[counts["repeat"] == 0]["count"].tolist() == [0, 1, 1, 2, 1, 1, 0, 0, 0, 1]
   assert counts[counts["repeat"] == 1]["count"].tolist() == [1, 2, 2]
+
+
+def test_a_signal_after_the_last_complete_stride_is_marked_where_the_weight_steps():
+  traces = pd.DataFrame({"trial": [1, 1, 1, 2, 2, 3, 3],
+                         "delta": [0, 0, 0, 0, 0, 0, -1]})
+  trials = pd.DataFrame({"trial": [1, 2, 3], "delta": [-1, 0, -1]})
+  # Trial 1's δ came after its third stride row; trial 3's in its second row.
+  assert tables.signal_positions(traces, trials) == [2.5, 6.0]
+  assert tables.signal_positions(traces) == [6.0]

@@ -30,8 +30,9 @@ def _save(fig, path):
   return path
 
 
-def fig6_cell_trace(traces, path):
-  """Fig. 6: one cell through the layers, per stride, with the events."""
+def fig6_cell_trace(traces, path, trials=None):
+  """Fig. 6: one cell through the layers, per stride, with the events (the learning
+  signals from `tables.signal_positions`, with the repeat's `trials` if given)."""
   plt = _plt()
   t = traces.reset_index(drop=True)
   x = np.arange(len(t))
@@ -40,8 +41,7 @@ def fig6_cell_trace(traces, path):
             ("w", "weight w"), ("bl", "burst length bl"), ("mu", "CPG mu (deg²)")]
   fig, axes = plt.subplots(len(panels), 1, figsize=(8, 11), sharex=True)
   detect = x[np.nan_to_num(t["o"].to_numpy()) != 0]
-  deltas = t["delta"].to_numpy()
-  signal_at = x[np.r_[deltas[:1] != 0, (deltas[1:] != deltas[:-1]) & (deltas[1:] != 0)]]
+  signal_at = tables.signal_positions(t, trials)
   reflex = x[t["reflex_state"].to_numpy() >= 2]
   for ax, (key, label) in zip(axes, panels):
     ax.plot(x, t[key], lw=1)

@@ -48,7 +48,8 @@ def make_figures(output_dir):
   if traces is not None and len(traces):
     made.append(
         figures.fig6_cell_trace(traces[traces["repeat"] == 0],
-                                os.path.join(out, "fig6_cell_trace.png")))
+                                os.path.join(out, "fig6_cell_trace.png"),
+                                None if single is None else single[single["repeat"] == 0]))
   patterns = tables.read(output_dir, "single_ap", "patterns")
   if patterns is not None and len(patterns):
     made.append(
@@ -99,7 +100,8 @@ def _run_figures(run_dir):
   if traces is not None and len(traces):
     made.append(
         figures.fig6_cell_trace(traces[traces["repeat"] == traces["repeat"].min()],
-                                os.path.join(out, "cell_trace.png")))
+                                os.path.join(out, "cell_trace.png"),
+                                trials[trials["repeat"] == traces["repeat"].min()]))
   patterns = tables.read(run_dir, "", "patterns")
   if patterns is not None and len(patterns):
     made.append(

@@ -130,6 +130,23 @@ def moving_signal_count(trials, window=metrics.WINDOW):
   return pd.concat(out, ignore_index=True)
 
 
+def signal_positions(traces, trials=None):
+  """Where a per-stride trace (one repeat, rows in order) has its learning signals, as
+  row positions: a trial's first stride row with δ ≠ 0; for a trial whose trials row
+  has δ ≠ 0 but whose signal came after its last complete stride (no stride row has
+  it), half a stride after its last row, where the weight steps."""
+  t = traces.reset_index(drop=True)
+  signalled = set() if trials is None else set(trials.loc[trials["delta"] != 0, "trial"])
+  out = []
+  for trial, rows in t.groupby("trial", sort=False):
+    hit = rows.index[rows["delta"].to_numpy() != 0]
+    if len(hit):
+      out.append(float(hit[0]))
+    elif trial in signalled:
+      out.append(float(rows.index[-1]) + 0.5)
+  return out
+
+
 def delta_sequences(trials):
   """Per repeat: the tuple of δ over its obstacle trials."""
   return [

@@ -2,6 +2,7 @@
 `RepeatJob` (one repeat, as a worker runs it)."""
 
 import dataclasses
+import os
 
 import numpy as np
 
@@ -116,6 +117,9 @@ class BatchSpec:
                        f"{self.controller!r}, policy {self.policy!r}.")
     if self.policy is not None:
       set_("policy", str(self.policy))
+      if not os.path.isfile(self.policy):
+        raise ValueError(f"policy {self.policy!r}: no such file (a policy saved by "
+                         "python -m stepover_suite.train_ppo, e.g. RUN_DIR/final.zip).")
     four_legs = list(suite.TASKS.tagged("four_legs"))
     if self.controller in controllers.FOUR_LEG_CONTROLLERS and self.task not in four_legs:
       raise ValueError(f"the {self.controller!r} controller needs a four-leg task "

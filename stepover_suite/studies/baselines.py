@@ -214,6 +214,35 @@ def publish(output_dir, write_to):
                        {"wall_s": round(training_wall(root), 1)})
 
 
+def preamble(plan):
+  """BASELINES.md's account of what ran."""
+  seeds = spec_lib.repeat_seeds(plan.seed, plan.repeats)
+  return "\n".join([
+      "Made by `python -m stepover_suite.baselines --output_dir=runs/baselines` on the "
+      "shared 2-core machine (two runs at a time).",
+      "",
+      f"- **Tasks**: {', '.join(plan.tasks)}, trials from "
+      f"{reproduce.default_base_distance()} m + psl · stride (the reproduce's start).",
+      f"- **Seeds**: root {plan.seed}, which no earlier experiment used (repeat seeds "
+      f"{', '.join(map(str, seeds))}); PPO's held-out schedules: task seeds "
+      f"{plan.eval_seed}–{plan.eval_seed + plan.repeats - 1}. PPO's hyperparameters were "
+      f"chosen on root {TUNING_SEED} (docs/decisions.md, \"PPO on the drive\").",
+      f"- **cpg, oracle**: the first {FIXED_TRIALS['random_psl_n10000']} obstacle trials "
+      f"of each schedule ({FIXED_TRIALS['single_ap']} for single_ap); **learning**: "
+      f"{TRIALS['random_psl_n10000']} ({TRIALS['single_ap']}); gait_change and "
+      "size_change split 1:2:2 over their blocks.",
+      f"- **PPO**: stable-baselines3 PPO on the drive id, {plan.budget:,} environment "
+      f"steps per seed (one decision per CPG phase), SB3's defaults but "
+      f"{plan.ppo or 'none'}, observations normalised (`VecNormalize`), one "
+      "environment per run, cycling the learner's schedule. Its curve is its training "
+      "trials (a stochastic policy); its final clean rate is its final policy, "
+      f"deterministic, on {EVAL_TRIALS['random_psl_n10000']} trials "
+      f"({EVAL_TRIALS['single_ap']} for single_ap) of a held-out schedule.",
+      "- **Wall time per trial**: this machine, two jobs sharing its two cores; for "
+      "PPO the training run's wall time (updates included) over its trials.",
+  ])
+
+
 def define_flags():
   from absl import flags  # pylint: disable=g-import-not-at-top
   flags.DEFINE_string("output_dir", None, "Where the runs go.")
@@ -254,5 +283,5 @@ def main(argv):
     raise app.UsageError(str(e)) from None
   if f.write_to:
     publish(f.output_dir, f.write_to)
-    path = analysis.write(f.write_to)
+    path = analysis.write(f.write_to, preamble=preamble(plan))
     print(f"[baselines] {path}")
