@@ -75,3 +75,11 @@ def test_a_signal_after_the_last_complete_stride_is_marked_where_the_weight_step
   # Trial 1's δ came after its third stride row; trial 3's in its second row.
   assert tables.signal_positions(traces, trials) == [2.5, 6.0]
   assert tables.signal_positions(traces) == [6.0]
+
+
+def test_fewer_than_five_repeats_get_their_range_labelled_as_one():
+  assert tables.bootstrap_ci([0.2, 0.5, 0.9]) == pytest.approx((0.5333, 0.2, 0.9), abs=1e-4)
+  assert tables.interval_kind([0.2, 0.5, 0.9]) == "range"
+  assert tables.ci([0.2, 0.5, 0.9], ".0%") == "53% (range 20%–90%)"
+  assert tables.interval_kind(range(5)) == "bootstrap 95%"
+  assert "[" in tables.ci([1.0, 2.0, 3.0, 4.0, 10.0]) and "range" not in tables.ci(range(5))

@@ -134,7 +134,9 @@ def _header(output_dir):
       " (the paper: 500 in Figs. 11-12). Start distance " +
       (f"{base_distance:g} m (the paper: 2 m)" if base_distance else "2 m (as the paper)")
       + " + psl · stride. Per-repeat figures are the mean and its bootstrap 95% "
-      "interval over repeats, `m [low, high]`. Read from the tables under this "
+      "interval over repeats, `m [low, high]`; with fewer than 5 repeats (the "
+      "ablations) the mean and the repeats' range, `m (range low–high)`. Read from "
+      "the tables under this "
       "directory by `python analysis/make_figures.py`."
   ]
   if baseline:

@@ -8,7 +8,8 @@ A reproduce directory (`stepover_suite.studies.reproduce`) holds one run directo
   ablation_<name>/<task>/   the learning controller with one mechanism changed
 
 Per-repeat figures are summarised by their mean and a bootstrap 95% interval over
-repeats (`bootstrap_ci`, seeded: the same tables give the same numbers).
+repeats (`bootstrap_ci`, seeded: the same tables give the same numbers), or by their
+range when there are fewer than 5 repeats.
 """
 
 import json
@@ -70,15 +71,20 @@ def run_flags(output_dir, task):
 # -- Statistics -----------------------------------------------------------------------
 
 
+MIN_BOOTSTRAP = 5   # repeats: fewer get their range (lowest–highest), not an interval
+
+
 def bootstrap_ci(values, level=0.95, resamples=2000, seed=0):
   """(mean, low, high): the mean of the finite `values` and its bootstrap interval
-  (percentiles of `resamples` resampled means); (nan, nan, nan) if there are none."""
+  (percentiles of `resamples` resampled means); with fewer than `MIN_BOOTSTRAP`
+  values their range (lowest, highest) instead (`interval_kind`); (nan, nan, nan) if
+  there are none."""
   v = np.asarray(list(values), dtype=float)
   v = v[np.isfinite(v)]
   if not v.size:
     return float("nan"), float("nan"), float("nan")
-  if v.size == 1:
-    return float(v[0]), float(v[0]), float(v[0])
+  if v.size < MIN_BOOTSTRAP:
+    return float(v.mean()), float(v.min()), float(v.max())
   rng = np.random.default_rng(seed)
   means = v[rng.integers(0, v.size, size=(resamples, v.size))].mean(axis=1)
   tail = 100 * (1 - level) / 2
@@ -86,13 +92,24 @@ def bootstrap_ci(values, level=0.95, resamples=2000, seed=0):
       np.percentile(means, 100 - tail))
 
 
+def interval_kind(values):
+  """What `bootstrap_ci` gives for `values`: 'bootstrap 95%' or 'range'."""
+  n = int(np.isfinite(np.asarray(list(values), dtype=float)).sum())
+  return "bootstrap 95%" if n >= MIN_BOOTSTRAP else "range"
+
+
 def ci(values, fmt=".2f"):
-  """'mean [low, high]' of `bootstrap_ci`; 'n/a' without finite values."""
+  """'mean [low, high]' of `bootstrap_ci` (a bootstrap 95% interval), or 'mean
+  (range low–high)' with fewer than `MIN_BOOTSTRAP` values; 'n/a' without finite
+  values."""
+  values = list(values)
   m, lo, hi = bootstrap_ci(values)
   if not np.isfinite(m):
     return "n/a"
   if lo == hi:
     return f"{m:{fmt}}"
+  if interval_kind(values) == "range":
+    return f"{m:{fmt}} (range {lo:{fmt}}–{hi:{fmt}})"
   return f"{m:{fmt}} [{lo:{fmt}}, {hi:{fmt}}]"
 
 

@@ -126,13 +126,17 @@ def report(output_dir):
       continue
     s = crossing_summary(run_dir)
     mean, lo, hi = tables.bootstrap_ci(s["all_clean"].to_numpy())
+    kind = tables.interval_kind(s["all_clean"].to_numpy())
+    spread = (f"[{100 * lo:.0f}, {100 * hi:.0f}]" if kind != "range"
+              else f"(range {100 * lo:.0f}–{100 * hi:.0f})")
     per_leg = " | ".join(f"{100 * s[leg].mean():.0f}%" for leg in names.LEGS)
-    lines.append(f"| {name} | {len(s)} | {100 * mean:.1f}% [{100 * lo:.0f}, "
-                 f"{100 * hi:.0f}] | {100 * s['bars_clean'].mean():.1f}% | {per_leg} | "
+    lines.append(f"| {name} | {len(s)} | {100 * mean:.1f}% {spread} "
+                 f"| {100 * s['bars_clean'].mean():.1f}% | {per_leg} | "
                  f"{int(s['timeouts'].sum())} |")
     curves[name] = _obstacle_trials(run_dir)
   lines += ["", "All four clean: the trial's outcome (every leg clean at every bar), "
-            "per repeat, mean and a bootstrap 95% interval over repeats. Bars with all "
+            "per repeat, mean and a bootstrap 95% interval over repeats in brackets "
+            "(with fewer than 5 repeats: their range). Bars with all "
             "four clean: the share of (trial, bar) pairs where no leg touched the bar "
             "(a course has 5 bars per trial). Per leg: the share of (trial, bar) pairs "
             "where that leg never touched the bar. Time-outs: trials of the block cut "
