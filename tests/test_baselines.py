@@ -35,12 +35,12 @@ def test_the_table_counts_trials_to_ninety_percent_and_the_final_rate(tmp_path):
       os.path.join(d, "cpg", "random_psl_n10000", "trials.parquet"))
   table = baselines.summary(d).set_index("controller")
   row = table.loc[baselines.LABELS["learning"]]
-  assert row["trials to 90% (of 50)"] == "62 [50–75]"   # median [lowest–highest]
+  assert row["trials to 90%"] == "62 [50–75]"   # median [lowest–highest]
   assert row["final clean %"] == "100 [100–100]"
   assert row["failed before first clean"] == "18 [5–30]"
   assert row["sim. min to 90%"] == "12.5 [10.0–15.0]"   # 50 and 75 trials of 12 s
   cpg = table.loc[baselines.LABELS["cpg"]]
-  assert cpg["trials to 90% (of 50)"] == "— (1 never)" and cpg["final clean %"] == "50"
+  assert cpg["trials to 90%"] == "— (1 never)" and cpg["final clean %"] == "50"
   path = baselines.write(d, preamble="Setup.")
   text = open(path).read()
   assert "| random_psl_n10000 | paper's learner | 2 |" in text and "Setup." in text

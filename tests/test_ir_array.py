@@ -63,3 +63,31 @@ def test_bar_shortening_is_the_floor_distance_minus_the_box_distance():
   aside = ir_array.bar_shortening(origin, down45, lo + [0, 0.1, 0], hi + [0, 0.1, 0])
   np.testing.assert_array_equal(beyond, [0.0])   # behind the floor hit
   np.testing.assert_array_equal(aside, [0.0])    # off the beam's line
+
+
+def _reference_shortening(o, d, lo, hi):
+  """The slab test written with numpy arrays (the kernel's reference)."""
+  with np.errstate(divide="ignore", invalid="ignore"):
+    inv = 1.0 / d
+    t1, t2 = (lo - o) * inv, (hi - o) * inv
+  t1, t2 = np.nan_to_num(t1, nan=-np.inf), np.nan_to_num(t2, nan=np.inf)
+  t_near = np.max(np.minimum(t1, t2), axis=1)
+  t_far = np.min(np.maximum(t1, t2), axis=1)
+  down = d[:, 2] < 0
+  t_floor = np.where(down, -o[:, 2] / np.where(down, d[:, 2], -1.0), np.inf)
+  hit = (t_far >= np.maximum(t_near, 0.0)) & (t_near < t_floor) & down
+  return np.where(hit, t_floor - np.maximum(t_near, 0.0), 0.0)
+
+
+def test_bar_shortening_matches_the_slab_test_on_random_beams_and_boxes():
+  rng = np.random.default_rng(0)
+  for _ in range(200):
+    o = rng.uniform([-0.1, -0.05, 0.05], [0.1, 0.05, 0.2], (10, 3))
+    pitch = rng.uniform(-0.2, 1.2, 10)
+    d = np.stack([np.cos(pitch), np.zeros(10), -np.sin(pitch)], axis=1)
+    d[rng.random(10) < 0.1, 0] = 0.0     # zero components too
+    x = rng.uniform(0.0, 0.5)
+    lo = np.array([x, -0.2, 0.0])
+    hi = lo + [0.003, 0.4, rng.uniform(0.002, 0.02)]
+    np.testing.assert_array_equal(ir_array.bar_shortening(o, d, lo, hi),
+                                  _reference_shortening(o, d, lo, hi))

@@ -5,8 +5,8 @@ of `studies.baselines` (`<controller>/<task>/trials.parquet`,
 Per task and controller, over the seeds (the obstacle trials only, in the order they
 ran; for PPO, its training trials):
 - `trials_to_90`: trials until the clean share of the last `window` trials first
-  reaches 90% (`metrics.trials_to_rate`; window 50, 10 for single_ap, whose schedule
-  has 10 trials), and the simulated time of those trials;
+  reaches 90% (`metrics.trials_to_rate`; window 50; 5 for single_ap, whose schedule
+  has 10 trials: there, 5 clean in a row), and the simulated time of those trials;
 - `failed_before_clean`: failed trials before the first clean one;
 - `final_clean`: the learners' clean share over their last `window` trials; PPO's:
   its final policy (deterministic) on held-out schedules;
@@ -36,7 +36,7 @@ _CHANGE_KEY = {"gait_change": "gait", "size_change": "obstacle_height_m"}
 
 def window(task):
   """Trials of the moving clean share for `task`."""
-  return 10 if task == "single_ap" else metrics.WINDOW
+  return 5 if task == "single_ap" else metrics.WINDOW
 
 
 def _obstacle(t):
@@ -163,7 +163,7 @@ def summary(directory):
       rows.append({
           "task": task, "controller": LABELS[controller], "seeds": len(seeds),
           "trials": _range([len(s) for s in seeds]),
-          f"trials to {RATE:.0%} (of {w})": _range(to_90) + (
+          f"trials to {RATE:.0%}": _range(to_90) + (
               f" ({len(seeds) - len(reached)} never)" if len(reached) < len(seeds)
               else ""),
           "sim. min to 90%": _range(sim, "{:.1f}"),
@@ -234,7 +234,14 @@ def write(directory, preamble=""):
           "## The reference table", "",
           "Cells: the median over seeds [lowest–highest]. Trials count obstacle trials "
           "(for PPO, its training trials); “never”: seeds that did not reach the "
-          "rate.", "", _markdown(table), "", "## Learning curves", ""]
+          f"rate. Trials to 90%: until the clean share of the last {metrics.WINDOW} "
+          "trials first reaches 90% (single_ap: of the last 5, i.e. 5 clean in a row), "
+          "with the simulated time of those trials. Final clean: the last "
+          f"{metrics.WINDOW} trials (single_ap: 5); for PPO, its final policy on held-out "
+          "schedules. Recovery: after each gait or size change, the trials until the "
+          f"clean share of the block's last {RECOVERY_WINDOW} reaches 90% (PPO: in its "
+          "last complete pass through the schedule). Wall time: this machine.",
+          "", _markdown(table), "", "## Learning curves", ""]
   text += [f"![{os.path.basename(f)}](figures/{os.path.basename(f)})" for f in figs]
   path = os.path.join(directory, "BASELINES.md")
   files.write_text(path, "\n".join(text) + "\n")

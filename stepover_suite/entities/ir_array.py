@@ -11,6 +11,7 @@ Observable:
 
 import math
 
+import numba
 import numpy as np
 from dm_control import composer
 from dm_control import mjcf
@@ -69,18 +70,35 @@ def bar_shortening(origins, directions, lo, hi):
     (n,) floor distance minus box distance along each beam where the beam enters the box
     before it meets the floor, else 0.
   """
-  o = np.asarray(origins, dtype=float)
-  d = np.asarray(directions, dtype=float)
-  with np.errstate(divide="ignore", invalid="ignore"):
-    inv = 1.0 / d
-    t1, t2 = (np.asarray(lo) - o) * inv, (np.asarray(hi) - o) * inv
-  t1, t2 = np.nan_to_num(t1, nan=-np.inf), np.nan_to_num(t2, nan=np.inf)
-  t_near = np.max(np.minimum(t1, t2), axis=1)
-  t_far = np.min(np.maximum(t1, t2), axis=1)
-  down = d[:, 2] < 0
-  t_floor = np.where(down, -o[:, 2] / np.where(down, d[:, 2], -1.0), np.inf)
-  hit = (t_far >= np.maximum(t_near, 0.0)) & (t_near < t_floor) & down
-  return np.where(hit, t_floor - np.maximum(t_near, 0.0), 0.0)
+  return _bar_shortening(np.asarray(origins, dtype=float),
+                         np.asarray(directions, dtype=float),
+                         np.asarray(lo, dtype=float), np.asarray(hi, dtype=float))
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _bar_shortening(o, d, lo, hi):
+  """`bar_shortening`'s slab test, beam by beam (a division by a zero direction
+  component gives ±inf, and 0 · inf counts as outside the slab on neither side)."""
+  n = o.shape[0]
+  out = np.zeros(n)
+  for i in range(n):
+    t_near, t_far = -np.inf, np.inf
+    for k in range(3):
+      inv = 1.0 / d[i, k]
+      t1, t2 = (lo[k] - o[i, k]) * inv, (hi[k] - o[i, k]) * inv
+      if np.isnan(t1):
+        t1 = -np.inf
+      if np.isnan(t2):
+        t2 = np.inf
+      t_near = max(t_near, min(t1, t2))
+      t_far = min(t_far, max(t1, t2))
+    if d[i, 2] >= 0:
+      continue
+    t_floor = -o[i, 2] / d[i, 2]
+    start = max(t_near, 0.0)
+    if t_far >= start and t_near < t_floor:
+      out[i] = t_floor - start
+  return out
 
 
 class IRArray(composer.Entity):
