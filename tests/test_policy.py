@@ -16,8 +16,8 @@ def env():
 def test_make_builds_from_specs_and_refuses_unknown_names(env):
   ctrl = controllers.make("cpg", env)
   assert ctrl.substeps == 8   # 8 ms control step, 1 ms CPG Euler step
-  with pytest.raises(ValueError, match="Unknown controller 'ppo'.*cpg"):
-    controllers.make("ppo", env)
+  with pytest.raises(ValueError, match="Unknown controller 'sac'.*cpg"):
+    controllers.make("sac", env)
 
 
 def test_actions_are_within_the_action_spec(env):

@@ -51,7 +51,8 @@ def test_tables_have_the_spec_columns_and_types(reference):
   assert pd.api.types.is_string_dtype(trials["outcome"]) and trials["delta"].dtype.kind == "i"
   assert strides["in_approach"].dtype == bool
   meta = json.load(open(os.path.join(out, "run.json")))
-  assert meta["flags"] == dict(FLAGS, video_trials=None, params=None, task_options=None)
+  assert meta["flags"] == dict(FLAGS, video_trials=None, params=None, task_options=None,
+                              policy=None)
   assert len(meta["repeat_seeds"]) == 3
   assert list(trials.groupby("repeat")["seed"].first()) == meta["repeat_seeds"]
   assert {"mujoco", "dm_control", "numpy", "pandas"} <= set(meta["versions"])
