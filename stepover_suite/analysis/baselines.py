@@ -199,7 +199,8 @@ def curves_figure(directory, task, path):
                                                       [max(final) - np.mean(final)]],
                     fmt="s", color=line.get_color(), ms=4, capsize=2,
                     label="PPO final policy, held-out seeds")
-  ax.axvspan(2, 3, color="k", alpha=0.08, label="the paper: learns in 2–3 trials")
+  if task == "single_ap":   # the paper's claim for one start position
+    ax.axvspan(2, 3, color="k", alpha=0.08, label="the paper: learns in 2–3 trials")
   ax.axhline(100 * RATE, color="k", lw=0.8, ls=":")
   ax.set_xscale("log")
   ax.set_xlabel("obstacle trial (training trials for PPO)")

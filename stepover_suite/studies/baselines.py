@@ -204,9 +204,11 @@ def publish(output_dir, write_to):
   for root, _, names in os.walk(output_dir):
     if os.path.basename(root) in ("parts", "checkpoints"):
       continue
-    dest = os.path.join(write_to, os.path.relpath(root, output_dir))
+    rel = os.path.relpath(root, output_dir)
+    dest = os.path.join(write_to, rel)
+    tuning = rel.split(os.sep)[0] == "tuning"   # its tables, not its policies
     for name in names:
-      if name in _KEEP:
+      if name in _KEEP and not (tuning and name.startswith("final.")):
         os.makedirs(dest, exist_ok=True)
         shutil.copyfile(os.path.join(root, name), os.path.join(dest, name))
     if "episodes.parquet" in names:
