@@ -43,7 +43,9 @@ def parse_trace_cell(value):
   return (i, j)
 
 
-def _positive_int(name, value, allow_none=False, low=1):
+def positive_int(name, value, allow_none=False, low=1):
+  """`value` as an int; ValueError naming `name` unless it is an integer >= `low`
+  (or None with `allow_none`)."""
   if value is None and allow_none:
     return None
   if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
@@ -91,9 +93,9 @@ class BatchSpec:
       raise ValueError(f"Unknown controller {self.controller!r}; allowed: "
                        f"{list(controllers.CONTROLLERS)}.")
     set_ = lambda k, v: object.__setattr__(self, k, v)  # frozen
-    set_("repeats", _positive_int("repeats", self.repeats))
-    set_("trials", _positive_int("trials", self.trials, allow_none=True))
-    set_("seed", _positive_int("seed", self.seed, low=0))
+    set_("repeats", positive_int("repeats", self.repeats))
+    set_("trials", positive_int("trials", self.trials, allow_none=True))
+    set_("seed", positive_int("seed", self.seed, low=0))
     set_("trace_cell", parse_trace_cell(self.trace_cell))
     if self.base_distance is not None:
       if isinstance(self.base_distance, bool) or not (

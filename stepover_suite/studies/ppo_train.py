@@ -46,6 +46,7 @@ from stepover_suite.common import metrics
 from stepover_suite.common import overrides
 from stepover_suite.controllers import ppo as ppo_lib
 from stepover_suite.runner import provenance
+from stepover_suite.runner import spec as spec_lib
 from stepover_suite.runner import store
 from stepover_suite.suite import drive_env
 from stepover_suite.suite import gymnasium_envs
@@ -98,12 +99,9 @@ class TrainSpec:
       raise ValueError(f"task {self.task!r} has no drive id; allowed: "
                        f"{list(gymnasium_envs.DRIVE_TASKS)}.")
     for name in ("seed", "budget", "n_envs", "rollouts_per_checkpoint", "trials"):
-      value = getattr(self, name)
-      if value is None and name == "trials":
-        continue
-      low = 0 if name == "seed" else 1
-      if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
-        raise ValueError(f"{name} must be an integer >= {low}, got {value!r}.")
+      object.__setattr__(self, name, spec_lib.positive_int(
+          name, getattr(self, name), allow_none=name == "trials",
+          low=0 if name == "seed" else 1))
     object.__setattr__(self, "ppo", overrides.as_text(self.ppo))
     if self.budget % self.checkpoint_steps:
       raise ValueError(f"budget must be a whole number of checkpoints of "

@@ -38,9 +38,18 @@ from stepover_suite.controllers import drive as drive_lib
 _LAST = dm_env.StepType.LAST
 
 
-def _load(task_name, task_kwargs, environment_kwargs, seed):
+def load(task_name, task_kwargs, environment_kwargs, seed):
+  """The task's environment with task seed `seed` (the gym ids' one way to build it)."""
   return suite.load(suite.DOMAIN, task_name, task_kwargs=dict(task_kwargs, random=seed),
                     environment_kwargs=environment_kwargs)
+
+
+def unseeded(task_kwargs):
+  """A copy of a gym id's `task_kwargs`; ValueError if they hold the seed."""
+  task_kwargs = dict(task_kwargs or {})
+  if "random" in task_kwargs:
+    raise ValueError("Pass the seed to reset(seed=...), not task_kwargs['random'].")
+  return task_kwargs
 
 
 class DriveEnv(gymnasium.Env):
@@ -49,11 +58,8 @@ class DriveEnv(gymnasium.Env):
   metadata = {"render_modes": []}
 
   def __init__(self, task_name, task_kwargs=None, environment_kwargs=None):
-    task_kwargs = dict(task_kwargs or {})
-    if "random" in task_kwargs:
-      raise ValueError("Pass the seed to reset(seed=...), not task_kwargs['random'].")
-    self._spec_args = (task_name, task_kwargs, environment_kwargs)
-    self._env = _load(*self._spec_args, seed=None)
+    self._spec_args = (task_name, unseeded(task_kwargs), environment_kwargs)
+    self._env = load(*self._spec_args, seed=None)
     self._drive = self._make_drive()
     self.layout = self._drive.layout
     self.observation_space = gymnasium.spaces.Box(
@@ -79,7 +85,7 @@ class DriveEnv(gymnasium.Env):
       raise ValueError(f"Unknown reset options {sorted(unknown)}; allowed: ['trial'].")
     if seed is not None:   # a fresh schedule from its first trial, with this seed
       self._env.close()
-      self._env = _load(*self._spec_args, seed=int(seed))
+      self._env = load(*self._spec_args, seed=int(seed))
     if "trial" in options:
       self._env.task.seek(options["trial"])
     self._timestep = self._env.reset()

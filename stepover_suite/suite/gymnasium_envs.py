@@ -62,20 +62,12 @@ def _compat_base():
   return dm_control_compatibility.DmControlCompatibilityV0
 
 
-def _load(task_name, task_kwargs, environment_kwargs, seed):
-  return suite.load(suite.DOMAIN, task_name, task_kwargs=dict(task_kwargs, random=seed),
-                    environment_kwargs=environment_kwargs)
-
-
 def StepOverGymEnv(task_name, task_kwargs=None, environment_kwargs=None,  # pylint: disable=invalid-name
                    render_mode=None, render_kwargs=None):
   """A stepover task as a gymnasium env: shimmy's `DmControlCompatibilityV0`, whose
   seeded reset restarts the task's schedule with that seed."""
-  task_kwargs = dict(task_kwargs or {})
-  if "random" in task_kwargs:
-    raise ValueError("Pass the seed to reset(seed=...), not task_kwargs['random'].")
-  return _env_class()(task_name, task_kwargs, environment_kwargs, render_mode,
-                      render_kwargs)
+  return _env_class()(task_name, drive_env.unseeded(task_kwargs), environment_kwargs,
+                      render_mode, render_kwargs)
 
 
 @functools.lru_cache(maxsize=None)
@@ -90,7 +82,7 @@ def _env_class():
                  render_kwargs):
       self._spec_args = (task_name, task_kwargs, environment_kwargs)
       self._closed = False
-      env = _load(*self._spec_args, seed=None)
+      env = drive_env.load(*self._spec_args, seed=None)
       modes = _render_modes(env.physics.model.ncam)
       self.metadata = dict(base.metadata, render_modes=modes)
       if render_mode is not None and render_mode not in modes:
@@ -127,7 +119,7 @@ def _env_class():
     def reset(self, *, seed=None, options=None):
       if seed is not None:   # a fresh schedule from its first trial, with this seed
         self._env.close()
-        self._env = _load(*self._spec_args, seed=int(seed))
+        self._env = drive_env.load(*self._spec_args, seed=int(seed))
       return super().reset(seed=seed, options=options)
 
   return _StepOverGymEnv
