@@ -7,8 +7,9 @@ the simulator's first RF-obstacle contact (and whether the paw was still in the 
 and the δ the `learning` controller raises from its touch sensors ("air": the contact
 came before the RF paw's touchdown, in the task's physics-only view). Then: the clean
 window's width (share of a stride), whether every collision from closer than the window
-gave δ = −1 and every one from farther δ = +1 (0 for a sole landing on the bar, which
-no side touch reports), and whether any run ended `short`.
+gave δ = −1 and every one from farther δ = +1 (a sole landing on the bar's top included:
+the controller's raised-landing rule), the δ = 0 collisions left, and whether any run
+ended `short`.
 
   python benchmarks/reflex_calibration.py [--d_trig=0.095] [--step=0.003] [--noise]
       [--write]
@@ -83,19 +84,19 @@ def main(argv):
   clean = gaps[[r["outcome"] == "clean" for r in rows]]
   width = (clean.max() - clean.min() + _STEP.value) if clean.size else 0.0
   # The signal's sign by the side of the clean window the gap is on: too close,
-  # shorten (−1); too far, lengthen (+1). A sole landing on the bar gives 0 by design.
+  # shorten (−1); too far, lengthen (+1).
   low, high = (clean.min(), clean.max()) if clean.size else (np.inf, -np.inf)
   collisions = [r for r in rows if r["outcome"] == "collision"]
   close_minus = all(r["delta"] == -1 for r in collisions if r["gap"] < low)
-  far_plus = all(r["delta"] in (1, 0) for r in collisions if r["gap"] > high)
-  far_zero = sum(r["delta"] == 0 for r in collisions if r["gap"] > high)
+  far_plus = all(r["delta"] == 1 for r in collisions if r["gap"] > high)
+  zero = sum(r["delta"] == 0 for r in collisions)
   shorts = sum(r["outcome"] == "short" for r in rows)
   print(f"\nclean window: {clean.min() * 100 if clean.size else float('nan'):.2f}-"
         f"{clean.max() * 100 if clean.size else float('nan'):.2f} cm, width "
         f"{width * 100:.2f} cm = {width / sl:.2f} of a stride (target <= 0.25)")
   print(f"collisions closer than the window all gave delta = -1: "
-        f"{'yes' if close_minus else 'NO'}; farther, +1 (or 0 for a sole landing on the "
-        f"bar, {far_zero} such): {'yes' if far_plus else 'NO'}")
+        f"{'yes' if close_minus else 'NO'}; farther, +1: {'yes' if far_plus else 'NO'}; "
+        f"collisions with delta = 0: {zero} of {len(collisions)}")
   print(f"'short' outcomes: {shorts} (target 0)")
   if _WRITE.value:
     if overrides or _NOISE.value or _HEIGHT.value != schedules.PAPER_HEIGHT or (

@@ -133,3 +133,28 @@ def test_learning_signal_in_air_is_minus_after_touchdown_plus_once():
   sig.reset()
   late = P.settle_window + 0.01
   assert sig.observe(0, 1.0, 0, in_air=False, placed=True, time_since_placed=late) == 0
+  sig.reset()
+  # A paw placed raised (its sole on the bar's top) started too far: +1, once placed.
+  assert sig.observe(5.0, 0, 0, in_air=True, placed=False, time_since_placed=0,
+                     raised=True) == -1
+  sig.reset()
+  assert sig.observe(5.0, 0, 0, in_air=False, placed=True, time_since_placed=0.0,
+                     raised=True) == 1
+
+
+def test_per_stride_trace_steps_its_own_column_once_per_stride():
+  stm = adaptation.ShortTermMemory(1, 2, clock=params_lib.TraceClock.STRIDES)
+  o = np.array([0.02])
+  stm.update(0, o, 0.075)
+  # Eq. 5 with dt = 1 stride: x ← x + (|o| − x)/τ, τ = 1 + 2/(1 + e^{x − |o|}).
+  tau = 1 + 2 / (1 + math.exp(-0.02))
+  assert stm.x[0, 0] == pytest.approx(0.02 / tau)
+  x = stm.x[0, 0]
+  stm.update(1, np.array([0.0]), 0.075)   # another column: this trace is untouched
+  assert stm.x[0, 0] == x
+  stm.update(0, np.array([0.0]), 0.075)   # its next stride: it decays by 1/τ
+  assert stm.x[0, 0] == pytest.approx(x - x / (1 + 2 / (1 + math.exp(x))))
+  # A per-stride trace is ≈ 13× the per-second one after one detection.
+  per_second = adaptation.ShortTermMemory(1, 1)
+  per_second.update(0, o, 0.075)
+  assert 10 < (0.02 / tau) / per_second.x[0, 0] < 16

@@ -56,3 +56,26 @@ def test_no_toe_is_farther_than_reach_from_the_trunk_in_any_posture():
     for leg in range(len(names.LEGS)):
       farthest = max(farthest, abs(walker.toe_x(physics, leg) - trunk_x))
   assert 0.15 < farthest <= body_schema.REACH
+
+
+def test_sole_heights_match_the_model_for_any_joint_angles():
+  env = suite.walk(random=0)
+  env.reset()
+  physics, walker = env.physics, env.task.walker
+  views = walker.indices(physics)
+  pitch_ids = physics.bind(walker.hip_pitch_joints).element_id
+  rng = np.random.default_rng(2)
+  for _ in range(5):
+    hip, knee = rng.uniform(-0.5, 0.5, 4), rng.uniform(-0.3, 0.3, 4)
+    qpos = physics.data.qpos[views.qpos].copy()
+    qpos[1::3], qpos[2::3] = hip, knee
+    physics.data.qpos[views.qpos] = qpos
+    walker.set_pose(physics, position=[0.0, 0.0, 0.5], quaternion=[1.0, 0.0, 0.0, 0.0])
+    physics.forward()
+    for leg in range(len(names.LEGS)):
+      body = views.paw_bodies[leg]
+      bottom = physics.data.xpos[body] + physics.data.xmat[body].reshape(3, 3) @ [
+          0.0, 0.0, 2 * body_schema.PAW_CENTRE_Z]
+      hip_z = physics.data.xanchor[pitch_ids[leg], 2]
+      assert body_schema.sole_z(hip[leg], knee[leg], leg) == pytest.approx(
+          bottom[2] - hip_z, abs=1e-9)

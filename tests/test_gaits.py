@@ -12,6 +12,10 @@ def test_paper_gait_durations():
   assert fast.stance_duration == pytest.approx(0.84, abs=1e-3)
   assert slow.swing_duration == pytest.approx(0.32, abs=1e-3)
   assert slow.stance_duration == pytest.approx(0.96, abs=2e-3)
+  # The paper's stated duty factor of its slow gait, with the slow gait's swing.
+  d08 = gaits.GAITS["slow_d08"]
+  assert d08.duty_factor == pytest.approx(0.8)
+  assert d08.swing_duration == slow.swing_duration
 
 
 def test_lags_follow_the_phase_relation():

@@ -222,3 +222,24 @@ def test_the_oracle_detector_needs_the_oracle_observation(env):
   from stepover_suite.controllers import params as params_lib  # pylint: disable=g-import-not-at-top
   with pytest.raises(ValueError, match="oracle=True"):
     controllers.make("learning", env, params=params_lib.LearningParams(detector="oracle"))
+
+
+@pytest.mark.parametrize("raised_landing, delta", [(None, 1), (0.0, 0)])
+def test_a_paw_set_down_on_the_bar_s_top_teaches_lengthen(raised_landing, delta):
+  # A gap of 7.9 cm at the reflex (no noise): the RF paw comes down with its sole edge
+  # on the bar's top, touching neither face.
+  from stepover_suite.controllers import params as params_lib  # pylint: disable=g-import-not-at-top
+  from stepover_suite.tasks import schedules  # pylint: disable=g-import-not-at-top
+  env = suite.stepover_environment((schedules.Trial(0.0, schedules.PAPER_HEIGHT),),
+                                   random=0, base_distance=0.524, noise=False,
+                                   start_jitter=0.0)
+  params = params_lib.LearningParams() if raised_landing is None else (
+      params_lib.LearningParams(raised_landing=raised_landing))
+  ctrl = controllers.make("learning", env, params=params)
+  ts = env.reset()
+  ctrl.begin_trial()
+  while not ts.last():
+    ts = env.step(ctrl.step(ts))
+  record = env.task.trial_record()
+  assert (record["outcome"], record["contact"]) == ("collision", "sole")
+  assert ctrl.trial_record()["delta"] == delta

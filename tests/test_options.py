@@ -19,6 +19,7 @@ from stepover_suite.suite import options
     ({"pause": -1.0}, "pause must be"),
     ({"lower": "sideways"}, "lower must be one of"),
     ({"random": -3}, "random must be a seed"),
+    ({"psl_a": 1.5}, "psl_a must be a start position in \\[0, 1\\]"),
 ])
 def test_bad_values_are_refused_naming_what_is_allowed(kwargs, message):
   with pytest.raises(ValueError, match=message):
@@ -36,3 +37,7 @@ def test_each_task_takes_its_options_and_refuses_others():
     suite.check_task_kwargs("single_ap", {"speed": 2})
   suite.check_task_kwargs("walk", {"distance": 1.0})
   suite.check_task_kwargs("memory_removed", {"lower": "before_fore", "pause": 2.0})
+  paired = set(inspect.signature(suite.TASKS["paired_disjoint"]).parameters)
+  assert paired - single == {"psl_a", "psl_b"}
+  with pytest.raises(ValueError, match="options of the paired tasks, not of single_ap"):
+    suite.check_task_kwargs("single_ap", {"psl_a": 0.2})

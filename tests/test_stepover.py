@@ -48,6 +48,18 @@ def test_schedules_follow_the_paper():
   assert {t.obstacle_height for t in sizes[1:]} == {0.0085, 0.005, 0.01}
 
 
+def test_the_extended_schedules():
+  duty = suite.load("stepover", "gait_change_duty08", task_kwargs={"random": 0}).task.schedule
+  assert [t.gait for t in duty[1:]] == ["default"] * 100 + ["fast"] * 200 + ["slow_d08"] * 200
+  mixed = suite.load("stepover", "size_interleaved", task_kwargs={"random": 0}).task.schedule
+  heights = [t.obstacle_height for t in mixed[1:]]
+  assert len(heights) == 500 and {heights.count(h) for h in set(heights)} <= {166, 167}
+  assert heights[:3] != heights[3:6]   # shuffled, not in blocks
+  pair = suite.load("stepover", "paired_interfering",
+                    task_kwargs={"random": 0, "psl_a": 0.15, "psl_b": 0.6}).task.schedule
+  assert [t.psl for t in pair[1:] if t.has_obstacle] == ([0.15] * 10 + [0.6] * 10) * 2
+
+
 def test_bad_task_kwargs_are_value_errors():
   with pytest.raises(ValueError, match="num_trials"):
     suite.load("stepover", "single_ap", task_kwargs={"num_trials": 0})

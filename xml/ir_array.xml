@@ -5,7 +5,8 @@
   bracket 17.5 cm above the floor (the standing pose), the floor hits lie on a line
   along the walking direction, 8 to 30 cm ahead of the bracket, evenly spaced (pitches
   65 to 30 deg). Sensor 1 (ir01) is the nearest beam, sensor 10 (ir10) the farthest.
-  Why not 10-50 cm (the paper's span): docs/decisions.md, "IR beams 8 to 30 cm ahead".
+  The paper gives no geometry (its Fig. 6a shows sensor 9 reading 0.40-0.55 m): docs/
+  decisions.md, "IR beams 8 to 30 cm ahead".
   The IRArray entity may re-aim the beams (`hit_distances`); the no-hit reading (-1 in
   MuJoCo) is mapped to the sensor's maximum range in IRArray, in one place.
 -->

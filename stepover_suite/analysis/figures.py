@@ -108,8 +108,10 @@ def fig8_paired_signals(trials_by_task, path):
   return _save(fig, path)
 
 
-def fig9_paired_patterns(patterns_by_task, path):
-  """Fig. 9: the two start positions' activation patterns, with their Jaccard overlap."""
+def fig9_paired_patterns(patterns_by_task, path, overlaps=None):
+  """Fig. 9: the two start positions' activation patterns (cells fired, summed over
+  the trials given), with the overlap `overlaps[task]` (default: the Jaccard index of
+  the two summed patterns)."""
   plt = _plt()
   fig, axes = plt.subplots(len(patterns_by_task), 2, figsize=(6, 2.5 * len(patterns_by_task)),
                            squeeze=False)
@@ -123,7 +125,8 @@ def fig9_paired_patterns(patterns_by_task, path):
       ax.set_xlabel("phase j")
       ax.set_ylabel("sensor i")
     if len(mats) == 2:
-      row[1].text(1, 9.5, f"Jaccard {jaccard(*mats):.2f}", color="white", fontsize=8)
+      value = (overlaps or {}).get(task, jaccard(*mats))
+      row[1].text(1, 9.5, f"Jaccard {value:.2f}", color="white", fontsize=8)
   return _save(fig, path)
 
 

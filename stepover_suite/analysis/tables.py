@@ -23,7 +23,8 @@ from stepover_suite.common import metrics
 TASKS = ("single_ap", "paired_equivalent", "paired_disjoint", "paired_interfering",
          "psl_sweep", "random_psl_n6", "random_psl_n8", "random_psl_n10",
          "random_psl_n15", "random_psl_n20", "random_psl_n10000", "gait_change",
-         "size_change", "size_change_rising", "size_change_falling")
+         "size_change", "size_change_rising", "size_change_falling", "size_interleaved",
+         "gait_change_duty08")
 BASELINE_DIR = "baseline"
 ABLATION_PREFIX = "ablation_"
 BLOCK = 50  # trials: the first and last of each block of Figs. 11-12

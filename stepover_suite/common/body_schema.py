@@ -59,6 +59,16 @@ def paw_x_into(hip, knee, toe, sole):
     toe[i] = x - PAW_CENTRE_Z * sin_c + PAW_HALF_LENGTH * math.cos(c)
 
 
+def sole_z(hip, knee, leg):
+  """Leg `leg`'s sole-centre height below its hip in the trunk frame, m (negative), from
+  its hip pitch and knee angles, rad: the z of the chain `paw_x_into` follows."""
+  a = float(hip)
+  b = a + float(knee)
+  c = b + PAW_TILT[leg]
+  return (-THIGH * math.cos(a) + SHANK[leg, 0] * math.sin(b) + SHANK[leg, 1] * math.cos(b)
+          + 2.0 * PAW_CENTRE_Z * math.cos(c))
+
+
 def paw_x(hip, knee):
   """(toe x, sole-centre x) of each paw in the trunk frame, m (`paw_x_into`)."""
   toe, sole = np.empty(NUM_LEGS), np.empty(NUM_LEGS)

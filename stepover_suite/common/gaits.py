@@ -101,6 +101,9 @@ GAITS = {
     # Swing 0.32 s, stance 0.96 s (the paper calls its duty factor 0.8; these
     # frequencies give 0.75, docs/decisions.md "Slow gait duty factor").
     "slow": Gait("slow", omega_swing=-9.82, omega_stance=-3.27),
+    # The slow gait with the paper's stated duty factor 0.8: its swing (0.32 s), a
+    # stance four times as long (1.28 s).
+    "slow_d08": Gait("slow_d08", omega_swing=-9.82, omega_stance=-9.82 / 4),
 }
 
 

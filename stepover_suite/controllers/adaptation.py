@@ -3,14 +3,18 @@
 Updated once per stride phase, with dt the phase's duration in seconds:
 
 4. Short-term memory: τ_ij dx_ij/dt = −x_ij + |o_ij|, τ_ij = 1 + 2/(1 + e^{x_ij − |o_ij|})
-   (Eqs. 5-6), all traces integrated at every phase update; o enters in the phase it is
-   computed (or is held until its cell's next update, an option).
+   (Eqs. 5-6). By default (`TraceClock.SECONDS`) all traces are integrated at every
+   phase update with dt the phase's duration in s; o enters in the phase it is computed
+   (or is held until its cell's next update, an option). `TraceClock.STRIDES` is the
+   paper's index n: each cell's trace takes one step of one stride at its own phase.
 5. Learning signal δ (`LearningSignal`): from the right fore paw's touch readings around
    the reflex swing: any touch while the paw is in the air → −1; a fore or back touch
-   after touchdown, within the settle window → +1; at most one per trial.
+   after touchdown, within the settle window → +1; the paw placed on the bar (its sole
+   raised above the other fore paw's) → +1; at most one per trial.
 6. Weights: on δ ≠ 0, for every cell with x_ij > ε, Δw_ij = δ x_ij (|w_ij| + c) α_STM;
-   clip to [−1, 1]; then each non-zero phase column is normalised to Σ_i |w_ij| = 1
-   (or capped at 1, an option) (Eq. 7).
+   clip to [−1, 1]; then each phase column is kept in bounds by `LearningParams.
+   column_rule`: capped at Σ_i |w_ij| ≤ 1 (the default), or normalised to
+   Σ_i |w_ij| = 1 (the paper's) (Eq. 7).
 7. Burst length neuron: s_j = Σ_i w_ij |o_ij|, τ_bl dbl/dt = −bl + s_j (Eqs. 8-9), s_j
    held during phase j.
 8. Stride modulation: μ = (a_k + clip(A bl, a₋, a₊))² (Eq. 11).
@@ -26,17 +30,28 @@ DELTA_NONE, DELTA_SHORTEN, DELTA_LENGTHEN = 0, -1, 1
 class ShortTermMemory:
   """The traces x_ij ≥ 0 (Eqs. 5-6)."""
 
-  def __init__(self, n_sensors, n_phases, hold=False):
+  def __init__(self, n_sensors, n_phases, hold=False,
+               clock=params_lib.TraceClock.SECONDS):
     self.x = np.zeros((n_sensors, n_phases))
     self._o = np.zeros((n_sensors, n_phases))   # |o| driving each trace
     self._hold = hold
+    self._per_stride = params_lib.TraceClock(clock) == params_lib.TraceClock.STRIDES
 
   def reset(self):
     self.x[:] = 0.0
     self._o[:] = 0.0
 
   def update(self, j, o, dt):
-    """Enters |o| of column j and integrates every trace over dt seconds (Euler)."""
+    """Enters |o| of column j and integrates every trace over dt seconds (Euler); per
+    stride, column j only, over one stride."""
+    if self._per_stride:
+      drive = np.abs(o)
+      x = self.x[:, j]
+      tau = 1.0 + 2.0 / (1.0 + np.exp(x - drive))
+      x += (drive - x) / tau
+      np.maximum(x, 0.0, out=x)
+      self._o[:, j] = drive
+      return
     drive = self._o
     if not self._hold:
       drive[:] = 0.0
@@ -118,7 +133,7 @@ class LearningSignal:
   def reset(self):
     self.delta = DELTA_NONE
 
-  def observe(self, sole, fore, back, in_air, placed, time_since_placed):
+  def observe(self, sole, fore, back, in_air, placed, time_since_placed, raised=False):
     """Returns the new δ (−1 or +1) the first time one is raised, else 0."""
     if self.delta != DELTA_NONE:
       return DELTA_NONE
@@ -126,6 +141,6 @@ class LearningSignal:
     if in_air and (sole > th or fore > th or back > th):
       self.delta = DELTA_SHORTEN
     elif placed and time_since_placed <= self.params.settle_window and (
-        fore > th or back > th):
+        fore > th or back > th or raised):
       self.delta = DELTA_LENGTHEN
     return self.delta

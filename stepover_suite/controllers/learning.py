@@ -19,6 +19,7 @@ import zipfile
 
 import numpy as np
 
+from stepover_suite.common import body_schema
 from stepover_suite.common import constants as names
 from stepover_suite.common import records
 from stepover_suite.controllers import adaptation
@@ -32,6 +33,7 @@ REQUIRED_OBSERVATIONS = policy.REQUIRED_OBSERVATIONS + (
     names.OBS_PAW_FORE_TOUCH, names.OBS_PAW_BACK_TOUCH)
 _FORMAT_VERSION = 3   # 2: the CPG state gained the reflex hold timer; 3: reflex gating
 _RF = names.RIGHT_FORE_INDEX
+_LF = names.LEFT_FORE_INDEX
 # State keys newer than the format version: a state without them loads with zeros.
 _OPTIONAL_KEYS = ("oracle_sum", "oracle_count", "cpg_legs", "cpg_leg_p")
 _STEPPING_OVER = (cpg_lib.SWING_ACTIVE, cpg_lib.SWING_LANDING, cpg_lib.SWING_DONE)
@@ -63,7 +65,8 @@ class LearningPolicy(policy.CPGPolicy):
     self._dt = float(control_timestep)
     self.attention = attention.Attention(self.params)
     self.stm = adaptation.ShortTermMemory(self.params.n_sensors, self.params.n_phases,
-                                          hold=self.params.hold_detections)
+                                          hold=self.params.hold_detections,
+                                          clock=self.params.trace_clock)
     self.w = np.zeros((self.params.n_sensors, self.params.n_phases))
     self.burst = adaptation.BurstLength(self.params)
     self.signal = adaptation.LearningSignal(self.params)
@@ -96,6 +99,7 @@ class LearningPolicy(policy.CPGPolicy):
     self._stride = self.cpg.stride
     self._since_placed = 0.0
     self._lifted = False
+    self._landing_checked = False
     self._phase_stepping_over = False
     self._n_detections = 0
     self._activation = np.zeros((self.params.n_sensors, self.params.n_phases), int)
@@ -149,11 +153,27 @@ class LearningPolicy(policy.CPGPolicy):
     if state == cpg_lib.SWING_ACTIVE and not self._lifted:
       th = self.params.touch_threshold
       self._lifted = sole <= th and fore <= th and back <= th
+    raised = False
+    if placed and not self._landing_checked and sole > self.params.touch_threshold:
+      self._landing_checked = True
+      raised = self._landed_raised(obs)
     delta = self.signal.observe(
         sole, fore, back, in_air=state == cpg_lib.SWING_ACTIVE and self._lifted,
-        placed=placed, time_since_placed=self._since_placed)
+        placed=placed, time_since_placed=self._since_placed, raised=raised)
     if delta:
       adaptation.update_weights(self.w, self.stm.x, delta, self.params)
+
+  def _landed_raised(self, obs):
+    """Whether the RF paw, placed now, stands `raised_landing` higher than the standing
+    LF paw (from the hip readings and the knee commands in force; False if LF is in the
+    air or the rule is off)."""
+    limit = self.params.raised_landing
+    if limit <= 0.0 or obs[names.OBS_SOLE_TOUCH][_LF] <= self.params.touch_threshold:
+      return False
+    hips, knees = obs[names.OBS_HIP_ANGLES], self._action
+    rise = (body_schema.sole_z(hips[_RF], knees[3 * _RF + 2], _RF)
+            - body_schema.sole_z(hips[_LF], knees[3 * _LF + 2], _LF))
+    return rise > limit
 
   def _end_phase(self, j):
     dt = self.attention.averager.count * self._dt

@@ -18,6 +18,13 @@ class ColumnRule(str, enum.Enum):
   NORMALIZE = "normalize"  # the paper's Σ_i |w_ij| = 1 for every non-zero column
 
 
+class TraceClock(str, enum.Enum):
+  """What Eq. 5's trace is integrated over (`LearningParams.trace_clock`)."""
+  SECONDS = "seconds"   # every trace at every phase update, dt the phase's duration, s
+  STRIDES = "strides"   # the paper's index n: each cell once per stride, at its own
+                        # phase, dt = 1 stride (τ in strides)
+
+
 class Detector(str, enum.Enum):
   """What produces the detections o (`LearningParams.detector`)."""
   NOVELTY = "novelty"   # the paper's attention layers (FIM and novelty)
@@ -51,6 +58,7 @@ class LearningParams:
     column_rule: `ColumnRule` after Eq. 7 ("Columns capped, not normalised").
     hold_detections: hold o_ij in the STM until the cell's next update ("The trace
       follows |o|").
+    trace_clock: `TraceClock` of Eq. 5 ("Eq. 5 per stride").
     tau_bl: τ_bl, burst length neuron time constant, s.
     a_k: a_k, nominal hip amplitude, deg (μ = a_k² = 100).
     a_plus, a_minus: clip of A · bl, deg ("μ range").
@@ -58,6 +66,9 @@ class LearningParams:
     touch_threshold: a touch reading above this is a contact, N.
     settle_window: after the reflex paw is placed, how long a fore or back touch
       still gives δ = +1, s ("The learning signal from touches").
+    raised_landing: the reflex paw placed with its sole this much higher than the
+      standing left fore paw's (proprioception) stands on the bar: δ = +1, m; 0: never
+      ("A sole landing on the bar").
     gate_reflex: the layers do not learn from, and detections do not act in, the
       phases from the reflex swing's onset to the trial's end ("The reflex teaches
       nothing"); False: the paper's always-learning layers.
@@ -83,6 +94,7 @@ class LearningParams:
   trace_eps: float = 1e-5
   column_rule: ColumnRule = ColumnRule.CAP
   hold_detections: bool = False
+  trace_clock: TraceClock = TraceClock.SECONDS
   tau_bl: float = 0.5
   a_k: float = 10.0
   a_plus: float = 2.0
@@ -90,6 +102,7 @@ class LearningParams:
   gain_a: float = 1500.0
   touch_threshold: float = 0.05
   settle_window: float = 0.3
+  raised_landing: float = 0.0055
   gate_reflex: bool = True
   start_strides: int = 1
   detector: Detector = Detector.NOVELTY
@@ -101,7 +114,8 @@ class LearningParams:
       value = getattr(self, name)
       if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
         raise ValueError(f"LearningParams.{name} must be a positive number, got {value!r}.")
-    for name in ("c", "trace_eps", "touch_threshold", "hip_scale", "touch_scale"):
+    for name in ("c", "trace_eps", "touch_threshold", "hip_scale", "touch_scale",
+                 "raised_landing"):
       value = getattr(self, name)
       if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
         raise ValueError(f"LearningParams.{name} must be a number >= 0, got {value!r}.")
@@ -114,7 +128,8 @@ class LearningParams:
       if not isinstance(getattr(self, name), bool):
         raise ValueError(f"LearningParams.{name} must be True or False, got "
                          f"{getattr(self, name)!r}.")
-    for name, kind in (("column_rule", ColumnRule), ("detector", Detector)):
+    for name, kind in (("column_rule", ColumnRule), ("detector", Detector),
+                       ("trace_clock", TraceClock)):
       try:
         object.__setattr__(self, name, kind(getattr(self, name)))
       except ValueError:

@@ -1,7 +1,7 @@
 """The options of the suite's step-over tasks (`task_kwargs`), as one dataclass.
 
 Every registered task but `walk` takes the same options; `memory_removed` also takes
-`lower` and `pause`. `TaskOptions` checks every value when it is made, without
+`lower` and `pause`, and the paired tasks `psl_a` and `psl_b`. `TaskOptions` checks every value when it is made, without
 building an environment, so a batch refuses a bad option before any worker starts.
 """
 
@@ -22,6 +22,7 @@ from stepover_suite.tasks import stepover as stepover_lib
 
 TRIAL_TIME_LIMIT = 120.0   # s: 2 m + a stride at the shortest adapted stride
 MEMORY_OPTIONS = ("lower", "pause")   # memory_removed's own
+PAIRED_OPTIONS = ("psl_a", "psl_b")   # the paired tasks' own
 
 
 def check_random(random):
@@ -65,6 +66,8 @@ class TaskOptions:
     lower: `memory_removed`: `after_fore` (the memory) or `before_fore` (the control:
       seen, never stepped over).
     pause: `memory_removed`: s the robot stands from the lowering.
+    psl_a, psl_b: the paired tasks: the two start positions, in [0, 1] (None: the
+      task's own pair).
   """
   random: object = None
   num_trials: int = None
@@ -80,6 +83,8 @@ class TaskOptions:
   time_limit: float = None
   lower: str = crossing_lib.Lower.AFTER_FORE
   pause: float = 0.0
+  psl_a: float = None
+  psl_b: float = None
 
   def __post_init__(self):
     check_random(self.random)
@@ -102,16 +107,21 @@ class TaskOptions:
     if self.time_limit is not None:
       check_time_limit(self.time_limit)
     object.__setattr__(self, "lower", crossing_lib.check_lowering(self.lower, self.pause))
+    for name in PAIRED_OPTIONS:
+      v = getattr(self, name)
+      if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float))
+                            or not 0.0 <= v <= 1.0):
+        raise ValueError(f"{name} must be a start position in [0, 1], got {v!r}.")
 
   @classmethod
-  def of(cls, task_name, kwargs, memory=False):
+  def of(cls, task_name, kwargs, memory=False, paired=False):
     """The options of task `task_name` from its `task_kwargs`.
 
     Raises:
       ValueError: an option the task does not take (naming those it takes), or a
         value out of its range.
     """
-    refuse_unknown(task_name, kwargs, names(memory))
+    refuse_unknown(task_name, kwargs, names(memory, paired))
     return cls(**kwargs)
 
   def task_kwargs(self):
@@ -130,23 +140,32 @@ def refuse_unknown(task_name, kwargs, allowed):
   if unknown and unknown <= set(MEMORY_OPTIONS):
     raise ValueError(f"{' and '.join(sorted(unknown))}: options of memory_removed, "
                      f"not of {task_name}.")
+  if unknown and unknown <= set(PAIRED_OPTIONS):
+    raise ValueError(f"{' and '.join(sorted(unknown))}: options of the paired tasks, "
+                     f"not of {task_name}.")
   if unknown:
     raise ValueError(f"Unknown task_kwargs {sorted(unknown)} for task {task_name!r}; "
                      f"allowed: {sorted(allowed)}.")
 
 
-def names(memory=False):
-  """The option names of a step-over task (with `memory_removed`'s if `memory`)."""
+def _takes(name, memory, paired):
+  return ((memory or name not in MEMORY_OPTIONS)
+          and (paired or name not in PAIRED_OPTIONS))
+
+
+def names(memory=False, paired=False):
+  """The option names of a step-over task (with `memory_removed`'s if `memory`, the
+  paired tasks' if `paired`)."""
   return tuple(f.name for f in dataclasses.fields(TaskOptions)
-               if memory or f.name not in MEMORY_OPTIONS)
+               if _takes(f.name, memory, paired))
 
 
-def signature(memory=False, time_limit=TRIAL_TIME_LIMIT):
+def signature(memory=False, time_limit=TRIAL_TIME_LIMIT, paired=False):
   """The keyword signature of a registered task's factory: its options, their
   defaults (`time_limit`: the task's own), and `environment_kwargs`."""
   params = []
   for f in dataclasses.fields(TaskOptions):
-    if memory or f.name not in MEMORY_OPTIONS:
+    if _takes(f.name, memory, paired):
       default = time_limit if f.name == "time_limit" else f.default
       params.append(inspect.Parameter(f.name, inspect.Parameter.KEYWORD_ONLY,
                                       default=default))

@@ -147,11 +147,13 @@ def _register(name, tags, build, num_trials_doc, four_legs=False,
   """Registers a task whose schedule is `build(num_trials, height, rng)`: a one-leg
   step-over task, or with `four_legs` a crossing (`fixed`: `Crossing`'s options)."""
   memory = name == "memory_removed"
+  paired = name.startswith("paired")
 
   def factory(environment_kwargs=None, **kwargs):
-    opts = options_lib.TaskOptions.of(name, kwargs, memory=memory)
+    opts = options_lib.TaskOptions.of(name, kwargs, memory=memory, paired=paired)
+    pair = (opts.psl_a, opts.psl_b) if paired else ()
     schedule = build(opts.num_trials, float(opts.obstacle_height),
-                     _schedule_rng(opts.random))
+                     _schedule_rng(opts.random), *pair)
     if not four_legs:
       task = stepover_lib.StepOver(
           quadruped.Quadruped(), ir_array_lib.IRArray(), arena_lib.StepOverArena(),
@@ -162,7 +164,8 @@ def _register(name, tags, build, num_trials_doc, four_legs=False,
     return _environment(task, opts.random, _time_limit(opts, time_limit),
                         environment_kwargs)
   factory.__name__ = name
-  factory.__signature__ = options_lib.signature(memory=memory, time_limit=time_limit)
+  factory.__signature__ = options_lib.signature(memory=memory, time_limit=time_limit,
+                                                paired=paired)
   factory.__doc__ = (build.__doc__ or "") + _COMMON_DOC.format(
       num_trials=num_trials_doc, extra=" (with `lower` and `pause`)" if memory else "")
   TASKS.add(*tags)(factory)
@@ -174,9 +177,11 @@ def _single_ap(n, h, rng):
 
 
 def _paired(a, b):
-  def build(n, h, rng):
-    """Figs. 8-9: a fresh learner; n at psl a, n at b, 5 walks, n at a, n at b."""
-    return schedules.paired(a, b, _count(n, 10), 5, h)
+  def build(n, h, rng, psl_a=None, psl_b=None):
+    """Figs. 8-9: a fresh learner; n at psl a, n at b, 5 walks, n at a, n at b
+    (`psl_a`, `psl_b`: another pair)."""
+    return schedules.paired(a if psl_a is None else psl_a, b if psl_b is None else psl_b,
+                            _count(n, 10), 5, h)
   return build
 
 
@@ -205,6 +210,21 @@ def _gait_change(n, h, rng):
   """Fig. 12a: N = 10000; default gait 100 trials, fast 200, slow 200."""
   del h
   return schedules.gait_change(rng, _scaled_counts(n))
+
+
+def _gait_change_duty08(n, h, rng):
+  """Fig. 12a with the paper's slow duty factor 0.8 (gait `slow_d08`): N = 10000;
+  default gait 100 trials, fast 200, slow_d08 200."""
+  del h
+  return schedules.gait_change(rng, _scaled_counts(n),
+                               gaits=schedules.GAIT_ORDERS["duty08"])
+
+
+def _size_interleaved(n, h, rng):
+  """Bar heights 0.5, 0.85 and 1 cm interleaved trial by trial, shuffled, equally
+  often; N = 10000; `num_trials` (500) trials."""
+  del h
+  return schedules.size_interleaved(rng, _count(n, 500))
 
 
 def _size_change(n, h, rng):
@@ -240,6 +260,10 @@ _register("gait_change", ("paper", "fig12"), _gait_change,
 _register("size_change", ("paper", "fig12"), _size_change,
           "obstacle trials, split 1:2:2 over the sizes (500); obstacle_height is "
           "ignored.")
+_register("gait_change_duty08", ("fig12", "duty08"), _gait_change_duty08,
+          "obstacle trials, split 1:2:2 over the gaits (500).")
+_register("size_interleaved", ("fig12", "interleaved"), _size_interleaved,
+          "obstacle trials (500); obstacle_height is ignored.")
 for _order in ("rising", "falling"):
   _register(f"size_change_{_order}", ("fig12", "orders"), _size_order(_order),
             "obstacle trials, split 1:2:2 over the sizes (500); obstacle_height is "
@@ -347,7 +371,8 @@ def check_task_kwargs(task_name, task_kwargs, base_distance=None):
   options_lib.refuse_unknown(task_name, kwargs, allowed)
   if task_name != "walk":
     options_lib.TaskOptions.of(task_name, kwargs,
-                               memory=options_lib.MEMORY_OPTIONS[0] in allowed)
+                               memory=options_lib.MEMORY_OPTIONS[0] in allowed,
+                               paired=options_lib.PAIRED_OPTIONS[0] in allowed)
 
 
 def load(domain_name, task_name, task_kwargs=None, environment_kwargs=None):

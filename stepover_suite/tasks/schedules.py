@@ -9,6 +9,8 @@ draw from a `numpy.random.Generator` seeded by the task's seed.
 
 import dataclasses
 
+import numpy as np
+
 
 PAPER_HEIGHT = 0.0085   # m
 
@@ -81,10 +83,15 @@ def random_psl_block(n_positions, num_trials, rng, height=PAPER_HEIGHT):
   return fresh(random_psl(n_positions, num_trials, rng, height))
 
 
-def gait_change(rng, counts=(100, 200, 200), n_positions=10000):
-  """Fig. 12a: default gait, then fast, then slow; N = 10000 positions."""
+GAIT_ORDERS = {"paper": ("default", "fast", "slow"),
+               "duty08": ("default", "fast", "slow_d08")}
+
+
+def gait_change(rng, counts=(100, 200, 200), n_positions=10000,
+                gaits=GAIT_ORDERS["paper"]):
+  """Fig. 12a: default gait, then fast, then slow (or `gaits`); N = 10000 positions."""
   trials = ()
-  for gait, n in zip(("default", "fast", "slow"), counts):
+  for gait, n in zip(gaits, counts):
     trials += random_psl(n_positions, n, rng, gait=gait)
   return fresh(trials)
 
@@ -101,6 +108,17 @@ def size_change(rng, counts=(100, 200, 200), n_positions=10000,
   for height, n in zip(heights, counts):
     trials += random_psl(n_positions, n, rng, height=height)
   return fresh(trials)
+
+
+INTERLEAVED_HEIGHTS = (0.005, PAPER_HEIGHT, 0.01)
+
+
+def size_interleaved(rng, num_trials=500, n_positions=10000, heights=INTERLEAVED_HEIGHTS):
+  """The bar heights interleaved trial by trial: each of `heights` equally often (to
+  within one), in a shuffled order, at psl = k/N, k uniform."""
+  order = rng.permutation(np.resize(np.asarray(heights, dtype=float), num_trials))
+  ks = rng.integers(0, n_positions, size=num_trials)
+  return fresh(Trial(float(k) / n_positions, float(h)) for k, h in zip(ks, order))
 
 
 def truncate(schedule, num_trials):
