@@ -2,11 +2,11 @@ r"""The four-leg experiments: the whole robot over the bar, and the memory exper
 then their figures, videos and FOUR_LEGS.md.
 
   python -m stepover_suite.four_legs --output_dir=DIR [--workers=2] [--repeats=3] \
-      [--seed=70] [--media]
+      [--seed=2470] [--media]
 
 Runs with `stepover_suite.runner.batch` (one run directory per experiment, `--resume`-able):
-- `cross_random_psl_n6`, `cross_random_psl_n10000` (200 trials) and `course` (50
-  courses of 5 bars), controller `crossing`;
+- `cross_random_psl_n6`, `cross_random_psl_n10000` (200 trials) and `course` (200
+  courses of 5 bars, reported over the last 50), controller `crossing`;
 - a baseline: `cross_random_psl_n6` with the one-leg `learning` controller (no
   memory), one repeat, the first `BASELINE_TRIALS` trials;
 - `memory_removed` in each condition of `MEMORY_CONDITIONS`: the bar lowered after
@@ -32,8 +32,8 @@ from stepover_suite.common import constants as names
 from stepover_suite.analysis import tables
 
 BASE_DISTANCE = 1.0355   # m: the reproduce's start, 2 m − 13 nominal strides
-BASELINE_TRIALS = 50
-TRIALS = {"cross_random_psl_n6": 200, "cross_random_psl_n10000": 200, "course": 50}
+BASELINE_TRIALS = 200
+TRIALS = {"cross_random_psl_n6": 200, "cross_random_psl_n10000": 200, "course": 200}
 # name: (lower, pause s)
 MEMORY_CONDITIONS = {"memory_after_pause0": ("after_fore", 0.0),
                      "memory_after_pause2": ("after_fore", 2.0),
@@ -180,7 +180,8 @@ def define_flags():
   flags.DEFINE_integer("workers", os.cpu_count() or 1, "Parallel repeats.",
                        lower_bound=1)
   flags.DEFINE_integer("repeats", 3, "Repeats of every experiment.", lower_bound=1)
-  flags.DEFINE_integer("seed", 70, "Root seed (70: no parameter was chosen on it).",
+  flags.DEFINE_integer("seed", 2470, "Root seed (2470: the confirmatory report's; no "
+                       "parameter was chosen on it).",
                        lower_bound=0)
   flags.DEFINE_bool("media", True, "Also the paw-height figure and the mp4s.")
   flags.DEFINE_bool("report_only", False, "Only (re)write the report.")
