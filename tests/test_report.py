@@ -50,7 +50,8 @@ def test_report_has_every_section_with_intervals_baseline_ablations_and_targets(
   assert "## Fig. 12: each block of trials" in text and "| size_change_rising | 0.5 cm |" in text
   assert "No learning: the `cpg` controller" in text
   assert "## Ablations" in text and "oracle_detector (`detector=oracle, oracle=true`)" in text
-  assert "## Targets" in text and "Fig. 12b (size_change): signal rates" in text
+  assert "## Targets" in text and "size_change: the 1 cm bar gives" in text
+  assert "| fails if |" in text and "digest" in text
   # Intervals: 'mean [low, high]' wherever the repeats differ.
   assert "[" in text.split("| Fig. 5 |")[1].split("\n")[0]
   assert report.write_report(str(tmp_path)) and open(
@@ -81,3 +82,18 @@ def test_make_figures_says_what_it_needs(tmp_path):
     assert result.returncode != 0
     assert result.stderr.strip().splitlines()[-1].startswith("make_figures: ")
     assert "Traceback" not in result.stderr
+
+
+def test_the_extended_part_gets_its_sections(tmp_path):
+  _reproduce_dir(tmp_path)
+  mixed = synthetic.trials(301, repeats=5, heights=(0.005, 0.0085, 0.01))
+  mixed["approach_mu"] = 100.0 + 10 * mixed["obstacle_height_m"] / 0.01
+  _write(tmp_path, "size_interleaved", mixed.assign(task="size_interleaved"))
+  _write(tmp_path / tables.BASELINE_DIR, "size_interleaved",
+         mixed.assign(task="size_interleaved").query("repeat == 0"))
+  _write(tmp_path / "start_2m", "random_psl_n6", synthetic.trials(201))
+  text = open(report.write_report(str(tmp_path))).read()
+  assert "## The bar heights interleaved trial by trial" in text
+  assert "| 1 cm |" in text.split("interleaved trial by trial")[1]
+  assert "## The paper's 2 m start" in text and "| random_psl_n6 | 2 m | 200 |" in text
+  assert "size_interleaved: learning fails less often" in text

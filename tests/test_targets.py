@@ -6,15 +6,20 @@ import json
 import os
 
 import numpy as np
+import pandas as pd
 
 import synthetic
 from stepover_suite.analysis import targets
 
 
-def test_every_target_names_a_metric_and_a_source():
+def test_every_target_names_a_metric_a_source_and_what_would_fail_it():
   for target in targets.TARGETS:
     assert target.metric in targets.METRICS, target
-    assert target.source.startswith("Fig"), target
+    assert target.source.startswith(("Fig", "§")), target
+    assert target.fails_if and target.claim, target
+  # The digest changes with any threshold.
+  changed = (dataclasses.replace(targets.TARGETS[0], threshold=(1, 3)),) + targets.TARGETS[1:]
+  assert targets.digest(changed) != targets.digest()
 
 
 def _single_ap_dir(root, outcomes, repeats):
@@ -41,3 +46,15 @@ def test_block_labels():
   assert targets.block_label(0.0085) == "0.85 cm"
   assert targets.block_label(np.float32(0.01)).endswith("cm")
   assert targets.block_label("fast") == "fast"
+
+
+def test_collisions_without_a_signal_are_counted_over_the_one_leg_runs(tmp_path):
+  # Four collisions a repeat, the first of them (trial 1) without a signal.
+  _single_ap_dir(tmp_path, ["collision"] * 4 + ["clean"] * 6, repeats=5)
+  path = tmp_path / "single_ap" / "trials.parquet"
+  table = pd.read_parquet(path)
+  table["delta"] = np.where(table["trial"] == 1, 0, -1)
+  table.to_parquet(path)
+  target = next(t for t in targets.TARGETS if t.metric == "delta_zero_share")
+  _, measured, met = target.evaluate(str(tmp_path))
+  assert measured == "5 of 20 collisions" and not met

@@ -13,7 +13,9 @@ import pandas as pd
 from stepover_suite.common import timing
 from stepover_suite.common import calibration
 from stepover_suite.common import metrics
+from stepover_suite.analysis import extended
 from stepover_suite.analysis import figures
+from stepover_suite.analysis import interference
 from stepover_suite.analysis import tables
 from stepover_suite.analysis import targets as targets_lib
 
@@ -62,9 +64,12 @@ def make_figures(output_dir):
         figures.fig8_paired_signals(paired, os.path.join(out, "fig8_paired_signals.png")))
     pats = {t: tables.read(output_dir, t, "patterns") for t in pairs}
     if all(v is not None and len(v) for v in pats.values()):
+      bar_only = {t: interference.bar_only_patterns(pats[t], paired[t]) for t in pairs}
+      overlaps = {t: float(np.nanmean(interference.block_overlap(pats[t], paired[t])))
+                  for t in pairs}
       made.append(
-          figures.fig9_paired_patterns(pats, os.path.join(out,
-                                                          "fig9_paired_patterns.png")))
+          figures.fig9_paired_patterns(bar_only, os.path.join(
+              out, "fig9_paired_patterns.png"), overlaps))
   sweep = tables.read(output_dir, "psl_sweep")
   if sweep is not None:
     made.append(
@@ -87,7 +92,7 @@ def make_figures(output_dir):
   orders = {t: v for t, v in orders.items() if v is not None}
   if len(orders) > 1:
     made.append(figures.fig12b_orders(orders, os.path.join(out, "fig12b_orders.png")))
-  return made
+  return made + extended.make_figures(output_dir)
 
 
 def _run_figures(run_dir):
@@ -176,7 +181,7 @@ def _paper_rows(output_dir):
         "Fig. 5", _CLAIMS["single_ap"],
         f"failed before the first clean trial: {tables.ci(failed)} (median "
         f"{np.nanmedian(failed):g}); clean after it: {after}; {len(set(sequences))} "
-        f"distinct δ sequences in {len(sequences)} repeats", f"clean {base('single_ap')}"))
+        f"δ sequences in {len(sequences)} repeats", f"clean {base('single_ap')}"))
     obstacle = tables.obstacle_trials(single)
     minus = obstacle.groupby("repeat")["delta"].apply(lambda d: (d == -1).sum())
     plus = obstacle.groupby("repeat")["delta"].apply(lambda d: (d == 1).sum())
@@ -337,9 +342,15 @@ def _yes(ok):
 
 
 def _target_rows(output_dir):
-  """(target, measured, met) of each of `targets.TARGETS` the tables cover."""
-  return [(claim, measured, _yes(met))
-          for claim, measured, met in targets_lib.evaluate(output_dir)]
+  """(source, target, fails if, measured, met) of each of `targets.TARGETS` the tables
+  cover."""
+  rows = []
+  for target in targets_lib.TARGETS:
+    got = target.evaluate(output_dir)
+    if got is not None:
+      claim, measured, met = got
+      rows.append((target.source, claim, target.fails_if, measured, _yes(met)))
+  return rows
 
 
 def _table(header, rows):
@@ -379,13 +390,17 @@ def write_report(output_dir):
     lines += _table(
         ("run", "single_ap: failed before clean / clean after",
          "paired_interfering: repeats re-learning a′", "random_psl_n6: clean"), ablations)
+  lines += extended.sections(output_dir)
   targets = _target_rows(output_dir)
   if targets:
     lines += [
         "", "## Targets", "",
-        "The targets this reproduction is held to, computed from the tables above.", ""
+        f"The pre-registered targets (`stepover_suite/analysis/targets.py`, digest "
+        f"{targets_lib.digest()}; docs/results/README.md gives the commit that "
+        "registered them before this run), computed from the tables above. Each "
+        "says what would make it fail.", ""
     ]
-    lines += _table(("target", "measured", "met"), targets)
+    lines += _table(("source", "target", "fails if", "measured", "met"), targets)
   path = os.path.join(output_dir, "REPORT.md")
   with open(path, "w") as f:
     f.write("\n".join(lines) + "\n")

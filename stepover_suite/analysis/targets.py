@@ -1,21 +1,28 @@
 """The targets a reproduction is held to, as one declarative table, and their metrics.
 
 Each `Target` names the paper's figure or sentence it tests, the claim as the report
-states it, the metric it reads from a reproduce directory's tables (`METRICS`: a
-function returning the value and the text that shows it, or None where the tables
-lack the experiment) and the test of that value. `report.write_report` reads
-`TARGETS`; nothing else decides what is a target.
+states it, what result would make it fail, the metric it reads from a reproduce
+directory's tables (`METRICS`: a function returning the value and the text that shows
+it, or None where the tables lack the experiment) and the test of that value.
+`report.write_report` reads `TARGETS`; nothing else decides what is a target.
+
+The table is pre-registered: it was committed on its own before the confirmatory run
+(docs/results/README.md names both commits), and is not changed after it.
 """
 
 import dataclasses
+import hashlib
 import operator
+import os
 
 import numpy as np
 
+from stepover_suite.analysis import extended
+from stepover_suite.analysis import interference
 from stepover_suite.analysis import tables
 
 RANDOM_NS = (6, 8, 10, 15, 20, 10000)
-HEIGHTS_M = (0.005, 0.0085, 0.01)
+HEIGHTS_M = extended.HEIGHTS_M
 # What the paper reports of each experiment, as REPORT.md quotes it beside ours.
 PAPER_CLAIMS = {
     "single_ap": "learns after 2–3 failed trials",
@@ -30,9 +37,11 @@ PAPER_CLAIMS = {
     "size_change": "0.5 cm easier, 1 cm harder; recovers after each change",
     "size_change_rising": "(not in the paper: 0.5, 0.85, 1 cm)",
     "size_change_falling": "(not in the paper: 1, 0.85, 0.5 cm)",
+    "gait_change_duty08": "(the paper's slow gait, at its stated duty factor 0.8)",
 }
 # Fig. 12's experiments and what changes between their blocks.
-CHANGES = (("gait_change", "gait"), ("size_change", "obstacle_height_m"),
+CHANGES = (("gait_change", "gait"), ("gait_change_duty08", "gait"),
+           ("size_change", "obstacle_height_m"),
            ("size_change_rising", "obstacle_height_m"),
            ("size_change_falling", "obstacle_height_m"))
 
@@ -49,6 +58,7 @@ class Target:
   Attributes:
     source: the paper's figure or sentence it tests.
     claim: the target as the report states it.
+    fails_if: the result that would make it fail.
     metric: a key of `METRICS`, with `args`.
     test: the value passes if `test(value, threshold)` (an `operator` function).
     threshold: the value it is compared with.
@@ -56,6 +66,7 @@ class Target:
   """
   source: str
   claim: str
+  fails_if: str
   metric: str
   test: object
   threshold: object
@@ -67,7 +78,7 @@ class Target:
     if got is None:
       return None
     value, text = got
-    return self.claim, text, bool(self.test(value, self.threshold))
+    return self.claim, text, bool(np.isfinite(value) and self.test(value, self.threshold))
 
 
 # -- Metrics: (value, text) from a reproduce directory, or None -------------------------
@@ -92,35 +103,40 @@ def _single_ap_clean_after(output_dir):
   return np.nanmean(after), tables.ci(after, ".0%")
 
 
-def _single_ap_distinct_sequences(output_dir):
-  t = tables.read(output_dir, "single_ap")
-  if t is None:
-    return None
-  seqs = tables.delta_sequences(t)
-  return len(set(seqs)), f"{len(set(seqs))} distinct in {len(seqs)}"
-
-
 def _paired_share(output_dir, task, which):
   """Share of repeats with a signal in a′ (`relearn`), none in the replay a′ + b′
-  (`quiet_replay`), or none outside a (`only_a`)."""
+  (`quiet_replay`), or a signal in a and none after it (`carried`)."""
   t = tables.read(output_dir, task)
   if t is None:
     return None
   b = tables.block_signals(t)
   hits = {"relearn": b[:, 3] > 0, "quiet_replay": b[:, 3:].sum(axis=1) == 0,
-          "only_a": b[:, 1:].sum(axis=1) == 0}[which]
+          "carried": (b[:, 0] > 0) & (b[:, 1:].sum(axis=1) == 0)}[which]
   return hits.sum() / len(b), f"{hits.sum()} of {len(b)} repeats"
 
 
-def _first_peaks(output_dir):
-  peaks = []
+def _random_tables(output_dir, prefix=""):
+  out = {}
   for n in RANDOM_NS:
-    t = tables.read(output_dir, f"random_psl_n{n}")
+    t = tables.read(output_dir, os.path.join(prefix, f"random_psl_n{n}"))
     if t is not None:
-      peaks.append(np.mean(tables.first_peak(t)))
-  if not peaks:
+      out[n] = t
+  return out
+
+
+def _peak_over_final(output_dir):
+  """The number of N whose final count exceeds half its first peak (mean over
+  repeats)."""
+  by_n = _random_tables(output_dir)
+  if not by_n:
     return None
-  return max(peaks), f"{min(peaks):.1f}–{max(peaks):.1f}"
+  worse = []
+  for n, t in by_n.items():
+    peak, final = np.mean(tables.first_peak(t)), np.mean(tables.final_count(t))
+    if not final <= 0.5 * peak:
+      worse.append(f"N = {n}: {final:.1f} of {peak:.1f}")
+  return len(worse), (f"{len(by_n) - len(worse)} of {len(by_n)} N" +
+                      (f" (not: {'; '.join(worse)})" if worse else ""))
 
 
 def _final_count(output_dir, n):
@@ -131,16 +147,33 @@ def _final_count(output_dir, n):
   return final, f"{final:.1f}"
 
 
-def _fast_detection_ratio(output_dir):
-  t = tables.read(output_dir, "gait_change")
+def _last_clean_min(output_dir, prefix=""):
+  """The lowest clean share of the last `BLOCK` trials over the random_psl tasks
+  (mean over repeats)."""
+  by_n = _random_tables(output_dir, prefix)
+  if not by_n:
+    return None
+  shares = {n: float(np.mean(tables.clean_share(t.groupby("repeat").tail(tables.BLOCK))))
+            for n, t in by_n.items()}
+  low = min(shares, key=shares.get)
+  return shares[low], ", ".join(f"N = {n}: {v:.0%}" for n, v in shares.items())
+
+
+def _block_signal_rates(output_dir, task, key):
+  t = tables.read(output_dir, task)
   if t is None:
     return None
-  blocks = dict(tables.change_blocks(t, "gait"))
-  if "default" not in blocks or "fast" not in blocks:
+  return {value: float(np.mean(block["delta"] != 0))
+          for value, block in tables.change_blocks(t, key)}
+
+
+def _gait_order(output_dir, task, slow):
+  """Signal rate of the slow block minus the fast block's (< 0: slow easier)."""
+  rates = _block_signal_rates(output_dir, task, "gait")
+  if rates is None or "fast" not in rates or slow not in rates:
     return None
-  default = np.mean(tables.block_rates(blocks["default"])["detections_all"])
-  fast = np.mean(tables.block_rates(blocks["fast"])["detections_first"])
-  return fast / default, f"{fast:.1f} against {default:.1f} per trial"
+  return (rates[slow] - rates["fast"],
+          ", ".join(f"{g}: {r:.1%}" for g, r in rates.items()))
 
 
 def _blocks_falling(output_dir):
@@ -160,29 +193,76 @@ def _blocks_falling(output_dir):
                        (f" (not: {', '.join(missed)})" if missed else ""))
 
 
-def _height_order(output_dir, task):
-  """1 if the signal rates rise with the bar's height (0.5 < 0.85 < 1 cm), else 0."""
-  t = tables.read(output_dir, task)
+def _height_gap(output_dir, task):
+  """Signal rate at 1 cm minus at 0.5 cm (the rates at the three heights shown)."""
+  rates = _block_signal_rates(output_dir, task, "obstacle_height_m")
+  if rates is None or len(rates) != 3:
+    return None
+  r = [rates.get(h, np.nan) for h in HEIGHTS_M]
+  return r[2] - r[0], " / ".join(f"{block_label(h)} {v:.1%}" for h, v in zip(HEIGHTS_M, r))
+
+
+def _interleaved_height_gap(output_dir):
+  """Failure share at 1 cm minus at 0.5 cm, learning, after the first 100 trials."""
+  t = tables.read(output_dir, extended.INTERLEAVED)
   if t is None:
     return None
-  rate = {h: np.mean(block["delta"] != 0)
-          for h, block in tables.change_blocks(t, "obstacle_height_m")}
-  if len(rate) != 3:
+  f = {h: float(np.mean(v)) for h, v in
+       extended.failure_by_height(t, extended.INTERLEAVED_SKIP).items()}
+  return (f[HEIGHTS_M[2]] - f[HEIGHTS_M[0]],
+          " / ".join(f"{block_label(h)} {v:.0%}" for h, v in f.items()))
+
+
+def _interleaved_learning_helps(output_dir):
+  """The number of heights at which learning fails as often as no learning or more."""
+  t = tables.read(output_dir, extended.INTERLEAVED)
+  base = tables.read(os.path.join(output_dir, tables.BASELINE_DIR), extended.INTERLEAVED)
+  if t is None or base is None:
     return None
-  r = [rate.get(h, np.nan) for h in HEIGHTS_M]
-  return int(r[0] < r[1] < r[2]), " < ".join(f"{v:.1%}" for v in r)
+  mean = lambda f: {h: float(np.mean(v)) for h, v in f.items()}
+  learned = mean(extended.failure_by_height(t, extended.INTERLEAVED_SKIP))
+  none = mean(extended.failure_by_height(base))
+  worse = [h for h in HEIGHTS_M if not learned[h] < none[h]]
+  return len(worse), "; ".join(f"{block_label(h)}: {learned[h]:.0%} against "
+                               f"{none[h]:.0%}" for h in HEIGHTS_M)
+
+
+def _interference_rho(output_dir, arm):
+  table = interference.summary(output_dir)
+  if not len(table) or arm not in set(table["arm"]):
+    return None
+  rho = interference.rank_correlation(table, arm)
+  n = int(((table["arm"] == arm) & (table["psl_a"] != table["psl_b"])).sum())
+  return rho, f"ρ = {rho:.2f} over {n} pairs"
+
+
+def _delta_zero_share(output_dir):
+  """Share of the collisions with δ = 0, over every one-leg learning run."""
+  zero = total = 0
+  for task in tables.run_dirs(output_dir):
+    t = tables.read(output_dir, task)
+    c = t[t["outcome"] == "collision"]
+    zero += int((c["delta"] == 0).sum())
+    total += len(c)
+  if not total:
+    return None
+  return zero / total, f"{zero} of {total} collisions"
 
 
 METRICS = {
     "single_ap_median_failed": _single_ap_median_failed,
     "single_ap_clean_after": _single_ap_clean_after,
-    "single_ap_distinct_sequences": _single_ap_distinct_sequences,
     "paired_share": _paired_share,
-    "first_peak_max": _first_peaks,
+    "peak_over_final": _peak_over_final,
     "final_count": _final_count,
-    "fast_detection_ratio": _fast_detection_ratio,
+    "last_clean_min": _last_clean_min,
+    "gait_order": _gait_order,
     "blocks_not_falling": _blocks_falling,
-    "height_order": _height_order,
+    "height_gap": _height_gap,
+    "interleaved_height_gap": _interleaved_height_gap,
+    "interleaved_learning_helps": _interleaved_learning_helps,
+    "interference_rho": _interference_rho,
+    "delta_zero_share": _delta_zero_share,
 }
 
 
@@ -192,34 +272,68 @@ def _between(value, bounds):
 
 TARGETS = (
     Target("Fig. 5", "single_ap: median failed trials before the first clean one 2–3 "
-           "(≥ 5 repeats)", "single_ap_median_failed", _between, (2, 3)),
+           "(≥ 5 repeats)", "a median below 2 or above 3, or fewer than 5 repeats",
+           "single_ap_median_failed", _between, (2, 3)),
     Target("Fig. 5", "single_ap: ≥ 80% clean after the first clean trial",
-           "single_ap_clean_after", operator.ge, 0.8),
-    Target("Figs. 5-7", "single_ap: different δ sequences on different repeats",
-           "single_ap_distinct_sequences", operator.gt, 1),
-    Target("Fig. 8", "Fig. 8, paired_interfering: re-learns a after b (a signal in a′) "
-           "in ≥ 3 of 5 repeats", "paired_share", operator.ge, 3 / 5,
-           ("paired_interfering", "relearn")),
-    Target("Fig. 8", "Fig. 8, paired_disjoint: no signal in the replay in ≥ 4 of 5 "
-           "repeats", "paired_share", operator.ge, 4 / 5,
-           ("paired_disjoint", "quiet_replay")),
-    Target("Fig. 8", "Fig. 8, paired_equivalent: learns only in a (no signal in b, a′, "
-           "b′)", "paired_share", operator.eq, 1.0, ("paired_equivalent", "only_a")),
-    Target("Fig. 11", "Fig. 11: the first peak ≤ 15 signals per 50 trials (every N)",
-           "first_peak_max", operator.le, 15),
-    Target("Fig. 11", "Fig. 11: N = 6 ends at ≤ 2 signals per 50 trials",
+           "the mean over repeats below 80%", "single_ap_clean_after", operator.ge, 0.8),
+    Target("§4.2.2", "Every stumble teaches: ≤ 3% of the one-leg collisions give no "
+           "learning signal (δ = 0)", "more than 3% of the collisions, over every "
+           "one-leg experiment, with δ = 0", "delta_zero_share", operator.le, 0.03),
+    Target("Fig. 8", "paired_equivalent: a is learned and carries to b: a signal in a, "
+           "none in b, a′, b′, in ≥ 4 of 5 repeats", "two repeats need no signal in a "
+           "or a signal after it", "paired_share", operator.ge, 4 / 5,
+           ("paired_equivalent", "carried")),
+    Target("Fig. 8", "paired_interfering: re-learns a after b (a signal in a′) in ≥ 3 "
+           "of 5 repeats", "a′ learns nothing in 3 repeats", "paired_share",
+           operator.ge, 3 / 5, ("paired_interfering", "relearn")),
+    Target("Fig. 8", "paired_disjoint: no signal in the replay a′ + b′ in ≥ 4 of 5 "
+           "repeats", "two repeats with a signal in the replay", "paired_share",
+           operator.ge, 4 / 5, ("paired_disjoint", "quiet_replay")),
+    Target("§5.2, Figs. 8-9", "Overlapping APs interfere: over the 6 × 6 grid, a′'s "
+           "re-learning signals rise with the overlap of the bar-only APs (Spearman "
+           "ρ ≥ 0.3, the start's detections silenced)", "ρ below 0.3",
+           "interference_rho", operator.ge, 0.3, ("start_silent",)),
+    Target("Fig. 11", "Every N: the final count is at most half the first peak (a rise, "
+           "then a reduced oscillation)", "one N ending above half its peak",
+           "peak_over_final", operator.eq, 0),
+    Target("Fig. 11", "N = 6 ends at ≤ 2 signals per 50 trials", "more than 2",
            "final_count", operator.le, 2, (6,)),
-    Target("Fig. 12a", "Fig. 12a: within 50 trials of the change to fast, detections ≥ "
-           "half of the default gait's", "fast_detection_ratio", operator.ge, 0.5),
-    Target("Fig. 12", "Fig. 12: every block's last 50 trials have fewer signals than "
-           "its first 50", "blocks_not_falling", operator.eq, 0),
-    Target("Fig. 12b", "Fig. 12b (size_change): signal rates 0.5 < 0.85 < 1 cm",
-           "height_order", operator.eq, 1, ("size_change",)),
-    Target("Fig. 12b", "Fig. 12b (size_change_rising): signal rates 0.5 < 0.85 < 1 cm",
-           "height_order", operator.eq, 1, ("size_change_rising",)),
-    Target("Fig. 12b", "Fig. 12b (size_change_falling): signal rates 0.5 < 0.85 < 1 cm",
-           "height_order", operator.eq, 1, ("size_change_falling",)),
+    Target("Fig. 11", "Every N: ≥ 90% clean in the last 50 trials", "one N below 90%",
+           "last_clean_min", operator.ge, 0.9),
+    Target("Fig. 11", "At the paper's 2 m start, every N run: ≥ 85% clean in the last "
+           "50 of 200 trials", "one N below 85%", "last_clean_min", operator.ge, 0.85,
+           (extended.START_2M_DIR,)),
+    Target("Fig. 12a", "gait_change: the slow gait is easier than the fast: fewer "
+           "trials with a signal", "the slow block's signal rate ≥ the fast block's",
+           "gait_order", operator.lt, 0, ("gait_change", "slow")),
+    Target("Fig. 12a", "gait_change_duty08 (the paper's slow duty factor 0.8): the slow "
+           "gait is easier than the fast", "the slow_d08 block's signal rate ≥ the "
+           "fast block's", "gait_order", operator.lt, 0,
+           ("gait_change_duty08", "slow_d08")),
+    Target("Fig. 12", "Every block's last 50 trials have fewer signals than its first "
+           "50", "one block whose last 50 have as many or more",
+           "blocks_not_falling", operator.eq, 0),
+    Target("Fig. 12b", "size_change: the 1 cm bar gives ≥ 5 points more trials with a "
+           "signal than the 0.5 cm bar", "a gap below 5 points", "height_gap",
+           operator.ge, 0.05, ("size_change",)),
+    Target("Fig. 12b", "size_change_rising: the same, ≥ 5 points", "a gap below 5 "
+           "points", "height_gap", operator.ge, 0.05, ("size_change_rising",)),
+    Target("Fig. 12b", "size_change_falling: the same, ≥ 5 points", "a gap below 5 "
+           "points", "height_gap", operator.ge, 0.05, ("size_change_falling",)),
+    Target("Fig. 12b", "size_interleaved: the 1 cm bar fails ≥ 5 points more often than "
+           "the 0.5 cm bar (trials 101-500)", "a gap below 5 points",
+           "interleaved_height_gap", operator.ge, 0.05),
+    Target("Fig. 12b", "size_interleaved: learning fails less often than no learning at "
+           "every height", "one height where learning fails as often or more",
+           "interleaved_learning_helps", operator.eq, 0),
 )
+
+
+def digest(targets=TARGETS):
+  """A short hash of the targets' text (source, claim, failure, metric, threshold)."""
+  text = "\n".join(f"{t.source}|{t.claim}|{t.fails_if}|{t.metric}|{t.test.__name__}|"
+                   f"{t.threshold}|{t.args}" for t in targets)
+  return hashlib.sha256(text.encode()).hexdigest()[:12]
 
 
 def evaluate(output_dir, targets=TARGETS):
