@@ -144,6 +144,12 @@ def _header(output_dir):
       "the tables under this "
       "directory by `python analysis/make_figures.py`."
   ]
+  infos = [tables.run_info(output_dir, t) for t in tables.run_dirs(output_dir)]
+  revisions = sorted({i.get("git_revision") or "unknown" for i in infos})
+  seeds = sorted({i.get("flags", {}).get("seed") for i in infos} - {None})
+  if infos:
+    lines += ["", f"Root seed {', '.join(str(s) for s in seeds)}; code "
+              f"{', '.join(r[:10] for r in revisions)} (run.json's git revision)."]
   if baseline:
     longest = "random_psl_n6" if "random_psl_n6" in baseline else baseline[0]
     b = tables.read(os.path.join(output_dir, tables.BASELINE_DIR), longest)

@@ -61,12 +61,17 @@ def ablation_names(output_dir):
       if d.startswith(ABLATION_PREFIX) and os.path.isdir(os.path.join(output_dir, d)))
 
 
-def run_flags(output_dir, task):
+def run_info(output_dir, task):
+  """A run directory's run.json (flags, versions, git_revision, …); {} if absent."""
   path = os.path.join(output_dir, task, "run.json")
   if not os.path.exists(path):
     return {}
   with open(path) as f:
-    return json.load(f)["flags"]
+    return json.load(f)
+
+
+def run_flags(output_dir, task):
+  return run_info(output_dir, task).get("flags", {})
 
 
 # -- Statistics -----------------------------------------------------------------------
