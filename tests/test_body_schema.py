@@ -8,19 +8,25 @@ from stepover_suite.common import constants as names
 from stepover_suite import suite
 
 
-def test_toe_places_match_the_model_for_any_joint_angles():
+def _random_postures(seed, n=5):
+  """(physics, walker, views, hip, knee) of `n` random leg postures, trunk level."""
   env = suite.walk(random=0)
   env.reset()
   physics, walker = env.physics, env.task.walker
   views = walker.indices(physics)
-  rng = np.random.default_rng(0)
-  for _ in range(5):
+  rng = np.random.default_rng(seed)
+  for _ in range(n):
     hip, knee = rng.uniform(-0.5, 0.5, 4), rng.uniform(-0.3, 0.3, 4)
     qpos = physics.data.qpos[views.qpos].copy()
     qpos[1::3], qpos[2::3] = hip, knee
     physics.data.qpos[views.qpos] = qpos
     walker.set_pose(physics, position=[0.0, 0.0, 0.5], quaternion=[1.0, 0.0, 0.0, 0.0])
     physics.forward()
+    yield physics, walker, views, hip, knee
+
+
+def test_toe_places_match_the_model_for_any_joint_angles():
+  for physics, walker, views, hip, knee in _random_postures(0):
     toe, _ = body_schema.paw_x(hip, knee)
     trunk_x = float(physics.data.xpos[views.trunk_body, 0])
     model = [walker.toe_x(physics, leg) - trunk_x for leg in range(len(names.LEGS))]
@@ -59,19 +65,8 @@ def test_no_toe_is_farther_than_reach_from_the_trunk_in_any_posture():
 
 
 def test_sole_heights_match_the_model_for_any_joint_angles():
-  env = suite.walk(random=0)
-  env.reset()
-  physics, walker = env.physics, env.task.walker
-  views = walker.indices(physics)
-  pitch_ids = physics.bind(walker.hip_pitch_joints).element_id
-  rng = np.random.default_rng(2)
-  for _ in range(5):
-    hip, knee = rng.uniform(-0.5, 0.5, 4), rng.uniform(-0.3, 0.3, 4)
-    qpos = physics.data.qpos[views.qpos].copy()
-    qpos[1::3], qpos[2::3] = hip, knee
-    physics.data.qpos[views.qpos] = qpos
-    walker.set_pose(physics, position=[0.0, 0.0, 0.5], quaternion=[1.0, 0.0, 0.0, 0.0])
-    physics.forward()
+  for physics, walker, views, hip, knee in _random_postures(2):
+    pitch_ids = physics.bind(walker.hip_pitch_joints).element_id
     for leg in range(len(names.LEGS)):
       body = views.paw_bodies[leg]
       bottom = physics.data.xpos[body] + physics.data.xmat[body].reshape(3, 3) @ [

@@ -39,9 +39,7 @@ def modulation_by_height(trials, skip=0):
               for r in sorted(t["repeat"].unique())] for h in HEIGHTS_M}
 
 
-def _table(header, rows):
-  lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-  return lines + ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+_table = tables.markdown_table
 
 
 def interleaved_section(output_dir):

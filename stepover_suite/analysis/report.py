@@ -359,9 +359,7 @@ def _target_rows(output_dir):
   return rows
 
 
-def _table(header, rows):
-  lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-  return lines + ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+_table = tables.markdown_table
 
 
 def write_report(output_dir):

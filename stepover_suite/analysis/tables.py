@@ -74,6 +74,12 @@ def run_flags(output_dir, task):
   return run_info(output_dir, task).get("flags", {})
 
 
+def markdown_table(header, rows):
+  """A Markdown table's lines: the header, its rule, one line per row."""
+  lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+  return lines + ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+
+
 # -- Statistics -----------------------------------------------------------------------
 
 
