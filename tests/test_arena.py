@@ -85,3 +85,72 @@ def test_floor_outlasts_the_approach():
   x0, x1 = arena_lib.StepOverArena().floor_x_range
   # Start at 0, obstacle up to 2 m + one stride ahead, beams reach 0.6 m further.
   assert x0 <= -1.0 and x1 >= 3.5
+
+
+def _down_ray(physics, x, y, z=0.5):
+  geomid = np.zeros(1, dtype=np.int32)
+  d = mujoco.mj_ray(physics.model.ptr, physics.data.ptr, np.array([x, y, z]),
+                    np.array([0.0, 0.0, -1.0]), None, 1, -1, geomid)
+  return z - d, int(geomid[0])
+
+
+def _rough_env(seed=3, rms=0.004):
+  env = suite.load("stepover", "rough_random_psl_n6",
+                   task_kwargs={"random": seed, "terrain": {"roughness_m": rms}})
+  env.reset()
+  return env
+
+
+@pytest.mark.parametrize("height", [0.003, 0.0085, 0.015])
+def test_bar_top_stands_the_asked_height_above_the_local_ground(height):
+  env = _rough_env()
+  physics, arena = env.physics, env.task.arena
+  placed = arena.place_obstacle(physics, np.random.RandomState(0), x=2.0, height=height)
+  physics.forward()
+  y = placed["y"]
+  top, geom = _down_ray(physics, 2.0 + placed["depth"] / 2, y)
+  assert geom == physics.bind(arena.obstacle_geom).element_id
+  # The local ground: the floor under the bar's footprint, seen just before and after.
+  xs = np.linspace(2.0, 2.0 + placed["depth"], 5)
+  ys = np.linspace(y - placed["width"] / 2, y + placed["width"] / 2, 17)
+  under = np.mean([arena.ground_height(x, yy) for x in xs for yy in ys])
+  assert top - under == pytest.approx(height, abs=2e-4)
+  lo, hi = arena.obstacle_box()
+  assert hi[2] == pytest.approx(top, abs=1e-6)
+  assert lo[2] < min(arena.ground_height(x, yy) for x in xs for yy in ys)
+
+
+def test_pole_is_a_round_bar_of_the_asked_diameter():
+  env = _rough_env(rms=0.0001)
+  physics, arena = env.physics, env.task.arena
+  placed = arena.place_obstacle(physics, np.random.RandomState(0), x=2.0, height=0.01,
+                                shape="pole")
+  physics.forward()
+  assert placed["depth"] == 0.01
+  geom = physics.bind(arena.obstacle_geom)
+  assert geom.type == mujoco.mjtGeom.mjGEOM_CYLINDER
+  top, _ = _down_ray(physics, 2.005, placed["y"])
+  edge, _ = _down_ray(physics, 2.001, placed["y"])
+  assert top - placed["base"] == pytest.approx(0.01, abs=2e-4)
+  # Round: 4 mm off its axis it is r + sqrt(r² − (4 mm)²) high.
+  assert edge - placed["base"] == pytest.approx(0.005 + 0.003, abs=3e-4)
+  arena.place_obstacle(physics, np.random.RandomState(0), x=2.0, height=0.01)
+  assert physics.bind(arena.obstacle_geom).type == mujoco.mjtGeom.mjGEOM_BOX
+
+
+@pytest.mark.parametrize("slope", [-5.0, 2.0, 5.0])
+def test_slope_tilts_gravity_by_the_asked_angle(slope):
+  env = suite.load("stepover", "slope_random_psl_n6",
+                   task_kwargs={"random": 0, "terrain": {"slope_deg": slope}})
+  env.reset()
+  g = env.physics.model.opt.gravity
+  assert np.linalg.norm(g) == pytest.approx(9.81)
+  # Uphill (slope > 0): gravity pulls back along the walking direction.
+  assert np.degrees(np.arctan2(-g[0], -g[2])) == pytest.approx(slope)
+
+
+def test_flat_tasks_keep_the_plane():
+  env = _env()
+  assert env.task.arena.ground is None
+  assert env.task.arena.ground_height(1.0, 0.0) == 0.0
+  assert np.allclose(env.physics.model.opt.gravity, [0, 0, -9.81])

@@ -352,3 +352,25 @@ def paw_heights(trace, path):
   ax.set_ylabel("paw's lowest point (mm)")
   ax.legend(fontsize=7)
   return _save(fig, path)
+
+
+def terrain_sweep(table, sweep, unit, path):
+  """One sweep of the terrain study (`terrain.study_table`'s rows of `sweep`): the
+  clean share of each controller, and the plain and adaptive detectors'
+  false-detection strides on the opening walk, against the level."""
+  plt = _plt()
+  fig, (ax, bx) = plt.subplots(1, 2, figsize=(9, 3.5))
+  for controller, t in table.sort_values("level").groupby("controller"):
+    yerr = [100 * (t["clean"] - t["clean_lo"]), 100 * (t["clean_hi"] - t["clean"])]
+    ax.errorbar(t["level"], 100 * t["clean"], yerr=yerr, fmt="-o", capsize=3,
+                label=controller)
+    if "walk" in t and t["walk"].notna().any():
+      bx.plot(t["level"], t["walk"], "-o", label=f"{controller}, opening walk")
+      bx.plot(t["level"], t["between"], "--^", label=f"{controller}, between bars")
+  for a in (ax, bx):
+    a.set_xlabel(f"{sweep} ({unit})" if unit else sweep)
+    a.legend(fontsize=7)
+  ax.set_ylabel("clean, last trials (%; bars: range over repeats)")
+  bx.axhline(3.0, color="tab:gray", ls=":", lw=0.8)
+  bx.set_ylabel("strides with a false detection per 100")
+  return _save(fig, path)

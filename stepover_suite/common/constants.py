@@ -102,6 +102,15 @@ ARENA_MODEL = "stepover_arena"
 FLOOR_GEOM = "floor"
 OBSTACLE_BODY = "obstacle"
 OBSTACLE_GEOM = "obstacle"
+# Built by the arena on rough ground (not in the XML).
+TERRAIN_HFIELD = "terrain"
+TERRAIN_GEOM = "terrain"
+
+
+def paw_pad(k):
+  """Body and geom of the pad paw `k` stands on, on rough ground."""
+  return f"paw_pad_{k}"
+
 
 
 def obstacle_body(k):

@@ -9,6 +9,8 @@ why they are what they are: docs/decisions.md, "Noise".
 import dataclasses
 import math
 
+import numpy as np
+
 
 @dataclasses.dataclass(frozen=True)
 class Noise:
@@ -87,3 +89,60 @@ class GaussianStream:
     def add_noise(value, random_state):
       return value + draw(random_state)
     return add_noise
+
+
+class FaultyGauge:
+  """A miscalibrated IR array (`terrain.SensorFaults`): per-beam gains, offsets and
+  drift, drawn from the environment's random state at the run's first episode.
+
+  `next_episode()` (the task calls it at each reset) advances the drift; `corrupt`
+  maps true readings to faulty ones, and stays at or under the array's `max_range`
+  (a reading past it is the sensor's no-hit value).
+  """
+
+  def __init__(self, faults, size, max_range):
+    self._faults, self._size, self._max = faults, int(size), float(max_range)
+    self._gain = self._offset = self._rate = None
+    self._episodes = -1
+
+  @property
+  def faults(self):
+    return self._faults
+
+  def next_episode(self, random_state):
+    """Draws the faults on the first call; then advances the drift one episode."""
+    if self._gain is None:
+      f, n = self._faults, self._size
+      self._gain = 1.0 + random_state.normal(0.0, 1.0, n) * f.gain_sd
+      self._offset = random_state.normal(0.0, 1.0, n) * f.offset_m
+      self._rate = random_state.normal(0.0, 1.0, n) * (f.drift_m / 100.0)
+    self._episodes += 1
+
+  def offsets(self):
+    """The per-beam offsets now (the drawn offset plus the drift so far), m."""
+    return self._offset + self._rate * max(self._episodes, 0)
+
+  @property
+  def gains(self):
+    return self._gain
+
+  def state(self):
+    """The gauge's state as arrays (gains, offsets, drift rates, episodes)."""
+    return {"gain": self._gain, "offset": self._offset, "rate": self._rate,
+            "episodes": np.array(self._episodes)}
+
+  def corruptor(self, noise=None):
+    """An observable corruptor: the faults, then `noise` (a `GaussianStream`) if
+    given."""
+    draw = noise.draw if noise is not None else None
+    top = self._max
+
+    def faulty(value, random_state):
+      if self._gain is None:   # a reading before the first episode (the spec's)
+        out = value
+      else:
+        out = self._gain * value + (self._offset + self._rate * self._episodes)
+      if draw is not None:
+        out = out + draw(random_state)
+      return np.minimum(out, top)
+    return faulty

@@ -82,15 +82,30 @@ def options_from_text(function, items, flag, exclude=()):
   """{option: value} for keyword options of `function` from `name=value` items.
 
   Values are read as true/false, int, float, or else text; `function` checks them.
+  A dotted name `option.field` sets one field of a dict-valued option (e.g.
+  `terrain.roughness_m=0.003`).
 
   Raises:
     ValueError: a name that is not one of `function`'s options (or is in `exclude`).
   """
   allowed = [p for p in inspect.signature(function).parameters if p not in exclude]
-  return {
-      name: _scalar(flag, name, text) for name, text in _pairs(
-          items, allowed, flag, f"an option of {function.__name__}").items()
-  }
+  dotted = {item.partition("=")[0].strip() for item in split(items)
+            if item.partition("=")[0].strip().partition(".")[0] in allowed
+            and "." in item.partition("=")[0]}
+  out = {}
+  for name, text in _pairs(items, set(allowed) | dotted, flag,
+                           f"an option of {function.__name__}").items():
+    option, _, field = name.partition(".")
+    if field:
+      nested = out.setdefault(option, {})
+      if not isinstance(nested, dict):
+        raise ValueError(f"{flag} sets {option} and {name} both; give one.")
+      nested[field] = _scalar(flag, name, text)
+    elif option in out:
+      raise ValueError(f"{flag} sets {option} and its fields both; give one.")
+    else:
+      out[option] = _scalar(flag, name, text)
+  return out
 
 
 def as_text(items):

@@ -82,6 +82,8 @@ class TrialRecord(_Record):
     approach_stride_m: mean trunk advance per stride of the approach (the strides
       that began within 40 cm of the obstacle), or of a walk after its first strides, m.
     sim_time_s: simulated duration of the trial, s (a whole number of physics steps).
+    obstacle_depth_m: the (first) bar's depth along x, m (NaN without obstacle).
+    obstacle_shape: its shape, `box` or `pole` (empty without obstacle).
   """
   psl: float
   obstacle_height_m: float
@@ -91,6 +93,8 @@ class TrialRecord(_Record):
   gap_at_reflex_m: float
   approach_stride_m: float
   sim_time_s: float
+  obstacle_depth_m: float = float("nan")
+  obstacle_shape: str = ""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -196,9 +200,10 @@ class ControllerLegRecord(_Record):
 RUN_COLUMNS = ("task", "repeat", "seed", "trial")
 TRIAL_COLUMNS = (RUN_COLUMNS + TrialRecord.columns() + ControllerRecord.columns()
                  + ("wall_time_s",))
-# A stride row joins the task's stride (length, approach) with the controller's (μ, bl).
+# A stride row joins the task's stride (length, approach) with the controller's (μ, bl,
+# the attention cells it fired: NaN for a controller without attention).
 STRIDE_COLUMNS = ("task", "repeat", "trial", "stride", "stride_length_m", "in_approach",
-                  "mu", "bl")
+                  "mu", "bl", "n_detections")
 # The four-leg tasks' legs table: a row per trial, bar and leg.
 LEG_COLUMNS = (("task", "repeat", "trial") + LegRecord.columns()
                + ControllerLegRecord.columns())

@@ -12,7 +12,10 @@ one phase column at a time:
    before the update.
 3. Novelty: g_ij ← clip(g_ij + F(d_ij) g_ij α_g, g_min, g_max), with
    F(d) = −1/2 + exp(−d² / (2σ_F²)); then o_ij = g_ij d_ij where |g_ij d_ij| > th, else 0
-   (Eqs. 2-4, the paper's order: g first).
+   (Eqs. 2-4, the paper's order: g first). With `adaptive_k` > 0 a cell also needs
+   |d_ij| > adaptive_k · σ_ij, where σ_ij² is a running mean of d_ij² (each update's
+   d² clipped at (adaptive_k · σ_ij)², so that a bar does not raise its own bar),
+   from th² at a fresh learner.
 
 Units: ranges and d, h, o in metres; g dimensionless.
 """
@@ -90,11 +93,15 @@ class Novelty:
 
   def __init__(self, n_sensors, n_phases, params):
     self.g = np.full((n_sensors, n_phases), params.g_min)
+    self.var = np.full((n_sensors, n_phases), params.th ** 2)   # σ², m²
     self._params = params
     self._inv_two_sigma2 = 1.0 / (2.0 * params.sigma_f ** 2)
+    self._k2 = params.adaptive_k ** 2
+    self._rate = 1.0 / params.adaptive_tau
 
   def reset(self):
     self.g[:] = self._params.g_min
+    self.var[:] = self._params.th ** 2
 
   def F(self, d):  # pylint: disable=invalid-name
     """F(d) = −1/2 + exp(−d² / (2σ_F²)): > 0 for reliable (small) differences."""
@@ -110,6 +117,12 @@ class Novelty:
       np.clip(g, prm.g_min, prm.g_max, out=g)
     o = g * d
     o[np.abs(o) <= prm.th] = 0.0
+    if self._k2:
+      var = self.var[:, j]
+      d2 = np.square(d)
+      o[d2 <= self._k2 * var] = 0.0
+      if learn:
+        var += self._rate * (np.minimum(d2, self._k2 * var) - var)
     return o
 
 
@@ -156,11 +169,14 @@ class Attention:
     return r, h, d, o
 
   def state_dict(self):
-    state = {"fim_weights": self.fim.weights.copy(), "g": self.novelty.g.copy()}
+    state = {"fim_weights": self.fim.weights.copy(), "g": self.novelty.g.copy(),
+             "error_var": self.novelty.var.copy()}
     state.update(self.averager.state_dict())
     return state
 
   def load_state_dict(self, state):
     self.fim.weights[:] = state["fim_weights"]
     self.novelty.g[:] = state["g"]
+    if "error_var" in state:   # states saved before the adaptive threshold lack it
+      self.novelty.var[:] = state["error_var"]
     self.averager.load_state_dict(state)

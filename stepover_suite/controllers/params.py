@@ -77,6 +77,10 @@ class LearningParams:
       detect as any other.
     detector: `Detector`; ORACLE replaces o by the phase mean of the bar's exact
       shortening of each beam (the oracle ablation), the other layers unchanged.
+    adaptive_k: 0: the paper's fixed threshold th; > 0: a cell detects only where
+      also |d| > adaptive_k · σ_ij, its forward model's running RMS error ("Off flat
+      ground": novelty relative to the model's own recent error).
+    adaptive_tau: the running error's memory, in updates of its cell (strides).
   """
   n_sensors: int = 10
   n_phases: int = 16
@@ -106,16 +110,18 @@ class LearningParams:
   gate_reflex: bool = True
   start_strides: int = 1
   detector: Detector = Detector.NOVELTY
+  adaptive_k: float = 0.0
+  adaptive_tau: float = 20.0
 
   def __post_init__(self):
     positive = ("th", "sigma_f_ratio", "alpha_g", "lms_step", "lms_eps", "alpha_stm",
-                "tau_bl", "a_k", "gain_a", "settle_window", "g_min")
+                "tau_bl", "a_k", "gain_a", "settle_window", "g_min", "adaptive_tau")
     for name in positive:
       value = getattr(self, name)
       if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
         raise ValueError(f"LearningParams.{name} must be a positive number, got {value!r}.")
     for name in ("c", "trace_eps", "touch_threshold", "hip_scale", "touch_scale",
-                 "raised_landing"):
+                 "raised_landing", "adaptive_k"):
       value = getattr(self, name)
       if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
         raise ValueError(f"LearningParams.{name} must be a number >= 0, got {value!r}.")

@@ -15,6 +15,14 @@ wide, centred on the right legs' track (y = −7.5 cm), so it blocks the right f
 only. The four-leg tasks use a bar across both tracks (`FULL_WIDTH`, centred). A trial
 without obstacle (`height` 0) moves the box far off the floor and turns its collisions
 off.
+
+Off flat ground (`terrain`, a `terrain.Terrain`): a rough floor is a heightfield
+(`ground.py`), drawn afresh from the episode's random state by `initialize_ground`
+and written to the compiled model's `hfield_data`; a slope tilts gravity (the world
+is the slope's frame). A bar stands on the ground under it: its top `height` above the
+mean ground under its footprint (`base`), its bottom below the lowest. A bar's
+`shape` is a box or a round pole (diameter = height), switched in the compiled model
+too.
 """
 
 import math
@@ -23,8 +31,13 @@ import numpy as np
 from dm_control import composer
 from dm_control.composer import variation
 
-from stepover_suite.entities import assets
+from dm_control.mujoco.wrapper.mjbindings import enums
+from dm_control.mujoco.wrapper.mjbindings import mjlib
+
 from stepover_suite.common import constants as names
+from stepover_suite.common import terrain as terrain_lib
+from stepover_suite.entities import assets
+from stepover_suite.entities import ground as ground_lib
 
 DEFAULT_HEIGHT = 0.0085
 DEFAULT_DEPTH = 0.003
@@ -37,6 +50,15 @@ _LOWERED_DEPTH = 0.002
 _PARKED_X = 100.0
 _FLOOR_CONTYPE = 1
 _FLOOR_CONAFFINITY = 2
+# Rough ground: paw k stands on pad k, a plane that meets only geoms whose contype has
+# bit `_PAD_BIT << k` (the task sets it on paw k, `paw_pad_bit`).
+_PAD_BIT = 8
+_GRAVITY = 9.81
+# A bar's bottom is this far below the lowest ground under it, m (rough ground).
+_SINK = 0.001
+_POLE_QUAT = np.array([math.sqrt(0.5), math.sqrt(0.5), 0.0, 0.0])   # axis along y
+_BOX_QUAT = np.array([1.0, 0.0, 0.0, 0.0])
+_SHAPES = ("x", "y", "height", "depth", "width", "shape")
 
 
 class StepOverArena(composer.Arena):
@@ -44,7 +66,8 @@ class StepOverArena(composer.Arena):
 
   def _build(self, name=names.ARENA_MODEL, obstacle_x=1.0,
              obstacle_height=DEFAULT_HEIGHT, obstacle_depth=DEFAULT_DEPTH,
-             obstacle_width=DEFAULT_WIDTH, obstacle_y=RIGHT_TRACK_Y, num_obstacles=1):
+             obstacle_width=DEFAULT_WIDTH, obstacle_y=RIGHT_TRACK_Y, num_obstacles=1,
+             obstacle_shape=terrain_lib.BarShape.BOX, terrain=None):
     """Builds the arena.
 
     Args:
@@ -55,13 +78,21 @@ class StepOverArena(composer.Arena):
       obstacle_width: box width along y, m (number or variation).
       obstacle_y: y of the box's centre, m (number or variation).
       num_obstacles: how many bars (each placed by `place_obstacle(index=k)`).
+      obstacle_shape: a `terrain.BarShape` (or its value, or a variation of them).
+      terrain: the ground, a `terrain.Terrain` or a dict of its fields (None: flat).
     """
     if isinstance(num_obstacles, bool) or not (isinstance(num_obstacles, int)
                                                and 1 <= num_obstacles <= 20):
       raise ValueError(f"num_obstacles must be an integer in 1..20, got "
                        f"{num_obstacles!r}.")
     super()._build(name=name, xml_path=assets.xml_path("arena.xml"))
+    self._terrain = terrain_lib.make_terrain(terrain)
     self._floor = self._mjcf_root.find("geom", names.FLOOR_GEOM)
+    self._hfield = self._hfield_geom = None
+    self._followed = None
+    if self._terrain.rough:
+      self._build_heightfield()
+    self._ground = None   # the episode's `ground.Ground` (rough floors)
     self._obstacle_body = self._mjcf_root.find("body", names.OBSTACLE_BODY)
     self._obstacle_geom = self._mjcf_root.find("geom", names.OBSTACLE_GEOM)
     self._bodies, self._geoms = [self._obstacle_body], [self._obstacle_geom]
@@ -79,11 +110,106 @@ class StepOverArena(composer.Arena):
     self._obstacle_depth = obstacle_depth
     self._obstacle_width = obstacle_width
     self._obstacle_y = obstacle_y
+    self._obstacle_shape = obstacle_shape
     self._placed = [None] * num_obstacles
+
+  def _build_heightfield(self):
+    """A heightfield floor over the walking strip; the plane sunk below it (it still
+    catches beams beside the strip)."""
+    ny, nx = ground_lib.grid_shape()
+    (x0, x1), half = ground_lib.X_RANGE, ground_lib.HALF_WIDTH
+    self._span = span = ground_lib.z_span(self._terrain.roughness_m)
+    self._hfield = self._mjcf_root.asset.add(
+        "hfield", name=names.TERRAIN_HFIELD, nrow=ny, ncol=nx,
+        size=[(x1 - x0) / 2, half, span, ground_lib.BASE])
+    floor = self._floor
+    # Seen (beams, camera), never touched.
+    self._hfield_geom = self._mjcf_root.worldbody.add(
+        "geom", name=names.TERRAIN_GEOM, type="hfield", hfield=self._hfield,
+        pos=[(x0 + x1) / 2, 0.0, -span / 2], material=floor.material, contype=0,
+        conaffinity=0)
+    floor.pos = [floor.pos[0], floor.pos[1], -span / 2 - ground_lib.BASE]
+    # Touched, never seen (rays skip invisible geoms).
+    self._pads = []
+    for k in range(len(names.LEGS)):
+      body = self._mjcf_root.worldbody.add("body", name=names.paw_pad(k))
+      body.add("geom", name=names.paw_pad(k), type="plane", size=[0.05, 0.05, 0.01],
+               rgba=[0, 0, 0, 0], contype=0, conaffinity=self.paw_pad_bit(k),
+               condim=floor.condim, friction=floor.friction)
+      self._pads.append(body)
+    self._followed = None   # (paw geom ids, pad body ids) once `follow_paws` ran
+
+  @staticmethod
+  def paw_pad_bit(k):
+    """The contype bit paw `k` needs to stand on its pad (rough ground)."""
+    return _PAD_BIT << k
+
+  def follow_paws(self, physics, paw_geoms):
+    """Makes pad k follow the paw geom `paw_geoms[k]` (ids in `physics`): `place_pads`
+    puts it on the ground's tangent plane under that paw. No-op on a plane."""
+    if self._hfield is None:
+      return
+    pads = np.array([physics.bind(b).element_id for b in self._pads], dtype=np.int64)
+    self._followed = (np.asarray(paw_geoms, dtype=np.int64), pads)
+
+  def place_pads(self, physics):
+    """Puts each pad on the ground's tangent plane under its paw now (the task calls
+    it before each control step: a paw moves at most ≈ 3 mm in one)."""
+    if self._followed is not None and self._ground is not None:
+      ground_lib.place_pads(physics.data.geom_xpos, self._followed[0],
+                            *self._ground.grid(), physics.model.body_pos,
+                            physics.model.body_quat, self._followed[1])
+
+  @property
+  def terrain(self):
+    """The `terrain.Terrain` the arena was built with."""
+    return self._terrain
+
+  @property
+  def ground(self):
+    """The episode's rough ground (`ground.Ground`), or None on a plane."""
+    return self._ground
+
+  def ground_grid(self):
+    """The episode's ground as (heights, x0, y0, 1 / cell) for `ground.ground_at`
+    (a flat grid of zeros on a plane)."""
+    return self._ground.grid() if self._ground is not None else ground_lib.FLAT_GRID
+
+  def ground_height(self, x, y):
+    """Ground height under (x, y), m (0 on a plane)."""
+    return self._ground.height_at(x, y) if self._ground is not None else 0.0
+
+  def initialize_ground(self, physics, random_state):
+    """Draws the episode's ground and writes it to the compiled model: a new
+    heightfield (rough floors; its draws come from `random_state`) and gravity
+    tilted by the slope. Draws nothing on a flat floor."""
+    t = self._terrain
+    theta = math.radians(t.slope_deg)
+    physics.model.opt.gravity[:] = [-_GRAVITY * math.sin(theta), 0.0,
+                                    -_GRAVITY * math.cos(theta)]
+    if not t.rough:
+      return
+    self._ground = ground_lib.Ground(ground_lib.rough_field(
+        t.roughness_m, t.correlation_m, random_state), self._span)
+    hfield = physics.bind(self._hfield)
+    adr, n = int(hfield.adr), int(hfield.nrow) * int(hfield.ncol)
+    physics.model.hfield_data[adr:adr + n] = self._ground.hfield_data()
+    # A renderer's copy of the heightfield, if one was made (`physics.contexts`
+    # would make one).
+    if getattr(physics, "_contexts", None):
+      with physics.contexts.gl.make_current() as ctx:
+        ctx.call(mjlib.mjr_uploadHField, physics.model.ptr,
+                 physics.contexts.mujoco.ptr, int(hfield.element_id))
+
+  @property
+  def rough(self):
+    """Whether the floor is a heightfield (paws then stand on pads)."""
+    return self._hfield is not None
 
   @property
   def floor(self):
-    return self._floor
+    """The floor geom: the heightfield on rough ground, else the plane."""
+    return self._hfield_geom if self._hfield_geom is not None else self._floor
 
   @property
   def obstacle_geom(self):
@@ -104,8 +230,9 @@ class StepOverArena(composer.Arena):
 
   @property
   def obstacle(self):
-    """The first bar as last placed: dict with x (near face), y, height, depth, width
-    and lowered (sunk into the floor)."""
+    """The first bar as last placed: dict with x (near face), y, height, depth, width,
+    shape (a `terrain.BarShape`), base (the ground's height under it, m) and lowered
+    (sunk into the floor)."""
     return self.obstacle_at(0)
 
   def obstacle_at(self, index):
@@ -130,8 +257,9 @@ class StepOverArena(composer.Arena):
     v = self._placed[index]
     if not v or v["height"] <= 0 or v["lowered"]:
       return None
-    return (np.array([v["x"], v["y"] - v["width"] / 2, 0.0]),
-            np.array([v["x"] + v["depth"], v["y"] + v["width"] / 2, v["height"]]))
+    return (np.array([v["x"], v["y"] - v["width"] / 2, v["bottom"]]),
+            np.array([v["x"] + v["depth"], v["y"] + v["width"] / 2,
+                      v["base"] + v["height"]]))
 
   def place_obstacle(self, physics, random_state, index=0, **overrides):
     """Evaluates bar `index`'s variations and writes them to the compiled model.
@@ -140,27 +268,39 @@ class StepOverArena(composer.Arena):
       physics: the environment's physics.
       random_state: `np.random.RandomState` for the variations.
       index: which bar, in 0..num_obstacles - 1.
-      **overrides: numbers replacing any of `x, y, height, depth, width` (m).
+      **overrides: numbers replacing any of `x, y, height, depth, width` (m), or
+        `shape` (a `terrain.BarShape`); a pole's depth is its diameter, `height`.
 
     Returns:
       The bar as placed (see `obstacle`).
     """
     self._check_index(index)
-    unknown = set(overrides) - {"x", "y", "height", "depth", "width"}
+    unknown = set(overrides) - set(_SHAPES)
     if unknown:
-      raise ValueError(f"Unknown obstacle parameters {sorted(unknown)}; allowed: x, y, "
-                       "height, depth, width.")
+      raise ValueError(f"Unknown obstacle parameters {sorted(unknown)}; allowed: "
+                       f"{', '.join(_SHAPES)}.")
     spec = {"x": self._obstacle_x, "y": self._obstacle_y,
             "height": self._obstacle_height, "depth": self._obstacle_depth,
             "width": self._obstacle_width}
+    shape = overrides.pop("shape", self._obstacle_shape)
     spec.update(overrides)
     values = {k: float(variation.evaluate(v, random_state=random_state))
               for k, v in spec.items()}
+    shape = terrain_lib.check_shape(variation.evaluate(shape, random_state=random_state))
     for key, value in values.items():
       if not math.isfinite(value) or (key in ("depth", "width") and value <= 0) or (
           key == "height" and value < 0):
         raise ValueError(f"Obstacle {key} must be a finite number of metres "
                          f"(height >= 0, depth and width > 0), got {value!r}.")
+    if shape is terrain_lib.BarShape.POLE:
+      values["depth"] = values["height"]
+    values["shape"] = shape
+    values["base"], values["bottom"] = 0.0, 0.0
+    if self._ground is not None and values["height"] > 0:
+      mean, low = self._ground.under_box(
+          values["x"], values["x"] + values["depth"], values["y"] - values["width"] / 2,
+          values["y"] + values["width"] / 2)
+      values["base"], values["bottom"] = mean, low - _SINK
     values["lowered"] = False
     self._apply(physics, index, values)
     self._placed[index] = values
@@ -188,14 +328,28 @@ class StepOverArena(composer.Arena):
     body = physics.bind(self._bodies[index]).element_id
     geom = physics.bind(self._geoms[index]).element_id
     present = v["height"] > 0 and not v["lowered"]
-    half = np.array([v["depth"] / 2, v["width"] / 2, max(v["height"], 1e-4) / 2])
-    model.geom_size[geom] = half
-    model.geom_aabb[geom] = np.concatenate([np.zeros(3), half])
-    model.geom_rbound[geom] = float(np.linalg.norm(half))
+    top, bottom = v["base"] + max(v["height"], 1e-4), v["bottom"]
+    half = np.array([v["depth"] / 2, v["width"] / 2, (top - bottom) / 2])
+    if v["shape"] is terrain_lib.BarShape.POLE:
+      r = max(v["height"], 1e-4) / 2
+      bottom = top - 2 * r
+      model.geom_type[geom] = enums.mjtGeom.mjGEOM_CYLINDER
+      model.body_quat[body] = _POLE_QUAT   # the geom keeps its body's frame
+      model.geom_size[geom] = [r, v["width"] / 2, 0.0]
+      aabb = np.array([r, r, v["width"] / 2])
+    else:
+      model.geom_type[geom] = enums.mjtGeom.mjGEOM_BOX
+      model.body_quat[body] = _BOX_QUAT
+      model.geom_size[geom] = half
+      aabb = half
+    model.geom_aabb[geom] = np.concatenate([np.zeros(3), aabb])
+    model.geom_rbound[geom] = float(np.linalg.norm(aabb))
+    centre_z = (top + bottom) / 2
     if v["height"] > 0 and v["lowered"]:   # in place, under the floor
-      model.body_pos[body] = [v["x"] + half[0], v["y"], -half[2] - _LOWERED_DEPTH]
+      model.body_pos[body] = [v["x"] + half[0], v["y"],
+                              centre_z - top + bottom - _LOWERED_DEPTH]
     else:
       x = v["x"] + half[0] if present else _PARKED_X
-      model.body_pos[body] = [x, v["y"], half[2]]
+      model.body_pos[body] = [x, v["y"], centre_z]
     model.geom_contype[geom] = _FLOOR_CONTYPE if present else 0
     model.geom_conaffinity[geom] = _FLOOR_CONAFFINITY if present else 0

@@ -270,6 +270,12 @@ class Quadruped(composer.Entity):
     return float(v.geom_xpos[geom, 2]
                  - abs(m[6]) * h[0] - abs(m[7]) * h[1] - abs(m[8]) * h[2])
 
+  def paw_xy(self, physics, leg):
+    """(x, y) of paw `leg`'s centre, m."""
+    v = self.indices(physics)
+    g = v.paw_geom_list[leg]
+    return float(v.geom_xpos[g, 0]), float(v.geom_xpos[g, 1])
+
   def paw_toes_and_heights(self, physics, out=None):
     """(toe x, lowest corner height) of the four paws, m, in one call (`toe_x` and
     `paw_height` of each leg); `out`: an optional (2, 4) array to fill."""

@@ -73,7 +73,8 @@ def run_trials(env, ctrl, num_trials=None, task_name="", repeat=0, seed=None,
                           "stride": r["stride"], "stride_length_m": r["stride_length_m"],
                           "in_approach": bool(r.get("in_approach", False)),
                           "mu": float(c.get("mu", float("nan"))),
-                          "bl": float(c.get("bl", float("nan")))})
+                          "bl": float(c.get("bl", float("nan"))),
+                          "n_detections": float(c.get("n_detections", float("nan")))})
     if leg_rows is not None and hasattr(task, "leg_records"):
       mine = {(r["bar"], r["leg"]): r for r in getattr(ctrl, "leg_records",
                                                        lambda: [])()}

@@ -14,6 +14,7 @@ import numpy as np
 from stepover_suite.common import calibration
 from stepover_suite.common import constants
 from stepover_suite.common import noise as noise_lib
+from stepover_suite.common import terrain as terrain_lib
 from stepover_suite.common import timing
 from stepover_suite.tasks import base
 from stepover_suite.tasks import crossing as crossing_lib
@@ -68,6 +69,11 @@ class TaskOptions:
     pause: `memory_removed`: s the robot stands from the lowering.
     psl_a, psl_b: the paired tasks: the two start positions, in [0, 1] (None: the
       task's own pair).
+    terrain: the ground, a `terrain.Terrain` or a dict of its fields (roughness_m,
+      correlation_m, slope_deg); None: the task's own (flat but for the rough and
+      slope tasks).
+    sensor_faults: the IR array's miscalibration, a `terrain.SensorFaults` or a dict
+      of its fields (gain_sd, offset_m, drift_m); None: none.
   """
   random: object = None
   num_trials: int = None
@@ -85,6 +91,8 @@ class TaskOptions:
   pause: float = 0.0
   psl_a: float = None
   psl_b: float = None
+  terrain: object = None
+  sensor_faults: object = None
 
   def __post_init__(self):
     check_random(self.random)
@@ -107,6 +115,8 @@ class TaskOptions:
     if self.time_limit is not None:
       check_time_limit(self.time_limit)
     object.__setattr__(self, "lower", crossing_lib.check_lowering(self.lower, self.pause))
+    object.__setattr__(self, "terrain", terrain_lib.make_terrain(self.terrain))
+    object.__setattr__(self, "sensor_faults", terrain_lib.make_faults(self.sensor_faults))
     for name in PAIRED_OPTIONS:
       v = getattr(self, name)
       if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float))
@@ -130,7 +140,7 @@ class TaskOptions:
             "noise": self.noise, "physics_timestep": self.physics_timestep,
             "control_timestep": self.control_timestep,
             "nominal_stride": self.nominal_stride, "start_jitter": self.start_jitter,
-            "oracle": self.oracle}
+            "oracle": self.oracle, "sensor_faults": self.sensor_faults}
 
 
 def refuse_unknown(task_name, kwargs, allowed):
@@ -160,13 +170,14 @@ def names(memory=False, paired=False):
                if _takes(f.name, memory, paired))
 
 
-def signature(memory=False, time_limit=TRIAL_TIME_LIMIT, paired=False):
+def signature(memory=False, time_limit=TRIAL_TIME_LIMIT, paired=False, terrain=None):
   """The keyword signature of a registered task's factory: its options, their
-  defaults (`time_limit`: the task's own), and `environment_kwargs`."""
+  defaults (`time_limit` and `terrain`: the task's own), and `environment_kwargs`."""
   params = []
+  own = {"time_limit": time_limit, "terrain": terrain}
   for f in dataclasses.fields(TaskOptions):
     if _takes(f.name, memory, paired):
-      default = time_limit if f.name == "time_limit" else f.default
+      default = own.get(f.name, f.default)
       params.append(inspect.Parameter(f.name, inspect.Parameter.KEYWORD_ONLY,
                                       default=default))
   params.append(inspect.Parameter("environment_kwargs", inspect.Parameter.KEYWORD_ONLY,

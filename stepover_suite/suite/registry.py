@@ -11,12 +11,14 @@ domain; `TASKS.tagged("paper")` filters by tag. Unknown names raise the same
 """
 
 import collections
+import dataclasses
 import inspect
 
 import numpy as np
 from dm_control import composer
 from dm_control.utils import containers
 
+from stepover_suite.common import terrain as terrain_lib
 from stepover_suite.common import timing
 from stepover_suite.entities import arena as arena_lib
 from stepover_suite.entities import ir_array as ir_array_lib
@@ -110,7 +112,8 @@ def stepover_environment(schedule, environment_kwargs=None, ir_hit_distances=Non
   opts = _custom_options(options, "stepover_environment")
   task = stepover_lib.StepOver(
       quadruped.Quadruped(), ir_array_lib.IRArray(hit_distances=ir_hit_distances),
-      arena_lib.StepOverArena(), schedule=schedule, **opts.task_kwargs())
+      arena_lib.StepOverArena(terrain=opts.terrain), schedule=schedule,
+      **opts.task_kwargs())
   return _environment(task, opts.random, _time_limit(opts), environment_kwargs)
 
 
@@ -143,21 +146,29 @@ _COMMON_DOC = """
 
 
 def _register(name, tags, build, num_trials_doc, four_legs=False,
-              time_limit=options_lib.TRIAL_TIME_LIMIT, **fixed):
+              time_limit=options_lib.TRIAL_TIME_LIMIT, terrain=None, **fixed):
   """Registers a task whose schedule is `build(num_trials, height, rng)`: a one-leg
-  step-over task, or with `four_legs` a crossing (`fixed`: `Crossing`'s options)."""
+  step-over task, or with `four_legs` a crossing (`fixed`: `Crossing`'s options);
+  `terrain`: the task's default ground (None: flat)."""
   memory = name == "memory_removed"
   paired = name.startswith("paired")
 
   def factory(environment_kwargs=None, **kwargs):
+    # The task's own ground; a dict of fields changes only those.
+    if kwargs.get("terrain") is None:
+      kwargs["terrain"] = terrain
+    elif isinstance(kwargs["terrain"], dict) and terrain is not None:
+      kwargs["terrain"] = terrain_lib.make_terrain(
+          {**dataclasses.asdict(terrain), **kwargs["terrain"]})
     opts = options_lib.TaskOptions.of(name, kwargs, memory=memory, paired=paired)
     pair = (opts.psl_a, opts.psl_b) if paired else ()
     schedule = build(opts.num_trials, float(opts.obstacle_height),
                      _schedule_rng(opts.random), *pair)
     if not four_legs:
       task = stepover_lib.StepOver(
-          quadruped.Quadruped(), ir_array_lib.IRArray(), arena_lib.StepOverArena(),
-          schedule=schedule, **opts.task_kwargs())
+          quadruped.Quadruped(), ir_array_lib.IRArray(),
+          arena_lib.StepOverArena(terrain=opts.terrain), schedule=schedule,
+          **opts.task_kwargs())
     else:
       lowering = dict(lower=opts.lower, pause=opts.pause) if memory else {}
       task = _crossing_task(schedule, opts, **fixed, **lowering)
@@ -166,7 +177,7 @@ def _register(name, tags, build, num_trials_doc, four_legs=False,
     return _environment(task, opts.random, limit, environment_kwargs)
   factory.__name__ = name
   factory.__signature__ = options_lib.signature(memory=memory, time_limit=time_limit,
-                                                paired=paired)
+                                                paired=paired, terrain=terrain)
   factory.__doc__ = (build.__doc__ or "") + _COMMON_DOC.format(
       num_trials=num_trials_doc, extra=" (with `lower` and `pause`)" if memory else "")
   TASKS.add(*tags)(factory)
@@ -270,6 +281,43 @@ for _order in ("rising", "falling"):
             "obstacle trials, split 1:2:2 over the sizes (500); obstacle_height is "
             "ignored.")
 
+# -- Off flat ground (docs/decisions.md, "Off flat ground") -----------------------
+
+ROUGH_TERRAIN = terrain_lib.Terrain(roughness_m=0.002)
+SLOPE_TERRAIN = terrain_lib.Terrain(slope_deg=5.0)
+
+
+def _rough(n_positions):
+  def build(n, h, rng):
+    """Fig. 11 on rough ground (`terrain`: 2 mm RMS, 4 cm correlation by default,
+    redrawn every trial): psl = k/N, k uniform; `num_trials` (500) trials."""
+    return schedules.random_psl_block(n_positions, _count(n, 500), rng, h)
+  return build
+
+
+def _slope(n_positions):
+  def build(n, h, rng):
+    """Fig. 11 on a slope (`terrain`: 5° uphill by default; a negative slope_deg is
+    downhill): psl = k/N, k uniform; `num_trials` (500) trials."""
+    return schedules.random_psl_block(n_positions, _count(n, 500), rng, h)
+  return build
+
+
+def _varied_bars(n, h, rng):
+  """A new bar every trial: height uniform in 0.3-1.5 cm, a box's depth
+  log-uniform in 0.2-3 cm, a round pole (diameter = height) one trial in four;
+  psl = k/10000; `num_trials` (500) trials after the opening walk."""
+  del h
+  return schedules.varied_bars(rng, _count(n, 500))
+
+
+_register("rough_random_psl_n6", ("terrain", "random"), _rough(6),
+          "obstacle trials after the opening walk (500).", terrain=ROUGH_TERRAIN)
+_register("slope_random_psl_n6", ("terrain", "random"), _slope(6),
+          "obstacle trials after the opening walk (500).", terrain=SLOPE_TERRAIN)
+_register("varied_bars", ("terrain", "bars"), _varied_bars,
+          "obstacle trials (500); obstacle_height is ignored.")
+
 # -- The four-leg tasks: the whole robot crosses (tasks/crossing.py) ---------------
 
 COURSE_BARS = 5              # bars of `course`
@@ -294,7 +342,8 @@ def crossing_environment(schedule, environment_kwargs=None, num_bars=1,
 def _crossing_task(schedule, opts, num_bars=1, spacing=COURSE_SPACING,
                    lower=crossing_lib.Lower.NEVER, pause=0.0):
   arena = arena_lib.StepOverArena(obstacle_width=arena_lib.FULL_WIDTH, obstacle_y=0.0,
-                                  num_obstacles=max(1, int(num_bars)))
+                                  num_obstacles=max(1, int(num_bars)),
+                                  terrain=opts.terrain)
   return crossing_lib.Crossing(
       quadruped.Quadruped(), ir_array_lib.IRArray(), arena, schedule=schedule,
       num_bars=num_bars, spacing=spacing, lower=lower, pause=pause,

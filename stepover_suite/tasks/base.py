@@ -27,6 +27,7 @@ from stepover_suite.common import constants as names
 from stepover_suite.common import gaits as gaits_lib
 from stepover_suite.common import noise as noise_lib
 from stepover_suite.common import records
+from stepover_suite.common import terrain as terrain_lib
 from stepover_suite.common import timing
 from stepover_suite.entities import observables as observables_lib
 from stepover_suite.tasks import paws
@@ -61,7 +62,8 @@ class StepOverTask(composer.Task):
 
   def __init__(self, walker, ir_array, arena, gait="default", noise=True,
                physics_timestep=timing.DEFAULT_PHYSICS_TIMESTEP,
-               control_timestep=timing.DEFAULT_CONTROL_TIMESTEP, start_x=0.0):
+               control_timestep=timing.DEFAULT_CONTROL_TIMESTEP, start_x=0.0,
+               sensor_faults=None):
     """Composes the task.
 
     Args:
@@ -73,6 +75,8 @@ class StepOverTask(composer.Task):
       physics_timestep: MuJoCo step, s.
       control_timestep: control (and sensing) period, s; a multiple of the above.
       start_x: x of the trunk centre at the start of each episode, m.
+      sensor_faults: the IR array's miscalibration, a `terrain.SensorFaults` or a
+        dict of its fields (None: none).
     """
     check_timesteps(physics_timestep, control_timestep)
     if isinstance(start_x, bool) or not (isinstance(start_x, (int, float))
@@ -84,8 +88,16 @@ class StepOverTask(composer.Task):
     self._ir_array = ir_array
     self._walker.attach(ir_array, attach_site=walker.ir_mount_site)
     self._arena.add_free_entity(walker)
+    self._rough = arena.rough
+    if arena.rough:   # each paw stands on its own pad of the rough ground
+      for k, geom in enumerate(walker.paw_geoms):
+        contype = geom.contype if geom.contype is not None else geom.dclass.geom.contype
+        geom.contype = int(contype) | arena.paw_pad_bit(k)
     self.set_gait(gait)
     self._noise = noise_lib.make_noise(noise)
+    faults = terrain_lib.make_faults(sensor_faults)
+    self._gauge = (noise_lib.FaultyGauge(faults, len(ir_array.sensors), ir_array.max_range)
+                   if faults.any else None)
     self._start_x = float(start_x)
     self._physics_timestep = float(physics_timestep)
     self._cue = np.zeros(1)
@@ -95,7 +107,7 @@ class StepOverTask(composer.Task):
     self._exported = self._export_entity_observables()
     self._task_observables = self._build_task_observables()
     self._fallen = False
-    self._lf = paws.PawTracker(walker, names.LEFT_FORE_INDEX)
+    self._lf = paws.PawTracker(walker, names.LEFT_FORE_INDEX, arena)
     self._strides = []
 
   # -- Composition -------------------------------------------------------------------
@@ -150,9 +162,12 @@ class StepOverTask(composer.Task):
         (names.OBS_PAW_FORE_TOUCH, walker.observables.paw_fore_touch),
         (names.OBS_PAW_BACK_TOUCH, walker.observables.paw_back_touch),
     ])
-    if noise.ir_m > 0:
-      ir.observables.ir_ranges.corruptor = noise_lib.GaussianStream(
-          noise.ir_m, len(ir.sensors)).corruptor()
+    stream = (noise_lib.GaussianStream(noise.ir_m, len(ir.sensors)) if noise.ir_m > 0
+              else None)
+    if self._gauge is not None:
+      ir.observables.ir_ranges.corruptor = self._gauge.corruptor(stream)
+    elif stream is not None:
+      ir.observables.ir_ranges.corruptor = stream.corruptor()
     if noise.hip_rad > 0:
       walker.observables.hip_angles.corruptor = noise_lib.GaussianStream(
           noise.hip_rad, len(walker.hip_pitch_joints)).corruptor()
@@ -195,13 +210,24 @@ class StepOverTask(composer.Task):
     self._trunk_body = views.trunk_body
     self._xpos, self._xmat = views.xpos, views.xmat
     self._mjdata = physics.data.ptr
+    self._arena.follow_paws(physics, views.paw_geoms)
+
+  @property
+  def sensor_gauge(self):
+    """The IR array's faults (`noise.FaultyGauge`), or None without faults."""
+    return self._gauge
 
   def initialize_episode(self, physics, random_state):
+    # The ground first (a rough floor's draws come before any other of the episode).
+    self._arena.initialize_ground(physics, random_state)
+    if self._gauge is not None:
+      self._gauge.next_episode(random_state)
     self._place_walker(physics)
     self._fallen = False
     self._strides = []
     self._cue[:] = 0.0
     physics.forward()
+    self._arena.place_pads(physics)   # rough ground: the pads under the paws
     # The first stride begins at LF's first lift-off; a start pose with LF in the air
     # (its swing onset) is one, at t = 0.
     self._lf.reset(physics, standing=None)
@@ -226,6 +252,8 @@ class StepOverTask(composer.Task):
 
   def before_step(self, physics, action, random_state):
     self._walker.apply_action(physics, action, random_state)
+    if self._rough:
+      self._arena.place_pads(physics)
 
   def after_step(self, physics, random_state):
     trunk = self._trunk_body

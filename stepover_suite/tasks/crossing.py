@@ -147,13 +147,13 @@ class Crossing(stepover_lib.StepOver):
       if trial.has_obstacle and k < self._num_bars:
         x = bars[-1]["x"] + random_state.uniform(*self._spacing)
         bars.append(self._arena.place_obstacle(physics, random_state, index=k, x=x,
-                                               height=trial.obstacle_height))
+                                               **trial.bar()))
       else:
         self._arena.place_obstacle(physics, random_state, index=k, height=0.0)
     self._bars = bars if trial.has_obstacle else []
     self._rf_bar = 0 if self._bars else None   # the bar RF's cue is about
     self._leg_contact = np.full((len(self._bars), len(names.LEGS)), None, dtype=object)
-    self._legs.begin(physics, self._bars)
+    self._legs.begin(physics, self._bars, self._arena.ground_grid())
     self._all_past_liftoffs = None
     self._lowered_at = None
     self._pause_obs[:] = 0.0

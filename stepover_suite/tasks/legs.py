@@ -14,6 +14,7 @@ import numba
 import numpy as np
 
 from stepover_suite.common import body_schema
+from stepover_suite.entities import ground as ground_lib
 from stepover_suite.entities import quadruped
 from stepover_suite.tasks import paws
 
@@ -46,6 +47,7 @@ _reset_paw = paws.reset_state
 _AIR = paws.AIR_HEIGHT
 _paw_geometry = quadruped.paw_geometry
 _paw_low_over = quadruped.paw_low_over
+_ground_at = ground_lib.ground_at
 
 
 @numba.njit(cache=True)
@@ -70,9 +72,10 @@ def _may_touch(xpos, limbs, bar_geo, k):
 
 
 @numba.njit(cache=True)
-def _judge_step(xpos, xmat, size, sensordata, time, consts, state):
-  """One control step of `LegJudge` on its two flat arrays (`_C_*`, `_S_*`); returns
-  `LegJudge.step`'s mask."""
+def _judge_step(xpos, xmat, size, sensordata, time, consts, state, g_h, g_x0, g_y0,
+                g_inv):
+  """One control step of `LegJudge` on its two flat arrays (`_C_*`, `_S_*`) and the
+  ground grid (`ground.ground_at`'s); returns `LegJudge.step`'s mask."""
   n_bars, n_limbs, paw_len = int(consts[0]), int(consts[1]), consts[2]
   geoms = consts[_C_GEOMS:_C_GEOMS + _N_LEGS].astype(np.int64)
   bar_geo = consts[_C_BARS:_C_BARS + 5 * n_bars].reshape((5, n_bars))
@@ -85,6 +88,13 @@ def _judge_step(xpos, xmat, size, sensordata, time, consts, state):
   geometry = np.empty((2, _N_LEGS))
   _paw_geometry(xpos, xmat, size, geoms, geometry)
   toes, heights = geometry[0], geometry[1]
+  rough = g_h.shape[1] > 2
+  under = np.zeros(_N_LEGS)   # the ground under each paw, m
+  if rough:
+    for leg in range(_N_LEGS):
+      g = geoms[leg]
+      under[leg] = _ground_at(g_h, g_x0, g_y0, g_inv, xpos[g, 0], xpos[g, 1])
+      heights[leg] -= under[leg]
   lo, hi = toes.min(), toes.max()
   active = False
   for k in range(n_bars):
@@ -139,7 +149,7 @@ def _judge_step(xpos, xmat, size, sensordata, time, consts, state):
           if paw[_STANDING] == 0.0 and paw[_HAS_AIR] != 0.0:
             bars[_GAP, k, leg] = x - paw[_AIR_TOE]
         paw[_OVER_NOW] = 1.0
-        low = _paw_low_over(xpos, xmat, size, geoms[leg], x, far)
+        low = _paw_low_over(xpos, xmat, size, geoms[leg], x, far) - under[leg]
         if np.isfinite(low):
           bars[_LOW, k, leg] = min(bars[_LOW, k, leg], low)
           bars[_HIGH, k, leg] = max(bars[_HIGH, k, leg], low)
@@ -192,6 +202,7 @@ class LegJudge:
     self._walker = walker
     self._state = np.zeros(_S_BARS)
     self._views(0)
+    self._ground = ground_lib.FLAT_GRID
     self.swing_peaks = [[] for _ in range(_N_LEGS)]
     self._touched = np.zeros((0, _N_LEGS), dtype=np.bool_)
     self._contacts = np.zeros((0, 4), dtype=np.int64)
@@ -202,16 +213,19 @@ class LegJudge:
     self.paws = state[_S_PAWS:_S_BARS].reshape(_N_LEGS, _PAW_COLUMNS)
     self.bars = state[_S_BARS:].reshape(5, n_bars, _N_LEGS)
 
-  def begin(self, physics, bars):
-    """A new trial on `physics` over `bars` (dicts with `x`, `depth`, `y`, `width`
-    and `height`, m)."""
+  def begin(self, physics, bars, ground=ground_lib.FLAT_GRID):
+    """A new trial on `physics` over `bars` (dicts with `x`, `depth`, `y`, `width`,
+    `height` and `base`, m), on `ground` (the arena's `ground_grid()`): heights are
+    the paws' above the ground under them."""
     views = self._walker.indices(physics)
     self._args = (views.geom_xpos, views.geom_xmat, views.geom_size, views.sensordata)
     bar_geo = np.array([[float(b["x"]) for b in bars],
                         [float(b["x"] + b["depth"]) for b in bars],
                         [float(b["y"] - b["width"] / 2) for b in bars],
                         [float(b["y"] + b["width"] / 2) for b in bars],
-                        [float(b["height"]) for b in bars]]).reshape(5, -1)
+                        [float(b.get("base", 0.0) + b["height"]) for b in bars]]
+                       ).reshape(5, -1)
+    self._ground = ground
     model = physics.model
     limbs = [physics.bind(g).element_id for leg in range(_N_LEGS)
              for g in self._walker.leg_geoms(leg)]
@@ -245,7 +259,8 @@ class LegJudge:
       # region: what the compiled step would find, without the call.
       self._flags[0] = 0.0
       return ALL_PAST_BIT if self._flags[1] == self._size else 0
-    mask = _judge_step(*self._args, self._data.time, self._consts, self._state)
+    mask = _judge_step(*self._args, self._data.time, self._consts, self._state,
+                       *self._ground)
     if mask & (NEAR_BIT - 1):
       for leg in range(_N_LEGS):
         if mask >> leg & 1:

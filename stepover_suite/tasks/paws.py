@@ -89,8 +89,10 @@ class PawTracker:
   """Lift-offs and touchdowns of one paw (`paw_event`), from its sole touch and
   position only."""
 
-  def __init__(self, walker, leg):
-    self._walker, self._leg = walker, int(leg)
+  def __init__(self, walker, leg, arena=None):
+    """A tracker of paw `leg` of `walker`; `arena`: the ground the paw's height is
+    measured from (None: z = 0)."""
+    self._walker, self._leg, self._arena = walker, int(leg), arena
     self._paw = np.zeros(STATE_SIZE)
     reset_state(self._paw, True, 0.0, 0.0)
     self._air_trunk = 0.0   # trunk x when the paw left the floor, m
@@ -117,10 +119,19 @@ class PawTracker:
     self._mjdata = physics.data.ptr
     self._sole, self._trunk = int(views.sole_adr[self._leg]), views.trunk_body
     if standing is None:
-      standing = self._walker.paw_height(physics, self._leg) <= AIR_HEIGHT
+      standing = self._height() <= AIR_HEIGHT
     reset_state(self._paw, bool(standing), float(self._mjdata.time),
                 self._walker.toe_x(physics, self._leg))
     self._air_trunk = float(self._xpos[self._trunk, 0])
+
+  def _height(self):
+    """The paw's lowest corner above the ground under the paw, m."""
+    h = self._walker.paw_height(self._physics, self._leg)
+    arena = self._arena
+    if arena is not None and arena.ground is not None:
+      x, y = self._walker.paw_xy(self._physics, self._leg)
+      h -= arena.ground_height(x, y)
+    return h
 
   def update(self):
     """The `PawEvent` of the physics state now (of the physics given to `reset`), as
@@ -129,7 +140,7 @@ class PawTracker:
     loaded = self._sensordata[self._sole] > TOUCH_THRESHOLD
     height = toe = 0.0
     if paw[STANDING] and not loaded:   # the rule reads them only then
-      height = self._walker.paw_height(self._physics, self._leg)
+      height = self._height()
       toe = self._walker.toe_x(self._physics, self._leg)
     had_air = paw[HAS_AIR]
     event = paw_event(paw, loaded, height, toe, float(self._mjdata.time))

@@ -11,6 +11,8 @@ import dataclasses
 
 import numpy as np
 
+from stepover_suite.common import terrain as terrain_lib
+
 
 PAPER_HEIGHT = 0.0085   # m
 
@@ -24,17 +26,37 @@ class Trial:
     obstacle_height: m; 0 for a walk without obstacle.
     gait: `default`, `fast` or `slow`.
     reset_learner: the runner starts a fresh learner before this trial.
+    obstacle_depth: the bar's depth along x, m (None: the arena's; a pole's is its
+      diameter).
+    shape: the bar's `terrain.BarShape` value (`box` or `pole`; None: the arena's).
   """
   psl: float = 0.0
   obstacle_height: float = PAPER_HEIGHT
   gait: str = "default"
   reset_learner: bool = False
+  obstacle_depth: float = None
+  shape: str = None
 
   def __post_init__(self):
     if not 0.0 <= self.psl <= 1.0:
       raise ValueError(f"psl must be in [0, 1], got {self.psl!r}.")
     if not self.obstacle_height >= 0.0:
       raise ValueError(f"obstacle_height must be >= 0 m, got {self.obstacle_height!r}.")
+    if self.obstacle_depth is not None and not self.obstacle_depth > 0.0:
+      raise ValueError(f"obstacle_depth must be > 0 m or None, got "
+                       f"{self.obstacle_depth!r}.")
+    if self.shape is not None:
+      object.__setattr__(self, "shape", terrain_lib.check_shape(self.shape).value)
+
+  def bar(self):
+    """The bar's overrides for `StepOverArena.place_obstacle` (height, shape and any
+    depth)."""
+    out = {"height": self.obstacle_height}
+    if self.shape is not None:
+      out["shape"] = self.shape
+    if self.obstacle_depth is not None:
+      out["depth"] = self.obstacle_depth
+    return out
 
   @property
   def has_obstacle(self):
@@ -119,6 +141,25 @@ def size_interleaved(rng, num_trials=500, n_positions=10000, heights=INTERLEAVED
   order = rng.permutation(np.resize(np.asarray(heights, dtype=float), num_trials))
   ks = rng.integers(0, n_positions, size=num_trials)
   return fresh(Trial(float(k) / n_positions, float(h)) for k, h in zip(ks, order))
+
+
+VARIED_HEIGHTS = (0.003, 0.015)   # m: the bars' heights, uniform
+VARIED_DEPTHS = (0.002, 0.03)     # m: the boxes' depths, log-uniform
+POLE_FRACTION = 0.25              # of the bars that are round poles
+
+
+def varied_bars(rng, num_trials=500, n_positions=10000, heights=VARIED_HEIGHTS,
+                depths=VARIED_DEPTHS, pole_fraction=POLE_FRACTION):
+  """A bar of a random height, depth and shape per trial: height uniform in
+  `heights`, a box's depth log-uniform in `depths`, a round pole (diameter = height)
+  with probability `pole_fraction`; psl = k/N, k uniform."""
+  ks = rng.integers(0, n_positions, size=num_trials)
+  hs = rng.uniform(*heights, size=num_trials)
+  ds = np.exp(rng.uniform(*np.log(depths), size=num_trials))
+  poles = rng.random(num_trials) < pole_fraction
+  return fresh(Trial(float(k) / n_positions, float(h), obstacle_depth=float(d),
+                     shape="pole" if p else "box")
+               for k, h, d, p in zip(ks, hs, ds, poles))
 
 
 def truncate(schedule, num_trials):

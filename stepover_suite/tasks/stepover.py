@@ -33,6 +33,7 @@ from stepover_suite.common import constants as names
 from stepover_suite.entities import ir_array as ir_array_lib
 from stepover_suite.entities import observables as observables_lib
 from stepover_suite.common import records
+from stepover_suite.common import terrain as terrain_lib
 from stepover_suite.tasks import base
 from stepover_suite.tasks import paws
 from stepover_suite.tasks import schedules as schedules_lib
@@ -126,7 +127,7 @@ class StepOver(base.StepOverTask):
     for gait in {t.gait for t in schedule if t.has_obstacle}:
       self.nominal_stride(gait)   # a missing calibration fails here, not mid-run
     self._index = -1
-    self._rf = paws.PawTracker(walker, names.RIGHT_FORE_INDEX)
+    self._rf = paws.PawTracker(walker, names.RIGHT_FORE_INDEX, self._arena)
     if oracle:
       for key, read in ((names.OBS_ORACLE_BAR, self._oracle_reading),
                         (names.OBS_ORACLE_GAP, self._oracle_gap)):
@@ -207,7 +208,7 @@ class StepOver(base.StepOverTask):
       if self._start_jitter:
         start_gap += random_state.uniform(-self._start_jitter, self._start_jitter)
       self._arena.place_obstacle(physics, random_state, x=toe + start_gap,
-                                 height=trial.obstacle_height)
+                                 **trial.bar())
     else:
       self._sl = float("nan")
       self._arena.place_obstacle(physics, random_state, height=0.0)
@@ -371,7 +372,15 @@ class StepOver(base.StepOverTask):
         outcome=self._outcome or records.Outcome.TIMEOUT, contact=self._contact,
         gap_at_reflex_m=self._gap_at_reflex,
         approach_stride_m=float(np.mean(lengths)) if lengths else float("nan"),
-        sim_time_s=records.round_time(self._sim_time, self.physics_timestep))
+        sim_time_s=records.round_time(self._sim_time, self.physics_timestep),
+        **self._bar_fields(trial))
+
+  def _bar_fields(self, trial):
+    if not trial.has_obstacle:
+      return {}
+    bar = self._obstacle
+    return {"obstacle_depth_m": float(bar["depth"]),
+            "obstacle_shape": terrain_lib.check_shape(bar["shape"]).value}
 
   def trial_record(self):
     """`trial_result()` as a dict of plain values (a row of the trials table)."""
