@@ -60,3 +60,39 @@ def test_block_drawn_noise_is_seeded_independent_and_at_its_level():
   assert abs(np.corrcoef(a[:-1, 0], a[1:, 0])[0, 1]) < 0.1   # no repeats between steps
   with pytest.raises(ValueError):
     streams[0].draw(rngs[0])[0] = 1.0   # a read-only view: readers add, never write
+
+
+def _faulty_readings(faults, episodes=3, seed=0):
+  env = suite.load("stepover", "random_psl_n6", task_kwargs={
+      "random": seed, "noise": False, "sensor_faults": faults})
+  out = []
+  for _ in range(episodes):
+    ts = env.reset()
+    out.append((ts.observation["ir_ranges"], env.task.ir_array.ranges(env.physics)))
+  return env, out
+
+
+def test_sensor_faults_are_per_beam_gains_and_offsets_fixed_over_a_run():
+  env, rows = _faulty_readings({"gain_sd": 0.1, "offset_m": 0.005})
+  gauge = env.task.sensor_gauge
+  for seen, true in rows:
+    np.testing.assert_allclose(seen, np.minimum(gauge.gains * true + gauge.offsets(),
+                                                env.task.ir_array.max_range))
+  assert np.std(gauge.gains) > 0.02 and np.std(gauge.offsets()) > 0.001
+  _, again = _faulty_readings({"gain_sd": 0.1, "offset_m": 0.005})
+  np.testing.assert_array_equal(rows[0][0], again[0][0])   # the seed fixes them
+
+
+def test_sensor_drift_grows_one_step_per_episode():
+  env, _ = _faulty_readings({"drift_m": 0.01}, episodes=1)
+  gauge = env.task.sensor_gauge
+  first = gauge.offsets().copy()
+  for _ in range(4):
+    env.reset()
+  np.testing.assert_allclose(gauge.offsets(), first + 4 * gauge.state()["rate"])
+  assert np.all(first == 0.0)   # drift only: no offset at the first episode
+
+
+def test_no_faults_no_gauge():
+  env = suite.load("stepover", "random_psl_n6", task_kwargs={"random": 0})
+  assert env.task.sensor_gauge is None

@@ -41,3 +41,15 @@ def test_task_options_are_typed_and_the_batch_s_own_are_excluded():
 def test_canonical_text_is_sorted_and_none_when_empty():
   assert overrides.as_text("b=2, a=1") == "a=1,b=2"
   assert overrides.as_text("") is None and overrides.as_text(None) is None
+
+
+def test_dotted_task_options_set_fields_of_a_dict_option():
+  kwargs = overrides.options_from_text(
+      suite.TASKS["random_psl_n6"],
+      "terrain.roughness_m=0.003,terrain.slope_deg=-2,sensor_faults.gain_sd=0.05",
+      "--task_options")
+  assert kwargs == {"terrain": {"roughness_m": 0.003, "slope_deg": -2},
+                    "sensor_faults": {"gain_sd": 0.05}}
+  with pytest.raises(ValueError, match="wants name=value with an option of"):
+    overrides.options_from_text(suite.TASKS["random_psl_n6"], "ground.rms=1",
+                                "--task_options")

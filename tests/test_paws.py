@@ -52,3 +52,28 @@ def test_a_legs_outcome_at_a_bar():
   assert paws.leg_outcome(True, True) == records.Outcome.COLLISION
   assert paws.leg_outcome(False, True) == records.Outcome.CLEAN
   assert paws.leg_outcome(False, False) == records.Outcome.SHORT
+
+
+def test_on_rough_ground_a_loaded_paw_stands_on_the_ground_under_it():
+  from stepover_suite import suite   # pylint: disable=import-outside-toplevel
+  from stepover_suite import controllers   # pylint: disable=import-outside-toplevel
+  env = suite.load("stepover", "rough_random_psl_n6", task_kwargs={
+      "random": 2, "terrain": {"roughness_m": 0.003}})
+  ctrl = controllers.make("cpg", env)
+  ts = env.reset()
+  ctrl.begin_trial()
+  walker, arena, physics = env.task.walker, env.task.arena, env.physics
+  heights, under = [], []
+  for _ in range(1200):   # 12 s: the robot walks onto the rough part
+    ts = env.step(ctrl.step(ts))
+    for leg in range(4):
+      x, y = walker.paw_xy(physics, leg)
+      if walker.sole_load(physics, leg) > 0.05 and x > 0.5:
+        heights.append(walker.paw_height(physics, leg))
+        under.append(arena.ground_height(x, y))
+  heights, under = np.array(heights), np.array(under)
+  assert len(heights) > 100 and np.std(under) > 0.001   # rough where it stood
+  # Its lowest corner within 2 mm of the ground under its centre (the paw tilts over
+  # the ground's slope), not of the mean plane z = 0.
+  assert np.percentile(np.abs(heights - under), 90) < 0.002
+  assert np.percentile(np.abs(heights), 90) > 0.002

@@ -10,7 +10,8 @@ from stepover_suite.common import records
 def test_trial_columns_are_the_record_fields_in_order():
   assert records.TRIAL_COLUMNS == (
       "task", "repeat", "seed", "trial", "psl", "obstacle_height_m", "gait", "outcome",
-      "contact", "gap_at_reflex_m", "approach_stride_m", "sim_time_s", "delta",
+      "contact", "gap_at_reflex_m", "approach_stride_m", "sim_time_s",
+      "obstacle_depth_m", "obstacle_shape", "delta",
       "n_detections", "approach_mu", "approach_bl", "wall_time_s")
 
 

@@ -1,5 +1,6 @@
 """suite.load, the registry and its errors (as dm_control.suite)."""
 
+import pandas as pd
 import pytest
 from dm_control import composer
 
@@ -65,3 +66,42 @@ def test_bad_seeds_and_time_limits_are_value_errors_naming_the_field(task):
     with pytest.raises(ValueError, match="time_limit must be a positive number"):
       suite.load("stepover", task, task_kwargs={"time_limit": limit})
   assert suite.load("stepover", task, task_kwargs={"time_limit": float("inf")})
+
+
+def test_every_step_over_task_takes_the_terrain_and_faults_options():
+  rough = {"roughness_m": 0.001, "slope_deg": 2.0}
+  for name in suite.TASKS:
+    if name == "walk":
+      continue
+    env = suite.load("stepover", name, task_kwargs={
+        "random": 1, "num_trials": 2, "terrain": rough,
+        "sensor_faults": {"gain_sd": 0.05}})
+    assert env.task.arena.terrain.roughness_m == 0.001, name
+    assert env.task.sensor_gauge is not None, name
+
+
+def test_terrain_tasks_default_to_their_ground_and_take_a_changed_field():
+  rough = suite.load("stepover", "rough_random_psl_n6", task_kwargs={"random": 0})
+  assert rough.task.arena.terrain.roughness_m == 0.002
+  slope = suite.load("stepover", "slope_random_psl_n6",
+                     task_kwargs={"random": 0, "terrain": {"slope_deg": -5}})
+  assert slope.task.arena.terrain.slope_deg == -5.0
+  both = suite.load("stepover", "rough_random_psl_n6",
+                    task_kwargs={"random": 0, "terrain": {"slope_deg": 2}})
+  assert both.task.arena.terrain.roughness_m == 0.002   # the task's own, kept
+  with pytest.raises(ValueError, match="Terrain.slope_deg must be in"):
+    suite.load("stepover", "slope_random_psl_n6", task_kwargs={"terrain": {"slope_deg": 30}})
+
+
+def _table(task, seed, trials, **kwargs):
+  from stepover_suite.runner import experiment   # pylint: disable=import-outside-toplevel
+  return experiment.run(task, "cpg", seed=seed, num_trials=trials,
+                        task_kwargs=dict(base_distance=0.3, **kwargs))
+
+
+@pytest.mark.parametrize("task", ["rough_random_psl_n6", "slope_random_psl_n6",
+                                  "varied_bars"])
+def test_same_seed_same_table_off_flat_ground(task):
+  a, b = _table(task, 3, 3), _table(task, 3, 3)
+  cols = [c for c in a.columns if c != "wall_time_s"]
+  pd.testing.assert_frame_equal(a[cols], b[cols])

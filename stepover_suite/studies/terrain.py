@@ -34,6 +34,9 @@ from stepover_suite.runner import batch as run_lib
 from stepover_suite.runner import spec as spec_lib
 
 BASE_DISTANCE = 1.0355   # m: the reproduce's start, 2 m − 13 nominal strides
+# s per trial: about 4 times a trial on the plane from BASE_DISTANCE (a robot that
+# makes no headway on rough ground times out here).
+TIME_LIMIT = 60.0
 TRIALS = 200
 BASELINE_TRIALS = 50
 LAST = 50
@@ -93,7 +96,7 @@ def experiments(repeats, seed, scale=1.0):
     for label, controller, params, count in runs:
       out.append(Experiment(f"{c.name}__{label}", c, label, spec_lib.BatchSpec(
           task=c.task, controller=controller, repeats=repeats, trials=n(count),
-          seed=seed, base_distance=BASE_DISTANCE, task_options=c.task_options,
+          seed=seed, base_distance=BASE_DISTANCE, task_options=_options(c),
           params=params)))
   for r in (0.0,) + FOUR_LEG_ROUGHNESS:
     c = Condition(f"cross_rough_{1000 * r:g}mm", "four_legs", 1000 * r,
@@ -101,28 +104,39 @@ def experiments(repeats, seed, scale=1.0):
                   f"terrain.roughness_m={r:g}" if r else None)
     out.append(Experiment(f"{c.name}__crossing", c, "crossing", spec_lib.BatchSpec(
         task=c.task, controller="crossing", repeats=repeats, trials=n(TRIALS),
-        seed=seed, base_distance=BASE_DISTANCE, task_options=c.task_options)))
+        seed=seed, base_distance=BASE_DISTANCE, task_options=_options(c))))
   return out
+
+
+def _options(condition):
+  """A condition's task options with the study's time limit."""
+  return ",".join(filter(None, [condition.task_options, f"time_limit={TIME_LIMIT:g}"]))
 
 
 def _read(run_dir, kind="trials"):
   return tables.read(*os.path.split(run_dir), kind=kind)
 
 
-def false_strides(trials, strides):
+def false_strides(trials, strides, last=LAST):
   """Per repeat: strides with a detection per 100 strides with no bar in reach, on
-  the opening walk (`walk`) and in the obstacle trials before the approach
-  (`between`)."""
+  the second half of the opening walk (`walk`: after the forward model's first
+  half of training) and in the last `last` obstacle trials before their approach
+  (`between`); NaN for a controller without attention."""
   s = strides.merge(trials[["repeat", "trial", "obstacle_height_m"]],
                     on=["repeat", "trial"])
   s = s[s["stride"] >= 1]   # the start from rest detects nothing by design
   rows = []
   for repeat, r in s.groupby("repeat"):
-    walk = r[r["obstacle_height_m"] == 0]
-    between = r[(r["obstacle_height_m"] > 0) & ~r["in_approach"].astype(bool)]
-    rows.append({"repeat": int(repeat),
-                 "walk": 100 * float((walk["n_detections"] > 0).mean()),
-                 "between": 100 * float((between["n_detections"] > 0).mean()),
+    opening = r[r["trial"] == r["trial"].min()]
+    walk = opening[opening["stride"] >= opening["stride"].max() / 2]
+    obstacle = r[r["obstacle_height_m"] > 0]
+    kept = obstacle["trial"].drop_duplicates().sort_values().tail(last)
+    between = obstacle[obstacle["trial"].isin(kept)
+                       & ~obstacle["in_approach"].astype(bool)]
+    def rate(t):
+      seen = t["n_detections"].dropna()   # strides the controller also closed
+      return 100 * float((seen > 0).mean()) if len(seen) else float("nan")
+    rows.append({"repeat": int(repeat), "walk": rate(walk), "between": rate(between),
                  "walk_strides": len(walk), "between_strides": len(between)})
   return pd.DataFrame(rows)
 
@@ -145,7 +159,7 @@ def summary(run_dir, last=LAST):
   out = pd.DataFrame(rows)
   strides = _read(run_dir, "strides")
   if strides is not None and "n_detections" in strides and len(out):
-    out = out.merge(false_strides(trials, strides), on="repeat", how="left")
+    out = out.merge(false_strides(trials, strides, last), on="repeat", how="left")
   return out
 
 
@@ -173,10 +187,10 @@ def study_table(output_dir, repeats=None, seed=None, scale=1.0):
 
 
 def crossing(table, threshold):
-  """The lowest level at which `table`'s (one sweep, one controller, sorted by level)
-  column `walk` (false-detection strides per 100 on the opening walk) passes
+  """The lowest level at which `table`'s (one sweep, one controller) column
+  `between` (false-detection strides per 100 between bars, trained) passes
   `threshold`, or None."""
-  over = table[table["walk"] > threshold]
+  over = table[table["between"] > threshold]
   return float(over["level"].min()) if len(over) else None
 
 
@@ -212,8 +226,9 @@ def report(output_dir):
            f"all {BASELINE_TRIALS} (`cpg`, no learning), per repeat; the mean over "
            "repeats and, in brackets, their range (min–max). *False strides*: strides "
            "with at least one detection per 100 strides with no bar in the beams' "
-           f"reach (the opening walk; between bars: the obstacle trials' strides that "
-           f"began more than {100 * FAR_GAP:.0f} cm from the bar). *Detections*: "
+           "reach: *walk*, the second half of the opening walk (the forward model "
+           "trains on its first half); *between*, the reported trials' strides that "
+           f"began more than {100 * FAR_GAP:.0f} cm from the bar. *Detections*: "
            "cells fired per obstacle trial. `adaptive`: the detector with the "
            f"adaptive threshold ({ADAPTIVE}); `learning`: the paper's.", ""]
   if not len(table):
@@ -241,14 +256,16 @@ def report(output_dir):
       plain = t[t["controller"] == "learning"].sort_values("level")
       if sweep == "roughness":
         level = crossing(plain, 3.0)
-        lines.append("False detections pass 3 per 100 walking strides at: "
+        lines.append("The plain detector's false detections pass 3 per 100 strides "
+                     "between bars at: "
                      + (f"{level:g} mm RMS." if level is not None else "no level run."))
       else:
         for sign, name in ((1, "uphill"), (-1, "downhill")):
           side = plain[np.sign(plain["level"]) == sign].copy()
           side["level"] = side["level"].abs()
           level = crossing(side, 3.0)
-          lines.append(f"False detections pass 3 per 100 walking strides {name} at: "
+          lines.append(f"The plain detector's false detections pass 3 per 100 strides "
+                       f"between bars {name} at: "
                        + (f"{level:g}°." if level is not None else "no slope run."))
       lvl = below_baseline(t[t["controller"].isin(["learning", "cpg"])])
       lines.append("The learner's clean share falls below no learning's at: "
