@@ -104,3 +104,30 @@ def test_dip_above_th_is_flagged_and_noise_below_is_not():
   att2.add_sample(np.full(10, 0.3), np.zeros(4), np.zeros(4))
   _, _, d, o = att2.end_phase(0)   # FIM weights 0: d = r = 0.3
   np.testing.assert_allclose(o[d != 0], (att2.novelty.g[:, 0] * d)[d != 0])
+
+
+def test_adaptive_threshold_ignores_a_cell_s_usual_error_but_not_a_bar():
+  prm = params_lib.LearningParams(adaptive_k=3.0)
+  plain, adaptive = attention.Novelty(1, 1, P), attention.Novelty(1, 1, prm)
+  rng = np.random.default_rng(3)
+  fired_plain = fired_adaptive = 0
+  for _ in range(300):   # a rough floor: the model errs by 8 mm RMS in this cell
+    d = np.array([rng.normal(0, 0.008)])
+    fired_plain += plain.update(0, d)[0] != 0
+    fired_adaptive += adaptive.update(0, d)[0] != 0
+  assert fired_plain > 150 and fired_adaptive < 15
+  assert np.sqrt(adaptive.var[0, 0]) == pytest.approx(0.008, rel=0.3)
+  assert adaptive.update(0, np.array([0.06]))[0] != 0   # a bar's 6 cm still fires
+  assert np.sqrt(adaptive.var[0, 0]) < 0.012            # and barely raises the bar
+
+
+def test_the_running_error_is_saved_and_restored():
+  prm = params_lib.LearningParams(adaptive_k=3.0)
+  att = attention.Attention(prm)
+  att.novelty.var[:] = 4e-5
+  state = att.state_dict()
+  fresh = attention.Attention(prm)
+  fresh.load_state_dict(state)
+  np.testing.assert_array_equal(fresh.novelty.var, att.novelty.var)
+  fresh.reset_learning()
+  assert np.all(fresh.novelty.var == prm.th ** 2)

@@ -126,3 +126,12 @@ def test_a_trial_ends_with_gymnasiums_flags_and_truncated_at_the_time_limit():
       assert terminated or truncated
     assert isinstance(reward, float) and "timestep.discount" in info
     env.close()
+
+
+def test_terrain_ids_take_the_ground_option():
+  env = gymnasium.make("stepover_suite/RoughRandomPslN6-v0",
+                       task_kwargs={"terrain": {"roughness_m": 0.001}})
+  env.reset(seed=2)
+  assert env.unwrapped.dm_env.task.arena.terrain.roughness_m == 0.001
+  assert env.unwrapped.dm_env.task.arena.ground is not None
+  env.close()

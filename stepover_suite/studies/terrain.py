@@ -155,7 +155,8 @@ def summary(run_dir, last=LAST):
                  "falls": int((block["outcome"] == "fall").sum()),
                  "timeouts": int((block["outcome"] == "timeout").sum()),
                  "detections": float(block["n_detections"].mean()),
-                 "stride_m": float(block["approach_stride_m"].mean())})
+                 "stride_m": float(block["approach_stride_m"].mean()),
+                 "gap_sd_m": float(block["gap_at_reflex_m"].std())})
   out = pd.DataFrame(rows)
   strides = _read(run_dir, "strides")
   if strides is not None and "n_detections" in strides and len(out):
@@ -177,8 +178,8 @@ def study_table(output_dir, repeats=None, seed=None, scale=1.0):
     row = {"condition": e.condition.name, "sweep": e.condition.sweep,
            "level": e.condition.level, "controller": e.controller,
            "repeats": len(s), "trials": int(s["trials"].sum())}
-    for col in ("clean", "falls", "timeouts", "detections", "stride_m", "walk",
-                "between"):
+    for col in ("clean", "falls", "timeouts", "detections", "stride_m", "gap_sd_m",
+                "walk", "between"):
       if col in s:
         row[col] = float(s[col].mean())
         row[col + "_lo"], row[col + "_hi"] = float(s[col].min()), float(s[col].max())
@@ -229,7 +230,9 @@ def report(output_dir):
            "reach: *walk*, the second half of the opening walk (the forward model "
            "trains on its first half); *between*, the reported trials' strides that "
            f"began more than {100 * FAR_GAP:.0f} cm from the bar. *Detections*: "
-           "cells fired per obstacle trial. `adaptive`: the detector with the "
+           "cells fired per obstacle trial. *SD of the gap*: the spread of the toe's "
+           "distance to the bar when the reflex swing lifts it (the clean window is "
+           "≈ 1.4 cm wide, 5.3-6.7 cm on the plane). `adaptive`: the detector with the "
            f"adaptive threshold ({ADAPTIVE}); `learning`: the paper's.", ""]
   if not len(table):
     lines.append("No run found.")
@@ -244,12 +247,13 @@ def report(output_dir):
     lines += tables.markdown_table(
         ["condition", "level", "controller", "repeats", "clean", "false strides, walk",
          "false strides, between", "detections", "falls", "time-outs",
-         "approach stride"],
+         "approach stride", "SD of the gap at the reflex"],
         [[r["condition"], f"{r['level']:g} {unit}".strip(), r["controller"],
           r["repeats"], _range(r, "clean", pct), _range(r, "walk", num),
           _range(r, "between", num), _range(r, "detections", num),
           _range(r, "falls", num), _range(r, "timeouts", num),
-          _range(r, "stride_m", lambda v: f"{100 * v:.2f} cm")]
+          _range(r, "stride_m", lambda v: f"{100 * v:.2f} cm"),
+          _range(r, "gap_sd_m", lambda v: f"{100 * v:.2f} cm")]
          for _, r in t.sort_values(["level", "controller"]).iterrows()])
     lines.append("")
     if sweep in ("roughness", "slope"):
