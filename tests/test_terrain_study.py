@@ -16,16 +16,19 @@ def test_the_experiments_cover_every_sweep_level_and_controller():
   exps = terrain.experiments(3, 2722)
   names = {e.name for e in exps}
   for r in terrain.ROUGHNESS:
-    for label in ("learning", "cpg", "adaptive"):
+    for label in ("learning", "cpg"):
       assert f"rough_{1000 * r:g}mm__{label}" in names
+    assert (f"rough_{1000 * r:g}mm__adaptive" in names) == (
+        r <= terrain.ADAPTIVE_MAX_ROUGHNESS)
   for s in terrain.SLOPES:
-    assert f"slope_{s:+g}deg__learning" in names and f"slope_{s:+g}deg__cpg" in names
+    for label in ("learning", "cpg", "adaptive"):
+      assert f"slope_{s:+g}deg__{label}" in names
   assert {"flat__learning", "flat__cpg", "varied_bars__learning",
-          "cross_rough_2mm__crossing", "cross_rough_0mm__crossing"} <= names
+          "cross_rough_1mm__crossing", "cross_rough_0mm__crossing"} <= names
   specs = {e.name: e.spec for e in exps}
   assert specs["rough_3mm__learning"].task_options == (
       "terrain.roughness_m=0.003,time_limit=60")
-  assert specs["rough_3mm__adaptive"].params == terrain.ADAPTIVE
+  assert specs["rough_2mm__adaptive"].params == terrain.ADAPTIVE
   assert specs["faults_gain10__learning"].task_options == (
       "sensor_faults.gain_sd=0.1,time_limit=60")
   assert specs["slope_-5deg__cpg"].trials == terrain.BASELINE_TRIALS
@@ -68,7 +71,7 @@ def test_a_tiny_run_writes_the_report_and_figures(tmp_path):
   assert done.returncode == 0, done.stderr[-2000:]
   report = open(os.path.join(out, "TERRAIN.md")).read()
   for name in ("flat", "rough_5mm", "slope_-5deg", "faults_drift10mm", "varied_bars",
-               "cross_rough_2mm"):
+               "cross_rough_1mm"):
     assert f"| {name} |" in report
   for png in ("terrain_roughness.png", "terrain_slope.png"):
     assert os.path.getsize(os.path.join(out, "figures", png)) > 1000

@@ -15,7 +15,8 @@ one):
 - IR faults (`FAULTS`): `random_psl_n6` with per-beam gain, offset and drift errors;
 - `varied_bars`: a new bar height, depth and shape every trial;
 - the adaptive threshold (`ADAPTIVE`, `LearningParams.adaptive_k`) beside the plain
-  detector at every roughness and slope, on the same seeds;
+  detector at every slope and at roughness up to `ADAPTIVE_MAX_ROUGHNESS`, on the
+  same seeds;
 - the four-leg controller (`crossing`) on `cross_random_psl_n6` at two roughness
   levels and on the plane.
 Then `report()` writes DIR/TERRAIN.md and DIR/figures/terrain_*.png from the tables.
@@ -44,8 +45,11 @@ ROUGHNESS = (0.0005, 0.001, 0.002, 0.003, 0.005)   # m RMS
 SLOPES = (-5.0, -2.0, 2.0, 5.0)                     # degrees, > 0 uphill
 FAULTS = {"gain10": "gain_sd=0.1", "offset5mm": "offset_m=0.005",
           "drift10mm": "drift_m=0.01"}
-FOUR_LEG_ROUGHNESS = (0.001, 0.002)
+FOUR_LEG_ROUGHNESS = (0.0005, 0.001)
 ADAPTIVE = "adaptive_k=3"   # LearningParams of the adaptive detector
+# The adaptive detector runs on the slopes and up to this roughness (m RMS): beyond
+# it the robot's walk, not its detector, fails first.
+ADAPTIVE_MAX_ROUGHNESS = 0.002
 # A stride is "far" (no bar in the beams' reach: 8-30 cm ahead of the bracket) when it
 # began more than this far from the bar, or in a trial without one.
 FAR_GAP = 0.4
@@ -91,7 +95,8 @@ def experiments(repeats, seed, scale=1.0):
   out = []
   for c in conditions():
     runs = [("learning", "learning", None, TRIALS), ("cpg", "cpg", None, BASELINE_TRIALS)]
-    if c.sweep in ("roughness", "slope"):
+    if c.sweep == "slope" or (c.sweep == "roughness"
+                              and c.level <= 1000 * ADAPTIVE_MAX_ROUGHNESS):
       runs.append(("adaptive", "learning", ADAPTIVE, TRIALS))
     for label, controller, params, count in runs:
       out.append(Experiment(f"{c.name}__{label}", c, label, spec_lib.BatchSpec(
@@ -141,6 +146,13 @@ def false_strides(trials, strides, last=LAST):
   return pd.DataFrame(rows)
 
 
+def _signal_share(trials):
+  """The share of clean obstacle trials (all of a repeat's, after the opening walk)
+  in which the learner still raised a signal δ: a touch that was not the bar's."""
+  clean = trials[trials["outcome"] == "clean"]
+  return float((clean["delta"] != 0).mean()) if len(clean) else float("nan")
+
+
 def summary(run_dir, last=LAST):
   """Per repeat of one run: clean share of the last `last` obstacle trials, falls and
   time-outs there, detections per approach (per obstacle trial, after the opening
@@ -156,7 +168,8 @@ def summary(run_dir, last=LAST):
                  "timeouts": int((block["outcome"] == "timeout").sum()),
                  "detections": float(block["n_detections"].mean()),
                  "stride_m": float(block["approach_stride_m"].mean()),
-                 "gap_sd_m": float(block["gap_at_reflex_m"].std())})
+                 "gap_sd_m": float(block["gap_at_reflex_m"].std()),
+                 "clean_signal": _signal_share(t)})
   out = pd.DataFrame(rows)
   strides = _read(run_dir, "strides")
   if strides is not None and "n_detections" in strides and len(out):
@@ -179,7 +192,7 @@ def study_table(output_dir, repeats=None, seed=None, scale=1.0):
            "level": e.condition.level, "controller": e.controller,
            "repeats": len(s), "trials": int(s["trials"].sum())}
     for col in ("clean", "falls", "timeouts", "detections", "stride_m", "gap_sd_m",
-                "walk", "between"):
+                "clean_signal", "walk", "between"):
       if col in s:
         row[col] = float(s[col].mean())
         row[col + "_lo"], row[col + "_hi"] = float(s[col].min()), float(s[col].max())
@@ -232,7 +245,10 @@ def report(output_dir):
            f"began more than {100 * FAR_GAP:.0f} cm from the bar. *Detections*: "
            "cells fired per obstacle trial. *SD of the gap*: the spread of the toe's "
            "distance to the bar when the reflex swing lifts it (the clean window is "
-           "≈ 1.4 cm wide, 5.3-6.7 cm on the plane). `adaptive`: the detector with the "
+           "≈ 1.4 cm wide, 5.3-6.7 cm on the plane). *Clean trials with a δ*: of "
+           "all clean obstacle trials, those in which the paw's touch sensors still "
+           "gave the learner a signal (the ground's touches, not the bar's). "
+           "`adaptive`: the detector with the "
            f"adaptive threshold ({ADAPTIVE}); `learning`: the paper's.", ""]
   if not len(table):
     lines.append("No run found.")
@@ -247,13 +263,14 @@ def report(output_dir):
     lines += tables.markdown_table(
         ["condition", "level", "controller", "repeats", "clean", "false strides, walk",
          "false strides, between", "detections", "falls", "time-outs",
-         "approach stride", "SD of the gap at the reflex"],
+         "approach stride", "SD of the gap at the reflex", "clean trials with a δ"],
         [[r["condition"], f"{r['level']:g} {unit}".strip(), r["controller"],
           r["repeats"], _range(r, "clean", pct), _range(r, "walk", num),
           _range(r, "between", num), _range(r, "detections", num),
           _range(r, "falls", num), _range(r, "timeouts", num),
           _range(r, "stride_m", lambda v: f"{100 * v:.2f} cm"),
-          _range(r, "gap_sd_m", lambda v: f"{100 * v:.2f} cm")]
+          _range(r, "gap_sd_m", lambda v: f"{100 * v:.2f} cm"),
+          _range(r, "clean_signal", pct)]
          for _, r in t.sort_values(["level", "controller"]).iterrows()])
     lines.append("")
     if sweep in ("roughness", "slope"):
