@@ -322,6 +322,7 @@ def main(argv):
   if not f.report_only:
     batches = [(e.spec, os.path.join(out, e.name))
                for e in experiments(f.repeats, f.seed, f.scale)]
-    resume = any(tables.is_run_dir(d) for _, d in batches)
+    # A run begun before (its run.json written, even if interrupted before the merge).
+    resume = any(os.path.exists(os.path.join(d, "run.json")) for _, d in batches)
     run_lib.run_batches(batches, resume=resume, workers=f.workers)
   print(report(out))
