@@ -27,3 +27,10 @@ def test_resume_only_into_a_run_with_the_same_flags(tmp_path):
     store.prepare_output(out, {"seed": 2, "repeats": 1}, resume=True)
   assert store.prepare_output(out, {"seed": 1, "repeats": 1}, resume=True) is False
   assert isinstance(store.RunDirError("x"), ValueError)
+
+
+def test_a_run_counts_as_started_once_its_run_json_is_written(tmp_path):
+  out = str(tmp_path / "run")
+  assert not store.started(out)
+  store.prepare_output(out, {"seed": 1, "repeats": 2}, resume=False)
+  assert store.started(out) and store.done_repeats(out) == set()   # none merged yet

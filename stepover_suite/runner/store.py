@@ -41,6 +41,12 @@ def write_repeat(output_dir, repeat, tables):
       table.to_parquet(tmp, index=False)
 
 
+def started(output_dir):
+  """Whether a run was begun in `output_dir` (its run.json written), finished or
+  interrupted before its tables were merged."""
+  return os.path.exists(os.path.join(output_dir, "run.json"))
+
+
 def done_repeats(output_dir):
   parts = os.path.join(output_dir, "parts")
   if not os.path.isdir(parts):

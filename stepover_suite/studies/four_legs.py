@@ -32,6 +32,7 @@ from absl import flags
 
 from stepover_suite.runner import batch as run_lib
 from stepover_suite.runner import spec as spec_lib
+from stepover_suite.runner import store
 from stepover_suite.common import constants as names
 from stepover_suite.analysis import tables
 
@@ -356,7 +357,7 @@ def main(argv):
   if not f.report_only:
     batches = [(e.spec, os.path.join(out, e.name))
                for e in experiments(f.repeats, f.seed, f.scale)]
-    resume = any(tables.is_run_dir(d) for _, d in batches)
+    resume = any(store.started(d) for _, d in batches)
     run_lib.run_batches(batches, resume=resume, workers=f.workers)
     if f.media:
       from stepover_suite.studies import crossing_media   # pylint: disable=import-outside-toplevel

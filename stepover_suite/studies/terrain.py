@@ -33,6 +33,7 @@ from absl import flags
 from stepover_suite.analysis import tables
 from stepover_suite.runner import batch as run_lib
 from stepover_suite.runner import spec as spec_lib
+from stepover_suite.runner import store
 
 BASE_DISTANCE = 1.0355   # m: the reproduce's start, 2 m − 13 nominal strides
 # s per trial: about 4 times a trial on the plane from BASE_DISTANCE (a robot that
@@ -322,7 +323,6 @@ def main(argv):
   if not f.report_only:
     batches = [(e.spec, os.path.join(out, e.name))
                for e in experiments(f.repeats, f.seed, f.scale)]
-    # A run begun before (its run.json written, even if interrupted before the merge).
-    resume = any(os.path.exists(os.path.join(d, "run.json")) for _, d in batches)
+    resume = any(store.started(d) for _, d in batches)
     run_lib.run_batches(batches, resume=resume, workers=f.workers)
   print(report(out))
