@@ -356,14 +356,17 @@ def paw_heights(trace, path):
 
 def terrain_sweep(table, sweep, unit, path):
   """One sweep of the terrain study (`terrain.study_table`'s rows of `sweep`): the
-  clean share of each controller, and the plain and adaptive detectors'
-  false-detection strides on the opening walk, against the level."""
+  clean share of each controller (and no learning's at the gaps always clean on the
+  plane), and the detectors' false-detection strides, against the level."""
   plt = _plt()
   fig, (ax, bx) = plt.subplots(1, 2, figsize=(9, 3.5))
   for controller, t in table.sort_values("level").groupby("controller"):
     yerr = [100 * (t["clean"] - t["clean_lo"]), 100 * (t["clean_hi"] - t["clean"])]
     ax.errorbar(t["level"], 100 * t["clean"], yerr=yerr, fmt="-o", capsize=3,
                 label=controller)
+    if controller == "cpg" and "window_clean" in t:
+      ax.plot(t["level"], 100 * t["window_clean"], ":s", color="tab:gray",
+              label="cpg at gaps always clean on the plane")
     if "walk" in t and t["walk"].notna().any():
       bx.plot(t["level"], t["walk"], "-o", label=f"{controller}, opening walk")
       bx.plot(t["level"], t["between"], "--^", label=f"{controller}, between bars")

@@ -31,6 +31,8 @@ from absl import app
 from absl import flags
 
 from stepover_suite.analysis import tables
+from stepover_suite.common import calibration
+from stepover_suite.common import timing
 from stepover_suite.runner import batch as run_lib
 from stepover_suite.runner import spec as spec_lib
 from stepover_suite.runner import store
@@ -147,6 +149,15 @@ def false_strides(trials, strides, last=LAST):
   return pd.DataFrame(rows)
 
 
+def _window_clean(trials):
+  """The clean share of the obstacle trials whose gap at the reflex fell inside the
+  reflex's clean window on the plane (`calibration.reflex_clean_window`): what the
+  reflex itself does at gaps that always clear the bar on flat ground."""
+  low, high = calibration.reflex_clean_window(timing.DEFAULT_PHYSICS_TIMESTEP)
+  inside = trials[(trials["gap_at_reflex_m"] >= low) & (trials["gap_at_reflex_m"] <= high)]
+  return float((inside["outcome"] == "clean").mean()) if len(inside) else float("nan")
+
+
 def _signal_share(trials):
   """The share of clean obstacle trials (all of a repeat's, after the opening walk)
   in which the learner still raised a signal δ: a touch that was not the bar's."""
@@ -170,7 +181,8 @@ def summary(run_dir, last=LAST):
                  "detections": float(block["n_detections"].mean()),
                  "stride_m": float(block["approach_stride_m"].mean()),
                  "gap_sd_m": float(block["gap_at_reflex_m"].std()),
-                 "clean_signal": _signal_share(t)})
+                 "clean_signal": _signal_share(t),
+                 "window_clean": _window_clean(t)})
   out = pd.DataFrame(rows)
   strides = _read(run_dir, "strides")
   if strides is not None and "n_detections" in strides and len(out):
@@ -193,7 +205,7 @@ def study_table(output_dir, repeats=None, seed=None, scale=1.0):
            "level": e.condition.level, "controller": e.controller,
            "repeats": len(s), "trials": int(s["trials"].sum())}
     for col in ("clean", "falls", "timeouts", "detections", "stride_m", "gap_sd_m",
-                "clean_signal", "walk", "between"):
+                "clean_signal", "window_clean", "walk", "between"):
       if col in s:
         row[col] = float(s[col].mean())
         row[col + "_lo"], row[col + "_hi"] = float(s[col].min()), float(s[col].max())
@@ -246,7 +258,9 @@ def report(output_dir):
            f"began more than {100 * FAR_GAP:.0f} cm from the bar. *Detections*: "
            "cells fired per obstacle trial. *SD of the gap*: the spread of the toe's "
            "distance to the bar when the reflex swing lifts it (the clean window is "
-           "≈ 1.4 cm wide, 5.3-6.7 cm on the plane). *Clean trials with a δ*: of "
+           "≈ 1.4 cm wide, 5.3-6.7 cm on the plane). *Clean in the flat window*: the clean share of the trials (all "
+           "of a repeat's) whose gap fell in the window that is always clean on the "
+           "plane: what the reflex itself still does. *Clean trials with a δ*: of "
            "all clean obstacle trials, those in which the paw's touch sensors still "
            "gave the learner a signal (the ground's touches, not the bar's). "
            "`adaptive`: the detector with the "
@@ -264,14 +278,15 @@ def report(output_dir):
     lines += tables.markdown_table(
         ["condition", "level", "controller", "repeats", "clean", "false strides, walk",
          "false strides, between", "detections", "falls", "time-outs",
-         "approach stride", "SD of the gap at the reflex", "clean trials with a δ"],
+         "approach stride", "SD of the gap at the reflex", "clean in the flat window",
+         "clean trials with a δ"],
         [[r["condition"], f"{r['level']:g} {unit}".strip(), r["controller"],
           r["repeats"], _range(r, "clean", pct), _range(r, "walk", num),
           _range(r, "between", num), _range(r, "detections", num),
           _range(r, "falls", num), _range(r, "timeouts", num),
           _range(r, "stride_m", lambda v: f"{100 * v:.2f} cm"),
           _range(r, "gap_sd_m", lambda v: f"{100 * v:.2f} cm"),
-          _range(r, "clean_signal", pct)]
+          _range(r, "window_clean", pct), _range(r, "clean_signal", pct)]
          for _, r in t.sort_values(["level", "controller"]).iterrows()])
     lines.append("")
     if sweep in ("roughness", "slope"):
