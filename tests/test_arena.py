@@ -154,3 +154,23 @@ def test_flat_tasks_keep_the_plane():
   assert env.task.arena.ground is None
   assert env.task.arena.ground_height(1.0, 0.0) == 0.0
   assert np.allclose(env.physics.model.opt.gravity, [0, 0, -9.81])
+
+
+@pytest.mark.parametrize("contact", ["pads", "heightfield"])
+def test_standing_paws_touch_the_pads_or_the_heightfield(contact):
+  env = suite.load("stepover", "rough_random_psl_n6", task_kwargs={
+      "random": 0, "terrain": {"roughness_m": 0.002, "contact": contact}})
+  env.reset()
+  physics, arena = env.physics, env.task.arena
+  stand = physics.data.ctrl.copy()
+  for _ in range(20):
+    env.step(stand)
+  model = physics.model
+  touched = {model.id2name(g, "geom") for c in physics.data.contact[:physics.data.ncon]
+             for g in (c.geom1, c.geom2)}
+  assert arena.pads == (contact == "pads")
+  if contact == "pads":
+    assert any(name.startswith("paw_pad_") for name in touched if name)
+    assert "terrain" not in touched
+  else:
+    assert "terrain" in touched

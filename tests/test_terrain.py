@@ -36,3 +36,10 @@ def test_bad_faults_and_shapes():
     terrain.make_faults(0.1)
   with pytest.raises(ValueError, match=r"bar shape must be one of \['box', 'pole'\]"):
     terrain.check_shape("triangle")
+
+
+def test_ground_contact_is_an_enum():
+  assert terrain.make_terrain({"contact": "heightfield"}).contact is (
+      terrain.GroundContact.HEIGHTFIELD)
+  with pytest.raises(ValueError, match=r"Terrain.contact must be one of \['pads'"):
+    terrain.make_terrain({"contact": "mesh"})

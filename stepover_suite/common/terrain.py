@@ -17,6 +17,13 @@ MAX_SLOPE_DEG = 20.0
 DEFAULT_CORRELATION = 0.04   # m: about half a stride, so each step lands elsewhere
 
 
+class GroundContact(str, enum.Enum):
+  """How the paws meet a rough floor."""
+  PADS = "pads"                # each paw on the floor's tangent plane under it (fast)
+  HEIGHTFIELD = "heightfield"  # MuJoCo's own heightfield contacts, every geom (3-4×
+                               # the step's cost: the check of the pads)
+
+
 class BarShape(str, enum.Enum):
   """The bar's cross-section across the walking direction."""
   BOX = "box"     # the paper's: `depth` along x, `height` up
@@ -43,15 +50,23 @@ class Terrain:
       m.
     slope_deg: the ground's incline along the walking direction, degrees; > 0 uphill.
       The whole floor is inclined (the world is the slope's frame, gravity tilted).
+    contact: a `GroundContact`: how the paws meet a rough floor.
   """
   roughness_m: float = 0.0
   correlation_m: float = DEFAULT_CORRELATION
   slope_deg: float = 0.0
+  contact: GroundContact = GroundContact.PADS
 
   def __post_init__(self):
     _number("Terrain.roughness_m", self.roughness_m, 0.0, MAX_ROUGHNESS)
     _number("Terrain.correlation_m", self.correlation_m, 0.0, 0.5, lo_open=True)
     _number("Terrain.slope_deg", self.slope_deg, -MAX_SLOPE_DEG, MAX_SLOPE_DEG)
+    try:
+      object.__setattr__(self, "contact", GroundContact(self.contact))
+    except ValueError:
+      raise ValueError(f"Terrain.contact must be one of "
+                       f"{[c.value for c in GroundContact]}, got {self.contact!r}."
+                       ) from None
 
   @property
   def rough(self):

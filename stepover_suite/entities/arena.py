@@ -123,15 +123,18 @@ class StepOverArena(composer.Arena):
         "hfield", name=names.TERRAIN_HFIELD, nrow=ny, ncol=nx,
         size=[(x1 - x0) / 2, half, span, ground_lib.BASE])
     floor = self._floor
-    # Seen (beams, camera), never touched.
+    pads = self._terrain.contact is terrain_lib.GroundContact.PADS
+    # With pads: seen (beams, camera), never touched.
     self._hfield_geom = self._mjcf_root.worldbody.add(
         "geom", name=names.TERRAIN_GEOM, type="hfield", hfield=self._hfield,
-        pos=[(x0 + x1) / 2, 0.0, -span / 2], material=floor.material, contype=0,
-        conaffinity=0)
+        pos=[(x0 + x1) / 2, 0.0, -span / 2], material=floor.material,
+        contype=0 if pads else floor.contype,
+        conaffinity=0 if pads else floor.conaffinity, condim=floor.condim,
+        friction=floor.friction)
     floor.pos = [floor.pos[0], floor.pos[1], -span / 2 - ground_lib.BASE]
     # Touched, never seen (rays skip invisible geoms).
     self._pads = []
-    for k in range(len(names.LEGS)):
+    for k in range(len(names.LEGS) if pads else 0):
       body = self._mjcf_root.worldbody.add("body", name=names.paw_pad(k))
       body.add("geom", name=names.paw_pad(k), type="plane", size=[0.05, 0.05, 0.01],
                rgba=[0, 0, 0, 0], contype=0, conaffinity=self.paw_pad_bit(k),
@@ -147,7 +150,7 @@ class StepOverArena(composer.Arena):
   def follow_paws(self, physics, paw_geoms):
     """Makes pad k follow the paw geom `paw_geoms[k]` (ids in `physics`): `place_pads`
     puts it on the ground's tangent plane under that paw. No-op on a plane."""
-    if self._hfield is None:
+    if not self.pads:
       return
     pads = np.array([physics.bind(b).element_id for b in self._pads], dtype=np.int64)
     self._followed = (np.asarray(paw_geoms, dtype=np.int64), pads)
@@ -203,8 +206,13 @@ class StepOverArena(composer.Arena):
 
   @property
   def rough(self):
-    """Whether the floor is a heightfield (paws then stand on pads)."""
+    """Whether the floor is a heightfield."""
     return self._hfield is not None
+
+  @property
+  def pads(self):
+    """Whether the paws stand on pads (a rough floor with `GroundContact.PADS`)."""
+    return bool(self._hfield is not None and self._pads)
 
   @property
   def floor(self):

@@ -88,8 +88,8 @@ class StepOverTask(composer.Task):
     self._ir_array = ir_array
     self._walker.attach(ir_array, attach_site=walker.ir_mount_site)
     self._arena.add_free_entity(walker)
-    self._rough = arena.rough
-    if arena.rough:   # each paw stands on its own pad of the rough ground
+    self._rough = arena.pads
+    if arena.pads:   # each paw stands on its own pad of the rough ground
       for k, geom in enumerate(walker.paw_geoms):
         contype = geom.contype if geom.contype is not None else geom.dclass.geom.contype
         geom.contype = int(contype) | arena.paw_pad_bit(k)
