@@ -59,6 +59,7 @@ def test_the_first_level_past_a_threshold_and_below_the_baseline():
   both = pd.DataFrame({"level": [0, 0, 2, 2], "controller": ["learning", "cpg"] * 2,
                        "clean": [0.9, 0.3, 0.1, 0.2]})
   assert terrain.below_baseline(both) == 2
+  assert terrain.below_baseline(both, "adaptive") is None   # not run
 
 
 @pytest.mark.slow

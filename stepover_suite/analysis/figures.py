@@ -367,7 +367,7 @@ def terrain_sweep(table, sweep, unit, path):
     if controller == "cpg" and "window_clean" in t:
       ax.plot(t["level"], 100 * t["window_clean"], ":s", color="tab:gray",
               label="cpg at gaps always clean on the plane")
-    if "walk" in t and t["walk"].notna().any():
+    if controller != "cpg" and "walk" in t and t["walk"].notna().any():
       bx.plot(t["level"], t["walk"], "-o", label=f"{controller}, opening walk")
       bx.plot(t["level"], t["between"], "--^", label=f"{controller}, between bars")
   for a in (ax, bx):

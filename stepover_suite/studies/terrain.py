@@ -221,13 +221,13 @@ def crossing(table, threshold):
   return float(over["level"].min()) if len(over) else None
 
 
-def below_baseline(table):
-  """The lowest level of one sweep at which the learner's clean share falls below the
-  no-learning one's (rows of both controllers), or None."""
+def below_baseline(table, controller="learning"):
+  """The lowest level of one sweep at which `controller`'s clean share falls below
+  the no-learning one's (rows of both controllers), or None."""
   both = table.pivot_table(index="level", columns="controller", values="clean")
-  if not {"learning", "cpg"} <= set(both.columns):
+  if not {controller, "cpg"} <= set(both.columns):
     return None
-  worse = both[both["learning"] < both["cpg"]]
+  worse = both[both[controller] < both["cpg"]]
   return float(worse.index.min()) if len(worse) else None
 
 
@@ -295,7 +295,8 @@ def report(output_dir):
         level = crossing(plain, 3.0)
         lines.append("The plain detector's false detections pass 3 per 100 strides "
                      "between bars at: "
-                     + (f"{level:g} mm RMS." if level is not None else "no level run."))
+                     + (f"{level:g} mm RMS." if level is not None
+                        else "none of the levels run."))
       else:
         for sign, name in ((1, "uphill"), (-1, "downhill")):
           side = plain[np.sign(plain["level"]) == sign].copy()
@@ -303,10 +304,14 @@ def report(output_dir):
           level = crossing(side, 3.0)
           lines.append(f"The plain detector's false detections pass 3 per 100 strides "
                        f"between bars {name} at: "
-                       + (f"{level:g}°." if level is not None else "no slope run."))
-      lvl = below_baseline(t[t["controller"].isin(["learning", "cpg"])])
-      lines.append("The learner's clean share falls below no learning's at: "
-                   + (f"{lvl:g} {unit}." if lvl is not None else "no level run."))
+                       + (f"{level:g}°." if level is not None
+                          else "none of the slopes run."))
+      for controller, who in (("learning", "The paper's learner"),
+                              ("adaptive", "The adaptive detector's learner")):
+        lvl = below_baseline(t, controller)
+        lines.append(f"{who}'s clean share falls below no learning's at: "
+                     + (f"{lvl:g} {unit}." if lvl is not None
+                        else "none of the levels run."))
       lines.append("")
       name = f"terrain_{sweep}.png"
       figures.terrain_sweep(t, sweep, unit, os.path.join(figs, name))
