@@ -11,6 +11,8 @@ import math
 
 import numpy as np
 
+from stepover_suite.common import overrides
+
 
 @dataclasses.dataclass(frozen=True)
 class Noise:
@@ -42,14 +44,8 @@ def make_noise(noise):
     return Noise()
   if noise is False or noise is None:
     return NO_NOISE
-  if isinstance(noise, Noise):
-    return noise
-  if isinstance(noise, dict):
-    allowed = [f.name for f in dataclasses.fields(Noise)]
-    unknown = set(noise) - set(allowed)
-    if unknown:
-      raise ValueError(f"Unknown noise fields {sorted(unknown)}; allowed: {allowed}.")
-    return Noise(**noise)
+  if isinstance(noise, (Noise, dict)):
+    return overrides.dataclass_from(Noise, noise, "noise")
   raise ValueError(f"noise must be True, False, a dict or a Noise, got {noise!r}.")
 
 

@@ -66,6 +66,24 @@ def dataclass_from_text(cls, items, flag):
   return cls(**values)
 
 
+def dataclass_from(cls, value, what):
+  """`value` as a `cls`: itself, or `cls(**value)` from a dict of its fields.
+
+  Raises:
+    ValueError: a dict with fields `cls` does not have (naming those it has), or
+      anything else (`what` names the option).
+  """
+  if isinstance(value, cls):
+    return value
+  if isinstance(value, dict):
+    allowed = [f.name for f in dataclasses.fields(cls)]
+    unknown = set(value) - set(allowed)
+    if unknown:
+      raise ValueError(f"Unknown {what} fields {sorted(unknown)}; allowed: {allowed}.")
+    return cls(**value)
+  raise ValueError(f"{what} must be None, a dict or a {cls.__name__}, got {value!r}.")
+
+
 def _scalar(flag, name, text):
   """true/false, an int, a float, or the text itself."""
   if text.lower() in ("true", "false"):

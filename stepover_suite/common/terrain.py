@@ -12,6 +12,8 @@ import dataclasses
 import enum
 import math
 
+from stepover_suite.common import overrides
+
 MAX_ROUGHNESS = 0.02      # m RMS: beyond it the 15.5 cm-tall robot cannot stand
 MAX_SLOPE_DEG = 20.0
 DEFAULT_CORRELATION = 0.04   # m: about half a stride, so each step lands elsewhere
@@ -111,28 +113,16 @@ class SensorFaults:
 NO_FAULTS = SensorFaults()
 
 
-def _make(cls, value, what, none):
-  if value is None:
-    return none
-  if isinstance(value, cls):
-    return value
-  if isinstance(value, dict):
-    allowed = [f.name for f in dataclasses.fields(cls)]
-    unknown = set(value) - set(allowed)
-    if unknown:
-      raise ValueError(f"Unknown {what} fields {sorted(unknown)}; allowed: {allowed}.")
-    return cls(**value)
-  raise ValueError(f"{what} must be None, a dict or a {cls.__name__}, got {value!r}.")
-
-
 def make_terrain(terrain):
   """A `Terrain` from None (flat), a dict of its fields or a `Terrain`."""
-  return _make(Terrain, terrain, "terrain", FLAT)
+  return FLAT if terrain is None else overrides.dataclass_from(Terrain, terrain,
+                                                                "terrain")
 
 
 def make_faults(faults):
   """A `SensorFaults` from None (none), a dict of its fields or a `SensorFaults`."""
-  return _make(SensorFaults, faults, "sensor_faults", NO_FAULTS)
+  return NO_FAULTS if faults is None else overrides.dataclass_from(
+      SensorFaults, faults, "sensor_faults")
 
 
 def check_shape(shape):

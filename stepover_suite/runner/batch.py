@@ -79,6 +79,15 @@ class Interrupted(KeyboardInterrupt):
   """Ctrl-C during a batch: the finished repeats are written, the rest are not."""
 
 
+def run_study(experiments, output_dir, workers=1):
+  """Runs a study's experiments (each with `name` and `spec`) into
+  `output_dir`/`name`, resuming them all if any was begun before (interrupted even
+  before its tables were merged)."""
+  batches = [(e.spec, os.path.join(output_dir, e.name)) for e in experiments]
+  resume = any(store.started(d) for _, d in batches)
+  return run_batches(batches, resume=resume, workers=workers)
+
+
 def run_batches(batches, resume=False, workers=1, executor="process", scheduler=None):
   """Runs (or resumes) several batches on one pool of workers.
 

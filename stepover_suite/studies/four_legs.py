@@ -32,7 +32,6 @@ from absl import flags
 
 from stepover_suite.runner import batch as run_lib
 from stepover_suite.runner import spec as spec_lib
-from stepover_suite.runner import store
 from stepover_suite.common import constants as names
 from stepover_suite.analysis import tables
 
@@ -355,10 +354,7 @@ def main(argv):
     raise app.UsageError("--output_dir is required.")
   out = f.output_dir
   if not f.report_only:
-    batches = [(e.spec, os.path.join(out, e.name))
-               for e in experiments(f.repeats, f.seed, f.scale)]
-    resume = any(store.started(d) for _, d in batches)
-    run_lib.run_batches(batches, resume=resume, workers=f.workers)
+    run_lib.run_study(experiments(f.repeats, f.seed, f.scale), out, f.workers)
     if f.media:
       from stepover_suite.studies import crossing_media   # pylint: disable=import-outside-toplevel
       crossing_media.make(out, seed=f.seed)

@@ -35,7 +35,6 @@ from stepover_suite.common import calibration
 from stepover_suite.common import timing
 from stepover_suite.runner import batch as run_lib
 from stepover_suite.runner import spec as spec_lib
-from stepover_suite.runner import store
 
 BASE_DISTANCE = 1.0355   # m: the reproduce's start, 2 m − 13 nominal strides
 # s per trial: about 4 times a trial on the plane from BASE_DISTANCE (a robot that
@@ -341,8 +340,5 @@ def main(argv):
     raise app.UsageError("--output_dir is required.")
   out = f.output_dir
   if not f.report_only:
-    batches = [(e.spec, os.path.join(out, e.name))
-               for e in experiments(f.repeats, f.seed, f.scale)]
-    resume = any(store.started(d) for _, d in batches)
-    run_lib.run_batches(batches, resume=resume, workers=f.workers)
+    run_lib.run_study(experiments(f.repeats, f.seed, f.scale), out, f.workers)
   print(report(out))
