@@ -260,3 +260,21 @@ def test_a_rearmed_reflex_starts_from_a_paw_on_the_ground_without_a_signal(env):
   ctrl._lifted = True   # pylint: disable=protected-access
   ctrl._observe_touch(_obs(sole=4.0), cpg_lib.SWING_ACTIVE)   # pylint: disable=protected-access
   assert ctrl.signal.delta == -1
+
+
+def test_the_forward_model_s_posture_inputs_read_the_trunk_over_its_paws():
+  from stepover_suite.controllers import params as params_lib  # pylint: disable=g-import-not-at-top
+  walk = suite.load("stepover", "walk", task_kwargs={"random": 0})
+  ctrl = controllers.make("learning", walk,
+                          params=params_lib.LearningParams(fim_posture=True))
+  assert ctrl.attention.fim.weights.shape[-1] == 11   # 8 + height, pitch, bias
+  ts = walk.reset()
+  ctrl.begin_trial()
+  postures = []
+  for _ in range(300):
+    ts = walk.step(ctrl.step(ts))
+    postures.append(ctrl._posture_now)  # pylint: disable=protected-access
+  height, pitch = np.array(postures[50:]).T
+  # On flat ground the hips stand about 15.4 cm over the soles.
+  assert np.median(height) == pytest.approx(0.154, abs=0.004)
+  assert abs(np.median(pitch)) < 0.02   # level on flat ground

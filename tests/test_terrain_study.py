@@ -29,6 +29,8 @@ def test_the_experiments_cover_every_sweep_level_and_controller():
   assert specs["rough_3mm__learning"].task_options == (
       "terrain.roughness_m=0.003,time_limit=60")
   assert specs["rough_2mm__adaptive"].params == terrain.ADAPTIVE
+  assert specs["rough_1mm__posture"].params == terrain.POSTURE
+  assert "rough_3mm__posture" not in specs and "slope_+2deg__posture" not in specs
   assert specs["faults_gain10__learning"].task_options == (
       "sensor_faults.gain_sd=0.1,time_limit=60")
   assert specs["slope_-5deg__cpg"].trials == terrain.BASELINE_TRIALS

@@ -138,7 +138,8 @@ class Attention:
     self._inputs = np.zeros(n_f)
     self._hip_scale = params.hip_scale
     self._touch_scale = params.touch_scale
-    self._hip_inputs, self._touch_inputs = self._inputs[:4], self._inputs[4:]   # views
+    self._hip_inputs, self._touch_inputs = self._inputs[:4], self._inputs[4:8]   # views
+    self._posture_scale = params.posture_scale
 
   def reset_learning(self):
     """A fresh learner: FIM weights 0, g = g_min."""
@@ -149,10 +150,14 @@ class Attention:
   def begin_trial(self):
     self.averager.reset()
 
-  def add_sample(self, ranges, hip_angles, sole_touch):
-    """One control step's readings (m, rad, N) in the current phase."""
+  def add_sample(self, ranges, hip_angles, sole_touch, posture=None):
+    """One control step's readings (m, rad, N) in the current phase; `posture`: the
+    trunk's (height m, pitch rad) with `fim_posture`."""
     np.multiply(hip_angles, self._hip_scale, out=self._hip_inputs)
     np.multiply(sole_touch, self._touch_scale, out=self._touch_inputs)
+    if posture is not None:
+      self._inputs[8] = posture[0] * self._posture_scale
+      self._inputs[9] = posture[1] * self._posture_scale
     self.averager.add(ranges, self._inputs)
 
   def end_phase(self, j, learn=True):

@@ -14,6 +14,7 @@ resets in `begin_trial()`. `save(path)` / `load(path)` write and read all of it 
 
 import dataclasses
 import json
+import math
 import os
 import zipfile
 
@@ -54,6 +55,8 @@ class LearningPolicy(policy.CPGPolicy):
     """
     self.params = params or params_lib.LearningParams()
     self._oracle = self.params.detector == params_lib.Detector.ORACLE
+    self._fim_posture = self.params.fim_posture
+    self._posture_now = (0.0, 0.0)   # the trunk's (height m, pitch rad), last known
     if self._oracle and names.OBS_ORACLE_BAR not in observation_spec:
       raise ValueError(f"detector='oracle' needs the {names.OBS_ORACLE_BAR!r} "
                        "observation: make the task with oracle=True.")
@@ -131,7 +134,8 @@ class LearningPolicy(policy.CPGPolicy):
     if state in _STEPPING_OVER:   # this sample's phase state
       self._phase_stepping_over = True
     self.attention.add_sample(obs[names.OBS_IR_RANGES], obs[names.OBS_HIP_ANGLES],
-                              obs[names.OBS_SOLE_TOUCH])
+                              obs[names.OBS_SOLE_TOUCH],
+                              self._posture(obs) if self._fim_posture else None)
     if self._oracle:
       self._oracle_sum += obs[names.OBS_ORACLE_BAR]
       self._oracle_count += 1
@@ -172,6 +176,23 @@ class LearningPolicy(policy.CPGPolicy):
         placed=placed, time_since_placed=self._since_placed, raised=raised)
     if delta:
       adaptation.update_weights(self.w, self.stm.x, delta, self.params)
+
+  def _posture(self, obs):
+    """(height m, pitch rad) of the trunk over its loaded paws, from the hip readings
+    and the knee commands in force; the last value while no fore or no hind paw
+    is loaded."""
+    loaded = obs[names.OBS_SOLE_TOUCH] > self.params.touch_threshold
+    hips, knees = obs[names.OBS_HIP_ANGLES], self._action
+    z = [body_schema.sole_z(hips[k], knees[3 * k + 2], k) if loaded[k] else None
+         for k in range(4)]
+    fore = [v for v in z[:2] if v is not None]
+    hind = [v for v in z[2:] if v is not None]
+    if fore and hind:
+      zf, zh = sum(fore) / len(fore), sum(hind) / len(hind)
+      span = body_schema.HIP_X[0] - body_schema.HIP_X[2]
+      # Sole below the hip: z < 0; the trunk pitched nose-down raises the hind soles.
+      self._posture_now = (-(zf + zh) / 2, math.atan2(zf - zh, span))
+    return self._posture_now
 
   def _landed_raised(self, obs):
     """Whether the RF paw, placed now, stands `raised_landing` higher than the standing

@@ -81,6 +81,10 @@ class LearningParams:
       also |d| > adaptive_k · σ_ij, its forward model's running RMS error ("Off flat
       ground": novelty relative to the model's own recent error).
     adaptive_tau: the running error's memory, in updates of its cell (strides).
+    fim_posture: the forward model also takes the trunk's height over the standing
+      paws and its pitch, both from proprioception (the loaded legs' hip readings and
+      knee commands), as two more inputs ("Off flat ground"); False: the paper's 8.
+    posture_scale: their input scale (per m and per rad).
   """
   n_sensors: int = 10
   n_phases: int = 16
@@ -112,10 +116,13 @@ class LearningParams:
   detector: Detector = Detector.NOVELTY
   adaptive_k: float = 0.0
   adaptive_tau: float = 20.0
+  fim_posture: bool = False
+  posture_scale: float = 10.0
 
   def __post_init__(self):
     positive = ("th", "sigma_f_ratio", "alpha_g", "lms_step", "lms_eps", "alpha_stm",
-                "tau_bl", "a_k", "gain_a", "settle_window", "g_min", "adaptive_tau")
+                "tau_bl", "a_k", "gain_a", "settle_window", "g_min", "adaptive_tau",
+                "posture_scale")
     for name in positive:
       value = getattr(self, name)
       if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
@@ -130,7 +137,7 @@ class LearningParams:
     if not self.a_minus <= 0 <= self.a_plus or self.a_k + self.a_minus <= 0:
       raise ValueError(f"Need a_minus <= 0 <= a_plus and a_k + a_minus > 0, got "
                        f"a_k={self.a_k}, a_minus={self.a_minus}, a_plus={self.a_plus}.")
-    for name in ("hold_detections", "gate_reflex"):
+    for name in ("hold_detections", "gate_reflex", "fim_posture"):
       if not isinstance(getattr(self, name), bool):
         raise ValueError(f"LearningParams.{name} must be True or False, got "
                          f"{getattr(self, name)!r}.")
@@ -158,8 +165,9 @@ class LearningParams:
 
   @property
   def n_inputs(self):
-    """n_f locomotion inputs (4 hip angles, 4 sole touches)."""
-    return 8
+    """n_f locomotion inputs (4 hip angles, 4 sole touches; with `fim_posture` the
+    trunk's height and pitch)."""
+    return 10 if self.fim_posture else 8
 
   @property
   def mu_range(self):

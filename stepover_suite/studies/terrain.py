@@ -15,8 +15,9 @@ one):
 - IR faults (`FAULTS`): `random_psl_n6` with per-beam gain, offset and drift errors;
 - `varied_bars`: a new bar height, depth and shape every trial;
 - the adaptive threshold (`ADAPTIVE`, `LearningParams.adaptive_k`) beside the plain
-  detector at every slope and at roughness up to `ADAPTIVE_MAX_ROUGHNESS`, on the
-  same seeds;
+  detector at every slope and at roughness up to `ADAPTIVE_MAX_ROUGHNESS`, and the
+  forward model given the trunk's height and pitch (`POSTURE`,
+  `LearningParams.fim_posture`) on that rough ground, on the same seeds;
 - the four-leg controller (`crossing`) on `cross_random_psl_n6` at two roughness
   levels and on the plane.
 Then `report()` writes DIR/TERRAIN.md and DIR/figures/terrain_*.png from the tables.
@@ -52,6 +53,9 @@ ADAPTIVE = "adaptive_k=3"   # LearningParams of the adaptive detector
 # The adaptive detector runs on the slopes and up to this roughness (m RMS): beyond
 # it the robot's walk, not its detector, fails first.
 ADAPTIVE_MAX_ROUGHNESS = 0.002
+# LearningParams of the forward model given the trunk's height and pitch; it runs on
+# rough ground up to ADAPTIVE_MAX_ROUGHNESS.
+POSTURE = "fim_posture=true,posture_scale=10"
 # A stride is "far" (no bar in the beams' reach: 8-30 cm ahead of the bracket) when it
 # began more than this far from the bar, or in a trial without one.
 FAR_GAP = 0.4
@@ -97,9 +101,11 @@ def experiments(repeats, seed, scale=1.0):
   out = []
   for c in conditions():
     runs = [("learning", "learning", None, TRIALS), ("cpg", "cpg", None, BASELINE_TRIALS)]
-    if c.sweep == "slope" or (c.sweep == "roughness"
-                              and c.level <= 1000 * ADAPTIVE_MAX_ROUGHNESS):
+    rough = c.sweep == "roughness" and c.level <= 1000 * ADAPTIVE_MAX_ROUGHNESS
+    if c.sweep == "slope" or rough:
       runs.append(("adaptive", "learning", ADAPTIVE, TRIALS))
+    if rough:
+      runs.append(("posture", "learning", POSTURE, TRIALS))
     for label, controller, params, count in runs:
       out.append(Experiment(f"{c.name}__{label}", c, label, spec_lib.BatchSpec(
           task=c.task, controller=controller, repeats=repeats, trials=n(count),
@@ -153,7 +159,8 @@ def _window_clean(trials):
   reflex's clean window on the plane (`calibration.reflex_clean_window`): what the
   reflex itself does at gaps that always clear the bar on flat ground."""
   low, high = calibration.reflex_clean_window(timing.DEFAULT_PHYSICS_TIMESTEP)
-  inside = trials[(trials["gap_at_reflex_m"] >= low) & (trials["gap_at_reflex_m"] <= high)]
+  gap = trials["gap_at_reflex_m"]
+  inside = trials[(gap >= low) & (gap <= high)]
   return float((inside["outcome"] == "clean").mean()) if len(inside) else float("nan")
 
 
@@ -257,12 +264,14 @@ def report(output_dir):
            f"began more than {100 * FAR_GAP:.0f} cm from the bar. *Detections*: "
            "cells fired per obstacle trial. *SD of the gap*: the spread of the toe's "
            "distance to the bar when the reflex swing lifts it (the clean window is "
-           "≈ 1.4 cm wide, 5.3-6.7 cm on the plane). *Clean in the flat window*: the clean share of the trials (all "
-           "of a repeat's) whose gap fell in the window that is always clean on the "
-           "plane: what the reflex itself still does. *Clean trials with a δ*: of "
+           "≈ 1.4 cm wide, 5.3-6.7 cm on the plane). *Clean in the flat window*: "
+           "the clean share of the trials (all of a repeat's) whose gap fell in "
+           "the window that is always clean on the plane: what the reflex itself "
+           "still does. *Clean trials with a δ*: of "
            "all clean obstacle trials, those in which the paw's touch sensors still "
            "gave the learner a signal (the ground's touches, not the bar's). "
-           "`adaptive`: the detector with the "
+           "`posture`: the forward model also given the trunk's height and pitch "
+           f"({POSTURE}). `adaptive`: the detector with the "
            f"adaptive threshold ({ADAPTIVE}); `learning`: the paper's.", ""]
   if not len(table):
     lines.append("No run found.")
@@ -306,7 +315,8 @@ def report(output_dir):
                        + (f"{level:g}°." if level is not None
                           else "none of the slopes run."))
       for controller, who in (("learning", "The paper's learner"),
-                              ("adaptive", "The adaptive detector's learner")):
+                              ("adaptive", "The adaptive detector's learner"),
+                              ("posture", "The posture-input model's learner")):
         lvl = below_baseline(t, controller)
         lines.append(f"{who}'s clean share falls below no learning's at: "
                      + (f"{lvl:g} {unit}." if lvl is not None
