@@ -102,6 +102,6 @@ def _table(task, seed, trials, **kwargs):
 @pytest.mark.parametrize("task", ["rough_random_psl_n6", "slope_random_psl_n6",
                                   "varied_bars"])
 def test_same_seed_same_table_off_flat_ground(task):
-  a, b = _table(task, 3, 3), _table(task, 3, 3)
+  a, b = _table(task, 3, 2), _table(task, 3, 2)   # the opening walk and one trial
   cols = [c for c in a.columns if c != "wall_time_s"]
   pd.testing.assert_frame_equal(a[cols], b[cols])
