@@ -7,6 +7,7 @@ the wall time per simulated second and its ratio to its flat twin's: the median 
 rounds' ratios (the target, ≤ 1.3 on a heightfield) and the ratio over all rounds.
 
   python benchmarks/terrain_cost.py [--trials=3] [--seed=50] [--rounds=6]
+      [--only=rough_1mm,slope_+5deg]
 
 Conditions: every condition of the terrain study (`studies/terrain.py`: each
 roughness, slope and sensor fault, and the varied bars) with the learning controller,
@@ -28,6 +29,8 @@ _TRIALS = flags.DEFINE_integer("trials", 3, "Learning trials per condition and r
 _SEED = flags.DEFINE_integer("seed", 50, "Task seed.")
 _ROUNDS = flags.DEFINE_integer("rounds", 6, "Interleaved rounds (the ratio is their "
                                "median: the machines are shared).")
+_ONLY = flags.DEFINE_list("only", None, "Only these conditions (and their flat twins); "
+                          "default: all.")
 _BASE = 1.0355   # m: the reproduce's start distance
 
 
@@ -72,6 +75,14 @@ def main(argv):
   del argv
   total = _ROUNDS.value * _TRIALS.value + 1
   conds = conditions()
+  if _ONLY.value:
+    known = {c[0] for c in conds}
+    unknown = set(_ONLY.value) - known
+    if unknown:
+      raise app.UsageError(f"--only: unknown conditions {sorted(unknown)}; allowed: "
+                           f"{sorted(known)}.")
+    keep = set(_ONLY.value) | {c[4] for c in conds if c[0] in _ONLY.value}
+    conds = tuple(c for c in conds if c[0] in keep)
   runners = {c[0]: Runner(*c[1:4], _SEED.value, total) for c in conds}
   for runner in runners.values():
     runner.trial()   # the opening walks (and the kernels' compilation)

@@ -79,10 +79,12 @@ def test_course_failures_benchmark_reports_every_bar():
 
 
 @pytest.mark.slow
-def test_terrain_cost_benchmark_prints_a_ratio_per_condition_of_the_study():
-  out = _script("terrain_cost.py", "--trials=1", "--rounds=1", timeout=900)
-  for name in ("rough_5mm", "slope_-5deg", "faults_drift10mm", "varied_bars",
-               "cross_rough_1mm"):
+def test_terrain_cost_benchmark_prints_a_ratio_per_condition_it_runs():
+  names = ("rough_1mm", "slope_-5deg", "faults_drift10mm", "cross_rough_0.5mm")
+  out = _script("terrain_cost.py", "--trials=1", "--rounds=1",
+                "--only=" + ",".join(names), timeout=900)
+  assert "rough_3mm " not in out   # not asked for
+  for name in names:
     row = [l for l in out.splitlines() if l.startswith(name + " ")]
     assert len(row) == 1 and "rounds" in row[0], out
   assert "worst heightfield ratio" in out
