@@ -35,6 +35,7 @@ REQUIRED_OBSERVATIONS = policy.REQUIRED_OBSERVATIONS + (
 _FORMAT_VERSION = 3   # 2: the CPG state gained the reflex hold timer; 3: reflex gating
 _RF = names.RIGHT_FORE_INDEX
 _LF = names.LEFT_FORE_INDEX
+_HIP_SPAN = float(body_schema.HIP_X[0] - body_schema.HIP_X[2])   # m: fore to hind hips
 # State keys newer than the format version: a state without them loads with zeros.
 _OPTIONAL_KEYS = ("oracle_sum", "oracle_count", "cpg_legs", "cpg_leg_p")
 _STEPPING_OVER = (cpg_lib.SWING_ACTIVE, cpg_lib.SWING_LANDING, cpg_lib.SWING_DONE)
@@ -189,9 +190,8 @@ class LearningPolicy(policy.CPGPolicy):
     hind = [v for v in z[2:] if v is not None]
     if fore and hind:
       zf, zh = sum(fore) / len(fore), sum(hind) / len(hind)
-      span = body_schema.HIP_X[0] - body_schema.HIP_X[2]
       # Sole below the hip: z < 0; the trunk pitched nose-down raises the hind soles.
-      self._posture_now = (-(zf + zh) / 2, math.atan2(zf - zh, span))
+      self._posture_now = (-(zf + zh) / 2, math.atan2(zf - zh, _HIP_SPAN))
     return self._posture_now
 
   def _landed_raised(self, obs):

@@ -89,7 +89,8 @@ class StepOverArena(composer.Arena):
     self._terrain = terrain_lib.make_terrain(terrain)
     self._floor = self._mjcf_root.find("geom", names.FLOOR_GEOM)
     self._hfield = self._hfield_geom = None
-    self._followed = None
+    self._pads = []         # the paws' pad bodies (rough floors with pads)
+    self._followed = None   # (paw geom ids, pad body ids) once `follow_paws` ran
     if self._terrain.rough:
       self._build_heightfield()
     self._ground = None   # the episode's `ground.Ground` (rough floors)
@@ -133,14 +134,12 @@ class StepOverArena(composer.Arena):
         friction=floor.friction)
     floor.pos = [floor.pos[0], floor.pos[1], -span / 2 - ground_lib.BASE]
     # Touched, never seen (rays skip invisible geoms).
-    self._pads = []
     for k in range(len(names.LEGS) if pads else 0):
       body = self._mjcf_root.worldbody.add("body", name=names.paw_pad(k))
       body.add("geom", name=names.paw_pad(k), type="plane", size=[0.05, 0.05, 0.01],
                rgba=[0, 0, 0, 0], contype=0, conaffinity=self.paw_pad_bit(k),
                condim=floor.condim, friction=floor.friction)
       self._pads.append(body)
-    self._followed = None   # (paw geom ids, pad body ids) once `follow_paws` ran
 
   @staticmethod
   def paw_pad_bit(k):
@@ -212,7 +211,7 @@ class StepOverArena(composer.Arena):
   @property
   def pads(self):
     """Whether the paws stand on pads (a rough floor with `GroundContact.PADS`)."""
-    return bool(self._hfield is not None and self._pads)
+    return bool(self._pads)
 
   @property
   def floor(self):

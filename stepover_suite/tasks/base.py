@@ -88,7 +88,7 @@ class StepOverTask(composer.Task):
     self._ir_array = ir_array
     self._walker.attach(ir_array, attach_site=walker.ir_mount_site)
     self._arena.add_free_entity(walker)
-    self._rough = arena.pads
+    self._pads = arena.pads
     if arena.pads:   # each paw stands on its own pad of the rough ground
       for k, geom in enumerate(walker.paw_geoms):
         contype = geom.contype if geom.contype is not None else geom.dclass.geom.contype
@@ -252,7 +252,7 @@ class StepOverTask(composer.Task):
 
   def before_step(self, physics, action, random_state):
     self._walker.apply_action(physics, action, random_state)
-    if self._rough:
+    if self._pads:
       self._arena.place_pads(physics)
 
   def after_step(self, physics, random_state):

@@ -33,7 +33,6 @@ from stepover_suite.common import constants as names
 from stepover_suite.entities import ir_array as ir_array_lib
 from stepover_suite.entities import observables as observables_lib
 from stepover_suite.common import records
-from stepover_suite.common import terrain as terrain_lib
 from stepover_suite.tasks import base
 from stepover_suite.tasks import paws
 from stepover_suite.tasks import schedules as schedules_lib
@@ -380,7 +379,7 @@ class StepOver(base.StepOverTask):
       return {}
     bar = self._obstacle
     return {"obstacle_depth_m": float(bar["depth"]),
-            "obstacle_shape": terrain_lib.check_shape(bar["shape"]).value}
+            "obstacle_shape": bar["shape"].value}
 
   def trial_record(self):
     """`trial_result()` as a dict of plain values (a row of the trials table)."""
