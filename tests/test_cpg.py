@@ -375,3 +375,20 @@ def test_swing_states_lists_each_legs_state():
   c.arm_swing(2, 625.0, 3.0)
   assert c.swing_states() == [c.swing_state(leg) for leg in range(4)]
   assert c.swing_states()[2] == cpg_lib.SWING_ARMED
+
+
+def test_hip_gains_scale_the_hip_command_about_its_offset_only():
+  a, b = cpg_lib.CPG(), cpg_lib.CPG()
+  for _ in range(300):
+    a.step(8)
+    b.step(8)
+  gains = [1.2, 0.8, 1.0, 1.0]
+  b.set_hip_gains(gains)
+  a.step(8)
+  b.step(8)
+  off = np.radians(np.asarray(a.params.hip_offsets_deg))
+  np.testing.assert_allclose(b.action[1::3] - off, (a.action[1::3] - off) * gains)
+  np.testing.assert_array_equal(b.action[2::3], a.action[2::3])   # knees
+  np.testing.assert_array_equal(b.u, a.u)                          # oscillators
+  np.testing.assert_allclose(b.hip_angles_deg - a.params.hip_offsets_deg,
+                             (a.hip_angles_deg - a.params.hip_offsets_deg) * gains)

@@ -140,6 +140,8 @@ OBS_GAIT = "gait"
 OBS_KNEE_ANGLES = "knee_angles"
 # The four-leg tasks: 1 while the robot is to stand still (a pause), else 0.
 OBS_PAUSE = "pause"
+# The four-leg tasks: the trunk's angular velocity in its own frame (the gyro), rad/s.
+OBS_GYRO = "gyro"
 # Only with the task option `oracle`: how much the bar shortens each beam, m.
 OBS_ORACLE_BAR = "oracle_bar_shortening"
 # Only with the task option `oracle`: the right fore toe's distance to the bar's near

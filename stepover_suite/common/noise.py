@@ -22,10 +22,12 @@ class Noise:
     ir_m: on each IR reading, m.
     hip_rad: on each hip angle reading, rad.
     actuator_rad: on each joint position target, per control step, rad.
+    gyro_rad_s: on each gyro reading (the four-leg tasks' `gyro`), rad/s.
   """
   ir_m: float = 0.001
   hip_rad: float = math.radians(0.1)
   actuator_rad: float = math.radians(0.1)
+  gyro_rad_s: float = 0.01
 
   def __post_init__(self):
     for field in dataclasses.fields(self):
@@ -35,7 +37,7 @@ class Noise:
         raise ValueError(f"Noise.{field.name} must be a finite number >= 0, got {value!r}.")
 
 
-NO_NOISE = Noise(0.0, 0.0, 0.0)
+NO_NOISE = Noise(0.0, 0.0, 0.0, 0.0)
 
 
 def make_noise(noise):

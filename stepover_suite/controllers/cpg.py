@@ -12,6 +12,9 @@ With ω < 0, u rises while z > 0: swing is z > 0 (a positive hip angle swings th
 forward). The amplitude is √μ degrees. Knees are flexed by θ_sw from their stance
 reference θ_st while their hip swings (z > 0), in the leg's flexion direction.
 
+Each hip's command can be scaled about its offset (`set_hip_gains`, 1 by default):
+the four-leg controller steers with it (`heading.Heading`).
+
 Swing modifiers, one per leg (`SwingState`): an armed leg's next swing runs with its
 own μ on its oscillator, its own knee flexion (a factor of θ_sw) and its own
 relaxation rate, for that one swing; at the swing's end its hip is held until the
@@ -98,7 +101,8 @@ _P_ALPHA, _P_GAIN, _P_B, _P_DT, _P_WSW, _P_WST, _P_THSW, _P_THST, _P_MUREF, \
     _P_KREF, _P_NPH, _P_HOLD, _P_MUNOM, _P_ADAPTED_BELOW = range(14)
 _P_OFFSET = 14           # 4 hip offsets O_i, deg.
 _P_SIGN = 18             # 4 knee flexion signs.
-_P_SIZE = 22
+_P_AMP = 22              # 4 hip output gains (1: the oscillator's swing; steering).
+_P_SIZE = 26
 
 # Layout of the scalar state vector.
 _S_T, _S_STRIDE, _S_MU, _S_PHASE, _S_TIME, _S_PERIOD = range(6)
@@ -277,7 +281,7 @@ def _integrate(u, z, s, p, cos_t, sin_t, substeps, action, lower, upper, legs, l
     if legs[i] == SWING_LANDING and legs[4 + i] < leg_p[8 + i]:
       factor = leg_p[4 + i]   # carried: the knee still flexed in the hold
     action[3 * i] = 0.0
-    action[3 * i + 1] = (p[_P_OFFSET + i] + u[i]) * deg
+    action[3 * i + 1] = (p[_P_OFFSET + i] + p[_P_AMP + i] * u[i]) * deg
     action[3 * i + 2] = p[_P_SIGN + i] * (p[_P_THST] + p[_P_THSW] * factor) * deg
   for k in range(action.size):
     if action[k] < lower[k]:
@@ -325,6 +329,7 @@ class CPG:
     p[_P_ADAPTED_BELOW] = _NOMINAL_FROM[prm.nominal_mu_from]
     p[_P_OFFSET:_P_OFFSET + 4] = prm.hip_offsets_deg
     p[_P_SIGN:_P_SIGN + 4] = prm.knee_flex_sign
+    p[_P_AMP:_P_AMP + 4] = 1.0
 
   def set_gait(self, gait):
     """Sets the oscillator frequencies and the coupling angles of a `Gait` (or name)."""
@@ -380,6 +385,17 @@ class CPG:
     if not (math.isfinite(mu) and mu > 0):
       raise ValueError(f"mu must be a positive finite number (deg²), got {mu!r}.")
     self._s[_S_MU] = mu
+
+  def set_hip_gains(self, gains):
+    """Scales each hip's commanded swing about its offset O_i from the next step on
+    (LF, RF, LH, RH; 1: the oscillator's own): x_i = O_i + gain_i · u_i. The
+    oscillators themselves, and so the timing and the phases, are unchanged."""
+    self._p[_P_AMP:_P_AMP + NUM_LEGS] = gains
+
+  @property
+  def hip_gains(self):
+    """The hips' output gains of `set_hip_gains` (a copy)."""
+    return self._p[_P_AMP:_P_AMP + NUM_LEGS].copy()
 
   def arm_swing(self, leg, mu, knee_factor, carry=0.0, rate=1.0):
     """Makes leg `leg`'s next swing a modified one: μ `mu` (deg²) on its oscillator
@@ -460,8 +476,9 @@ class CPG:
 
   @property
   def hip_angles_deg(self):
-    """Commanded hip swing angles x_i, deg."""
-    return self.u + np.asarray(self.params.hip_offsets_deg)
+    """Commanded hip swing angles x_i = O_i + gain_i · u_i, deg."""
+    return self._p[_P_AMP:_P_AMP + NUM_LEGS] * self.u + np.asarray(
+        self.params.hip_offsets_deg)
 
   @property
   def in_swing(self):

@@ -1,12 +1,14 @@
 """The four-leg controller: the CPG, the paper's learner for the leading right fore
 leg, and the trailing legs' memory and planner (docs/model.md, "Four legs").
 
-`CrossingPolicy` composes two parts that share one CPG:
+`CrossingPolicy` composes three parts that share one CPG:
 - `lead`, a `learning.LearningPolicy`: the right fore leg approaches and steps over as
   in the paper (the cue arms its reflex; the learned approach sets the gap);
 - `trailing`, a `trailing.TrailingLegs`: when RF's reflex swing begins the bar enters
   its memory, and from then on each trailing leg plans its steps and its high swing
-  over the remembered bar.
+  over the remembered bar;
+- `heading`, a `heading.Heading`: the yaw from the gyro, and the hips' swing gains
+  that keep the robot facing the corridor (`CrossingParams.steer_gain`; 0: off).
 
 While the `pause` observation is 1 the controller stands: the CPG and the learner are
 not stepped and the last joint targets are held; the odometry goes on. With several
@@ -14,21 +16,22 @@ bars (`course`) the reflex is re-armed for the next bar once the cue falls (with
 `CrossingParams.rearm_when_across`, once the trailing legs have crossed too: the
 learner stays gated until then), and the learner's δ is reset: one δ per bar.
 
-State: `state_dict()` is the two parts' (each under its own keys) and the re-arming
-flag; `save`/`load` write and read it as `.npz`.
+State: `state_dict()` is the three parts' (each under its own keys) and the
+re-arming flags; `save`/`load` write and read it as `.npz`.
 """
 
 import numpy as np
 
 from stepover_suite.common import constants as names
 from stepover_suite.controllers import cpg as cpg_lib
+from stepover_suite.controllers import heading as heading_lib
 from stepover_suite.controllers import learning
 from stepover_suite.controllers import params as params_lib
 from stepover_suite.controllers import trailing as trailing_lib
 
-REQUIRED_OBSERVATIONS = learning.REQUIRED_OBSERVATIONS + (names.OBS_PAUSE,
-                                                           names.OBS_KNEE_ANGLES)
-_PAUSE, _CUE = names.OBS_PAUSE, names.OBS_STEPOVER_CUE
+REQUIRED_OBSERVATIONS = learning.REQUIRED_OBSERVATIONS + (
+    names.OBS_PAUSE, names.OBS_KNEE_ANGLES, names.OBS_GYRO)
+_PAUSE, _CUE, _GYRO = names.OBS_PAUSE, names.OBS_STEPOVER_CUE, names.OBS_GYRO
 
 
 class CrossingPolicy:
@@ -58,6 +61,8 @@ class CrossingPolicy:
     self.lead = learning.LearningPolicy(observation_spec, action_spec, control_timestep,
                                         params=params, cpg_params=cpg_params,
                                         trace=trace)
+    cp = self.trailing.params
+    self.heading = heading_lib.Heading(cp.steer_gain, cp.steer_max, control_timestep)
     self._cue_was = False
     self._rearm_due = False   # the cue fell: re-arm once the reflex is done
 
@@ -112,11 +117,13 @@ class CrossingPolicy:
     """A fresh learner and planner (priors again); then a fresh trial."""
     self.trailing.reset_learning()
     self.lead.reset_learning()
+    self.heading.begin_trial()
     self._cue_was = self._rearm_due = False
 
   def begin_trial(self):
     self.trailing.begin_trial()
     self.lead.begin_trial()
+    self.heading.begin_trial()
     self._cue_was = self._rearm_due = False
 
   # -- Per step ----------------------------------------------------------------------
@@ -126,7 +133,11 @@ class CrossingPolicy:
     obs = timestep.observation
     paused = obs[_PAUSE][0] > 0.5
     self.trailing.sense(obs, not paused)
+    heading = self.heading
+    heading.sense(obs[_GYRO])
     lead = self.lead
+    if heading.steering:
+      lead.cpg.set_hip_gains(heading.hip_gains(lead.cpg.swing_states()))
     if paused:   # stand: hold the last targets (the odometry follows any settling of
       return lead.held_action()   # the trunk)
     action = lead.step(timestep)
@@ -146,6 +157,7 @@ class CrossingPolicy:
   def state_dict(self):
     state = self.lead.state_dict()
     state.update(self.trailing.state_dict())
+    state.update(self.heading.state_dict())
     state["crossing_cue_was"] = np.array(float(self._cue_was))
     state["crossing_rearm_due"] = np.array(float(self._rearm_due))
     return state
@@ -159,6 +171,7 @@ class CrossingPolicy:
     state = learning.read_state(path)
     self.lead.load_state_dict(state, path)
     self.trailing.load_state_dict(state, path)
+    self.heading.load_state_dict(state)
     missing = [k for k in ("crossing_cue_was", "crossing_rearm_due") if k not in state]
     if missing:
       raise ValueError(f"{path!r} is not a four-leg controller state: missing "

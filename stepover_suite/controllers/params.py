@@ -223,6 +223,10 @@ class CrossingParams:
     rearm_when_across: with several bars, RF's reflex is re-armed for the next one
       only once every trailing leg has crossed the last (the learner stays gated
       until then); else when the cue falls.
+    steer_gain: the heading keeper's gain: the left hips' swing × (1 + c), the right
+      ones' × (1 − c), c = steer_gain · ψ (ψ the yaw from the gyro, rad; 0: no
+      steering; `heading.Heading`).
+    steer_max: the most |c|, a fraction of the swing (< 1).
 
   The touch threshold and the settle window after a high swing are the learner's
   (`LearningParams.touch_threshold`, `settle_window`).
@@ -254,6 +258,8 @@ class CrossingParams:
   max_knee: float = 5.0
   height_band: float = 0.3
   rearm_when_across: bool = True
+  steer_gain: float = 0.0
+  steer_max: float = 0.2
 
   def __post_init__(self):
     for f in dataclasses.fields(self):
@@ -285,6 +291,9 @@ class CrossingParams:
       if getattr(self, name) <= 0:
         raise ValueError(f"CrossingParams.{name} must be > 0 s (inf: no decay), got "
                          f"{getattr(self, name)!r}.")
+    if not self.steer_max < 1.0:
+      raise ValueError(f"CrossingParams.steer_max must be in [0, 1), got "
+                       f"{self.steer_max!r}.")
     if not self.forget_below < 1.0:
       raise ValueError(f"CrossingParams.forget_below must be in [0, 1), got "
                        f"{self.forget_below!r}.")

@@ -10,7 +10,8 @@ the bar ahead, and falls `settle_time` after RF's reflex swing touches down; wit
 several bars (`course`) the next bar's approach begins then. Nothing else tells the
 controller where a bar is: the trailing legs must step over it from what the robot
 remembers (docs/decisions.md, "Memory of the bar"). The four-leg tasks also observe
-`knee_angles` (proprioception, with the hip readings' noise) and `pause`.
+`knee_angles` (proprioception, with the hip readings' noise), `gyro` (the trunk's
+angular velocity, rad/s, with `Noise.gyro_rad_s`) and `pause`.
 
 McVea & Pearson's experiment (`lower`): the bar is sunk into the floor once both fore
 paws stand past it (`Lower.AFTER_FORE`), or once the right fore toe is within
@@ -116,6 +117,12 @@ class Crossing(stepover_lib.StepOver):
                                                  len(walker.knee_joints)).corruptor()
     knees.enabled = True
     self._exported[names.OBS_KNEE_ANGLES] = knees
+    # The vestibular sense: the trunk's angular velocity (the heading keeper's yaw).
+    gyro = walker.observables.sensors_gyro
+    if self._noise.gyro_rad_s > 0:
+      gyro.corruptor = noise_lib.GaussianStream(self._noise.gyro_rad_s, 3).corruptor()
+    gyro.enabled = True
+    self._exported[names.OBS_GYRO] = gyro
 
   @property
   def num_bars(self):

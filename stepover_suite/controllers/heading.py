@@ -1,0 +1,74 @@
+"""The four-leg controller's heading keeper: the trunk's yaw from the gyro, and the
+hips' swing gains that turn it back (docs/decisions.md, "The course: keeping the
+heading").
+
+Each control step `sense` adds the gyro's yaw rate (the trunk-frame z rate, rad/s;
+the trunk stays within a degree or two of level) times the control step to the
+heading ψ, 0 at the trial's start: the corridor's direction, which the robot faces
+at every reset. `hip_gains` then scales the commanded swing of each hip about its
+offset (`CPG.set_hip_gains`): the left legs by 1 + c and the right legs by 1 − c,
+c = clip(`steer_gain` · ψ, ±`steer_max`). Turned left (ψ > 0), the left legs stride
+longer and the robot turns right. A leg in a modified swing (RF's reflex, a trailing
+leg's high, short or long step: its modifier not IDLE or DONE) keeps gain 1: those
+swings' lengths are planned.
+
+State: ψ (`state_dict()` / `load_state_dict()`, saved by the controller as `.npz`).
+"""
+
+import math
+
+import numpy as np
+
+from stepover_suite.common import constants as names
+from stepover_suite.controllers import cpg as cpg_lib
+
+# +1 for the left legs, −1 for the right (LF, RF, LH, RH).
+SIDE = np.array([1.0 if leg.startswith("L") else -1.0 for leg in names.LEGS])
+_FREE = (cpg_lib.SWING_IDLE, cpg_lib.SWING_DONE)
+
+
+class Heading:
+  """ψ from the yaw rate, and the hip gains that steer it to 0."""
+
+  def __init__(self, gain, max_gain, control_timestep):
+    """Args:
+      gain: c per radian of heading (0: no steering).
+      max_gain: the most |c|, a fraction of the swing.
+      control_timestep: s between `sense` calls.
+    """
+    if not (math.isfinite(gain) and gain >= 0):
+      raise ValueError(f"steer_gain must be a number >= 0 (per rad), got {gain!r}.")
+    if not (math.isfinite(max_gain) and 0 <= max_gain < 1):
+      raise ValueError(f"steer_max must be a fraction in [0, 1), got {max_gain!r}.")
+    self._gain, self._max = float(gain), float(max_gain)
+    self._dt = float(control_timestep)
+    self.psi = 0.0
+    self._gains = np.ones(len(names.LEGS))
+
+  @property
+  def steering(self):
+    return self._gain > 0.0
+
+  def begin_trial(self):
+    """ψ = 0: the robot faces the corridor at every reset."""
+    self.psi = 0.0
+
+  def sense(self, gyro):
+    """Adds one control step of the gyro's yaw rate (`gyro`: the trunk-frame angular
+    velocity, rad/s) to ψ."""
+    self.psi += float(gyro[2]) * self._dt
+
+  def hip_gains(self, swing_states):
+    """The four hips' gains for the next step, given each leg's modifier state (ints
+    of `cpg.SwingState`); the same array, rewritten, at every call."""
+    c = min(max(self._gain * self.psi, -self._max), self._max)
+    g = self._gains
+    for k, state in enumerate(swing_states):
+      g[k] = 1.0 + SIDE[k] * c if state in _FREE else 1.0
+    return g
+
+  def state_dict(self):
+    return {"heading_psi": np.array(self.psi)}
+
+  def load_state_dict(self, state):
+    self.psi = float(state.get("heading_psi", 0.0))
