@@ -8,11 +8,8 @@ import pytest
 
 from stepover_suite import controllers
 from stepover_suite import suite
-from stepover_suite.controllers import cpg as cpg_lib
 from stepover_suite.controllers import heading as heading_lib
 from stepover_suite.controllers import params as params_lib
-
-_FREE = [cpg_lib.SWING_IDLE] * 4
 
 
 def test_psi_integrates_the_yaw_rate():
@@ -27,17 +24,15 @@ def test_psi_integrates_the_yaw_rate():
 def test_turned_left_the_left_legs_stride_longer_within_the_cap():
   h = heading_lib.Heading(2.0, 0.2, 0.008)
   h.psi = 0.05
-  np.testing.assert_allclose(h.hip_gains(_FREE), [1.1, 0.9, 1.1, 0.9])
+  np.testing.assert_allclose(h.hip_gains(False), [1.1, 0.9, 1.1, 0.9])
   h.psi = -1.0
-  np.testing.assert_allclose(h.hip_gains(_FREE), [0.8, 1.2, 0.8, 1.2])
+  np.testing.assert_allclose(h.hip_gains(False), [0.8, 1.2, 0.8, 1.2])
 
 
-def test_a_leg_in_a_modified_swing_keeps_its_swing():
+def test_no_steering_while_a_bar_is_crossed():
   h = heading_lib.Heading(2.0, 0.2, 0.008)
   h.psi = 0.05
-  states = [cpg_lib.SWING_ACTIVE, cpg_lib.SWING_ARMED, cpg_lib.SWING_LANDING,
-            cpg_lib.SWING_DONE]
-  np.testing.assert_allclose(h.hip_gains(states), [1.0, 1.0, 1.0, 0.9])
+  np.testing.assert_array_equal(h.hip_gains(True), [1.0] * 4)
 
 
 @pytest.mark.parametrize("gain, cap, match", [(-1.0, 0.2, "steer_gain"),

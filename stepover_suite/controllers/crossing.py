@@ -137,7 +137,8 @@ class CrossingPolicy:
     heading.sense(obs[_GYRO])
     lead = self.lead
     if heading.steering:
-      lead.cpg.set_hip_gains(heading.hip_gains(lead.cpg.swing_states()))
+      lead.cpg.set_hip_gains(heading.hip_gains(
+          lead.cpg.reflex_state != cpg_lib.SWING_IDLE or self.trailing.due))
     if paused:   # stand: hold the last targets (the odometry follows any settling of
       return lead.held_action()   # the trunk)
     action = lead.step(timestep)

@@ -8,9 +8,9 @@ heading ψ, 0 at the trial's start: the corridor's direction, which the robot fa
 at every reset. `hip_gains` then scales the commanded swing of each hip about its
 offset (`CPG.set_hip_gains`): the left legs by 1 + c and the right legs by 1 − c,
 c = clip(`steer_gain` · ψ, ±`steer_max`). Turned left (ψ > 0), the left legs stride
-longer and the robot turns right. A leg in a modified swing (RF's reflex, a trailing
-leg's high, short or long step: its modifier not IDLE or DONE) keeps gain 1: those
-swings' lengths are planned.
+longer and the robot turns right. It steers only between bars: while RF's reflex is
+armed or under way, or a trailing leg is still to cross a bar, every gain is 1 (those
+legs' steps are planned from their measured travels).
 
 State: ψ (`state_dict()` / `load_state_dict()`, saved by the controller as `.npz`).
 """
@@ -20,11 +20,9 @@ import math
 import numpy as np
 
 from stepover_suite.common import constants as names
-from stepover_suite.controllers import cpg as cpg_lib
 
 # +1 for the left legs, −1 for the right (LF, RF, LH, RH).
 SIDE = np.array([1.0 if leg.startswith("L") else -1.0 for leg in names.LEGS])
-_FREE = (cpg_lib.SWING_IDLE, cpg_lib.SWING_DONE)
 
 
 class Heading:
@@ -58,14 +56,13 @@ class Heading:
     velocity, rad/s) to ψ."""
     self.psi += float(gyro[2]) * self._dt
 
-  def hip_gains(self, swing_states):
-    """The four hips' gains for the next step, given each leg's modifier state (ints
-    of `cpg.SwingState`); the same array, rewritten, at every call."""
-    c = min(max(self._gain * self.psi, -self._max), self._max)
-    g = self._gains
-    for k, state in enumerate(swing_states):
-      g[k] = 1.0 + SIDE[k] * c if state in _FREE else 1.0
-    return g
+  def hip_gains(self, crossing):
+    """The four hips' gains for the next step (`crossing`: a bar is being crossed,
+    no steering); the same array, rewritten, at every call."""
+    c = 0.0 if crossing else min(max(self._gain * self.psi, -self._max), self._max)
+    np.multiply(SIDE, c, out=self._gains)
+    self._gains += 1.0
+    return self._gains
 
   def state_dict(self):
     return {"heading_psi": np.array(self.psi)}
