@@ -103,6 +103,27 @@ def test_memory_removed_lowers_the_bar_once_both_fore_paws_are_past_and_pauses()
   assert np.isfinite(by_leg["LH"]["pause_travel_m"])
 
 
+def test_a_robot_stuck_at_the_bar_ends_as_a_time_out_before_the_limit():
+  # The one-leg learner's hind legs run into the bar and stay there (seed 50).
+  env = suite.load("stepover", "cross_random_psl_n6",
+                   task_kwargs={"random": 50, "num_trials": 2, "base_distance": 1.0355})
+  ctrl = controllers.make("learning", env)
+  trial, legs = _run_trial(env, ctrl)
+  assert env.task.stuck
+  assert trial["outcome"] == "timeout"
+  assert trial["sim_time_s"] < options.TRIAL_TIME_LIMIT - 30.0
+  assert any(r["outcome"] == "collision" for r in legs)
+
+
+def test_a_pause_longer_than_the_stall_time_is_not_stuck():
+  env = suite.load("stepover", "memory_removed", task_kwargs=dict(
+      QUICK, random=5, pause=crossing.STALL_TIME + 5.0, time_limit=90.0))
+  ctrl = controllers.make("crossing", env)
+  trial, _ = _run_trial(env, ctrl)
+  assert not env.task.stuck
+  assert trial["outcome"] in ("clean", "collision")
+
+
 def test_a_memory_trials_pause_adds_to_its_time_limit():
   env = suite.load("stepover", "memory_removed", task_kwargs={"random": 0, "pause": 600})
   assert env._time_limit == pytest.approx(options.TRIAL_TIME_LIMIT + 600)   # pylint: disable=protected-access

@@ -3,7 +3,10 @@
 A trial starts as a step-over trial (`stepover.StepOver`: the same start, the same
 `stepover_cue` for the right fore paw, the same reflex swing), over a bar across both
 tracks (`arena.FULL_WIDTH`). It goes on until all four paws stand past the last bar
-and one more stride is done (two LF lift-offs later), or a fall, or the time limit.
+and one more stride is done (two LF lift-offs later), or a fall, or the time limit;
+or until the robot is stuck: its trunk has not moved `STALL_ADVANCE` beyond its
+farthest point for `STALL_TIME` (pauses aside). A stuck trial ends as a time-out, as
+it would at the time limit (docs/decisions.md, "A stuck crossing ends").
 
 The cue is the right fore paw's, per bar: it rises when RF stands within `d_trig` of
 the bar ahead, and falls `settle_time` after RF's reflex swing touches down; with
@@ -47,6 +50,8 @@ TrialPhase = stepover_lib.TrialPhase
 # beams (8-30 cm ahead) have seen it for several strides; no cue has risen (d_trig 9.3).
 BEFORE_FORE_GAP = 0.15
 MAX_PAUSE = 900.0         # s: McVea & Pearson's longest, 10 min, and more
+STALL_TIME = 20.0         # s without the trunk passing its farthest x by
+STALL_ADVANCE = 0.02      # m: a trial is stuck (a stride carries it ≈ 7 cm)
 _STRIDES_AFTER = 2        # LF lift-offs after all paws are past: one whole stride
 _NEAR_BIT, _ALL_PAST_BIT = legs_lib.NEAR_BIT, legs_lib.ALL_PAST_BIT
 
@@ -167,6 +172,8 @@ class Crossing(stepover_lib.StepOver):
     self._pausing = False                        # the pause observation is 1
     self._pause_x = self._pause_travel = float("nan")   # the trunk's, m
     self._lowering_due = self._lowers            # the bar may yet be lowered
+    self._farthest, self._farthest_at = -math.inf, 0.0   # the trunk's x, m; s
+    self._stuck = False
 
   # -- Per step ----------------------------------------------------------------------
 
@@ -176,6 +183,12 @@ class Crossing(stepover_lib.StepOver):
     lowering, and the outcome once every paw stands past every bar."""
     if self._pausing:
       self._update_pause(physics)
+      self._farthest_at = self._sim_time
+    x = self._xpos[self._trunk_body, 0]
+    if x > self._farthest + STALL_ADVANCE:
+      self._farthest, self._farthest_at = x, self._sim_time
+    elif self._sim_time - self._farthest_at > STALL_TIME:
+      self._stuck = True
     judged = self._legs.step()
     if judged:
       if judged & _NEAR_BIT and self._mjdata.ncon:
@@ -189,6 +202,14 @@ class Crossing(stepover_lib.StepOver):
     if (self._all_past_liftoffs is not None
         and len(self._strides) - self._all_past_liftoffs >= _STRIDES_AFTER):
       self._finish(self._crossing_outcome())
+
+  def should_terminate_episode(self, physics):
+    return self._outcome is not None or self._stuck
+
+  @property
+  def stuck(self):
+    """Whether the trial ended stuck (a time-out before the time limit)."""
+    return self._stuck
 
   def _update_rf(self, physics):
     """RF's cue, reflex swing and settle for the current bar (as `StepOver`)."""
