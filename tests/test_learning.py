@@ -218,6 +218,22 @@ def test_the_start_from_rest_detects_nothing_but_the_fim_learns_it(env):
   assert ctrl.trial_record()["n_detections"] > 0   # stride 1 detects again
 
 
+def test_after_a_quiet_rearm_the_next_strides_detect_nothing_but_the_fim_learns(env):
+  ctrl = controllers.make("learning", env)
+  while ctrl.cpg.stride < 2:   # past the start from rest
+    ctrl.step(_ts(_obs(ranges=0.2)))
+  ctrl.rearm_reflex(quiet_strides=2)
+  before = ctrl.trial_record()["n_detections"]
+  fim = ctrl.attention.fim.weights.copy()
+  while ctrl.cpg.stride < 4:   # two strides of novel readings
+    ctrl.step(_ts(_obs(ranges=0.3)))
+  assert ctrl.trial_record()["n_detections"] == before
+  assert not np.array_equal(ctrl.attention.fim.weights, fim)
+  while ctrl.cpg.stride < 5:
+    ctrl.step(_ts(_obs(ranges=0.4)))
+  assert ctrl.trial_record()["n_detections"] > before   # then it detects again
+
+
 def test_the_oracle_detector_needs_the_oracle_observation(env):
   from stepover_suite.controllers import params as params_lib  # pylint: disable=g-import-not-at-top
   with pytest.raises(ValueError, match="oracle=True"):

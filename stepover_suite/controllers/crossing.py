@@ -148,7 +148,7 @@ class CrossingPolicy:
       self._rearm_due = True
     if (self._rearm_due and lead.cpg.reflex_state == cpg_lib.SWING_DONE
         and not (self.trailing.params.rearm_when_across and self.trailing.due)):
-      lead.rearm_reflex()   # the next bar's approach (course)
+      lead.rearm_reflex(self.trailing.params.rearm_quiet_strides)   # the next bar
       self._rearm_due = False
     self._cue_was = cue
     return action

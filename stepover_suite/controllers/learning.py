@@ -37,7 +37,7 @@ _RF = names.RIGHT_FORE_INDEX
 _LF = names.LEFT_FORE_INDEX
 _HIP_SPAN = float(body_schema.HIP_X[0] - body_schema.HIP_X[2])   # m: fore to hind hips
 # State keys newer than the format version: a state without them loads with zeros.
-_OPTIONAL_KEYS = ("oracle_sum", "oracle_count", "cpg_legs", "cpg_leg_p")
+_OPTIONAL_KEYS = ("oracle_sum", "oracle_count", "cpg_legs", "cpg_leg_p", "quiet_until")
 _STEPPING_OVER = (cpg_lib.SWING_ACTIVE, cpg_lib.SWING_LANDING, cpg_lib.SWING_DONE)
 
 
@@ -105,6 +105,7 @@ class LearningPolicy(policy.CPGPolicy):
     self._lifted = False
     self._landing_checked = False
     self._phase_stepping_over = False
+    self._quiet_until = 0   # no detections before this stride (`rearm_reflex`)
     self._n_detections = 0
     self._activation = np.zeros((self.params.n_sensors, self.params.n_phases), int)
     self._approach = False
@@ -114,15 +115,17 @@ class LearningPolicy(policy.CPGPolicy):
     self._trace_rows = []
     self._trace_stride = self._new_trace_stride() if self._trace else None
 
-  def rearm_reflex(self):
+  def rearm_reflex(self, quiet_strides=0):
     """The next bar's approach (a course): RF's reflex idle, no δ, and the reflex's
     touch state (lifted, landing checked, time since placed) fresh, as at a trial's
-    start; the traces, bl and μ go on."""
+    start; the traces, bl and μ go on. For `quiet_strides` strides from now on the
+    layers learn but detect nothing, as in the start from rest."""
     self.cpg.clear_reflex()
     self.signal.reset()
     self._since_placed = 0.0
     self._lifted = False
     self._landing_checked = False
+    self._quiet_until = self._stride + int(quiet_strides)
 
   # -- Per step ----------------------------------------------------------------------
 
@@ -212,7 +215,8 @@ class LearningPolicy(policy.CPGPolicy):
     # The start from rest (`start_strides`): the layers learn, nothing detects.
     # (docs/decisions.md: "The reflex teaches nothing", "The start from rest ...")
     gated = self._phase_stepping_over and self.params.gate_reflex
-    silent = gated or self._stride < self.params.start_strides
+    silent = (gated or self._stride < self.params.start_strides
+              or self._stride < self._quiet_until)
     self._phase_stepping_over = False
     result = self.attention.end_phase(j, learn=not gated)
     if result is None:
@@ -309,6 +313,7 @@ class LearningPolicy(policy.CPGPolicy):
              "since_placed": np.array(self._since_placed),
              "phase_stepping_over": np.array(self._phase_stepping_over),
              "phase_stride": np.array([self._phase, self._stride]),
+             "quiet_until": np.array(self._quiet_until),
              "oracle_sum": self._oracle_sum.copy(),
              "oracle_count": np.array(self._oracle_count)}
     state.update(self.attention.state_dict())
@@ -365,6 +370,7 @@ class LearningPolicy(policy.CPGPolicy):
     self._since_placed = float(state["since_placed"])
     self._phase_stepping_over = bool(state["phase_stepping_over"])
     self._phase, self._stride = (int(v) for v in state["phase_stride"])
+    self._quiet_until = int(state["quiet_until"])
     self._oracle_sum[:] = state["oracle_sum"]
     self._oracle_count = int(state["oracle_count"])
     self.attention.load_state_dict(state)

@@ -223,6 +223,9 @@ class CrossingParams:
     rearm_when_across: with several bars, RF's reflex is re-armed for the next one
       only once every trailing leg has crossed the last (the learner stays gated
       until then); else when the cue falls.
+    rearm_quiet_strides: after each re-arm the learner's layers learn but detect
+      nothing for this many strides (the gait settling after the trailing legs'
+      modified swings), as in the start from rest (`LearningParams.start_strides`).
     steer_gain: the heading keeper's gain: the left hips' swing × (1 + c), the right
       ones' × (1 − c), c = steer_gain · ψ (ψ the yaw from the gyro, rad; 0: no
       steering; `heading.Heading`).
@@ -258,6 +261,7 @@ class CrossingParams:
   max_knee: float = 5.0
   height_band: float = 0.3
   rearm_when_across: bool = True
+  rearm_quiet_strides: int = 0
   steer_gain: float = 0.0
   steer_max: float = 0.2
 
@@ -310,6 +314,9 @@ class CrossingParams:
       raise ValueError("CrossingParams' travels must be short_travel < ordinary_travel "
                        f"< long_travel, got {self.short_travel!r}, "
                        f"{self.ordinary_travel!r}, {self.long_travel!r}.")
+    if int(self.rearm_quiet_strides) != self.rearm_quiet_strides:
+      raise ValueError(f"CrossingParams.rearm_quiet_strides must be an integer >= 0, "
+                       f"got {self.rearm_quiet_strides!r}.")
     if int(self.plan_depth) != self.plan_depth or self.plan_depth < 1:
       raise ValueError(f"CrossingParams.plan_depth must be an integer >= 1, got "
                        f"{self.plan_depth!r}.")
