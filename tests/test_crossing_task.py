@@ -143,6 +143,24 @@ def test_removed_before_the_fore_legs_reach_it_no_cue_rises():
   assert ctrl.memory.bars and not any(ctrl.memory.stepped)
 
 
+def test_trials_before_pause_from_lower_the_bar_without_a_pause():
+  env = suite.load("stepover", "memory_removed", task_kwargs=dict(
+      QUICK, num_trials=2, random=1, pause=1.0, pause_from=2))
+  ctrl = controllers.make("crossing", env)
+  ctrl.reset_learning()
+  paused = []
+  for _ in range(3):   # the opening walk, then trials 1 and 2
+    ts = env.reset()
+    ctrl.begin_trial()
+    n = 0
+    while not ts.last():
+      ts = env.step(ctrl.step(ts))
+      n += ts.observation[names.OBS_PAUSE][0] > 0.5
+    paused.append(n * env.control_timestep())
+  assert paused[:2] == [0.0, 0.0]
+  assert paused[2] == pytest.approx(1.0, abs=0.02)
+
+
 def test_a_course_places_its_bars_at_the_spacing_on_the_floor():
   env = suite.load("stepover", "course", task_kwargs={"random": 7, "num_trials": 3})
   env.reset()
@@ -162,6 +180,8 @@ def test_a_course_places_its_bars_at_the_spacing_on_the_floor():
     ({"lower": "sideways"}, "lower must be one of"),
     ({"pause": -1.0}, "pause must be"),
     ({"pause": 1000.0}, "pause must be"),
+    ({"pause_from": -1}, "pause_from must be a trial index"),
+    ({"pause_from": 1.5}, "pause_from must be a trial index"),
 ])
 def test_bad_memory_options_are_refused(kwargs, match):
   with pytest.raises(ValueError, match=match):

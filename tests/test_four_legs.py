@@ -17,9 +17,11 @@ def test_the_experiments_cover_every_task_and_memory_condition():
   assert set(four_legs.MEMORY_CONDITIONS) <= set(names)
   specs = {e.name: e.spec for e in four_legs.experiments(3, 70)}
   assert specs["cross_random_psl_n6"].trials == 200
-  assert specs["memory_stepped_pause600"].task_options == "lower=after_fore,pause=600"
+  assert specs["memory_stepped_pause600"].task_options == (
+      f"lower=after_fore,pause=600,pause_from={four_legs.MEMORY_SKIP + 1}")
   assert specs["memory_stepped_pause600"].trials == four_legs.LONG_PAUSE_TRIALS
-  assert specs["memory_seen_pause5"].task_options == "lower=before_fore,pause=5"
+  assert specs["memory_seen_pause5"].task_options == (
+      f"lower=before_fore,pause=5,pause_from={four_legs.MEMORY_SKIP + 1}")
   assert specs["height_15mm_fixed"].crossing_params == "height_ref=0"
   assert specs["height_15mm"].task_options == "obstacle_height=0.015"
   assert specs["baseline_learning_cross_random_psl_n6"].controller == "learning"

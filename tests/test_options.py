@@ -29,7 +29,7 @@ def test_bad_values_are_refused_naming_what_is_allowed(kwargs, message):
 def test_each_task_takes_its_options_and_refuses_others():
   single = set(inspect.signature(suite.TASKS["single_ap"]).parameters)
   memory = set(inspect.signature(suite.TASKS["memory_removed"]).parameters)
-  assert memory - single == {"lower", "pause"}
+  assert memory - single == {"lower", "pause", "pause_from"}
   assert "environment_kwargs" in single
   with pytest.raises(ValueError, match="options of memory_removed, not of single_ap"):
     options.TaskOptions.of("single_ap", {"pause": 1.0})

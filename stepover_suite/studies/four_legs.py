@@ -14,7 +14,8 @@ Runs with `stepover_suite.runner.batch` (one run directory per experiment, `--re
   (`height_ref=0`: the knees chosen at 1 cm for every bar);
 - `memory_removed` in each condition of `MEMORY_CONDITIONS`: the bar lowered before
   the fore legs reached it (seen only) with pauses of 0-10 s, and after they stepped
-  over it with pauses of 0 s to 10 min.
+  over it with pauses of 0 s to 10 min (from the trial after the `MEMORY_SKIP` the
+  summary leaves out, which lower the bar without a pause).
 Then `report()` writes DIR/FOUR_LEGS.md and DIR/figures/four_legs_*.png, and
 `--media` the paw-height figure of one clean crossing and the mp4s
 (`crossing_media.py`).
@@ -51,7 +52,9 @@ HEIGHTS = (0.005, 0.0085, 0.015)   # m: the bars beside the 1 cm of cross_random
 HEIGHT_TRIALS = 100
 FIXED_KNEES = "height_ref=0"       # CrossingParams: no height scaling
 LAST = 50   # the block of trials "after learning"
-MEMORY_SKIP = 10   # memory trials left out of its summary: the learner still learning
+# Memory trials left out of its summary: the learner still learning; they lower the
+# bar without the pause (`pause_from`).
+MEMORY_SKIP = 10
 HIND = ("LH", "RH")
 
 
@@ -83,7 +86,7 @@ def experiments(repeats, seed, scale=1.0):
     out.append(Experiment(name, spec_lib.BatchSpec(
         task="memory_removed", controller="crossing", repeats=repeats,
         trials=n(count), seed=seed, base_distance=BASE_DISTANCE,
-        task_options=f"lower={lower},pause={pause:g}")))
+        task_options=f"lower={lower},pause={pause:g},pause_from={MEMORY_SKIP + 1}")))
   return out
 
 

@@ -1,7 +1,7 @@
 """The options of the suite's step-over tasks (`task_kwargs`), as one dataclass.
 
 Every registered task but `walk` takes the same options; `memory_removed` also takes
-`lower` and `pause`, and the paired tasks `psl_a` and `psl_b`. `TaskOptions` checks every value when it is made, without
+`lower`, `pause` and `pause_from`, and the paired tasks `psl_a` and `psl_b`. `TaskOptions` checks every value when it is made, without
 building an environment, so a batch refuses a bad option before any worker starts.
 """
 
@@ -22,7 +22,7 @@ from stepover_suite.tasks import schedules
 from stepover_suite.tasks import stepover as stepover_lib
 
 TRIAL_TIME_LIMIT = 120.0   # s: 2 m + a stride at the shortest adapted stride
-MEMORY_OPTIONS = ("lower", "pause")   # memory_removed's own
+MEMORY_OPTIONS = ("lower", "pause", "pause_from")   # memory_removed's own
 PAIRED_OPTIONS = ("psl_a", "psl_b")   # the paired tasks' own
 
 
@@ -67,6 +67,8 @@ class TaskOptions:
     lower: `memory_removed`: `after_fore` (the memory) or `before_fore` (the control:
       seen, never stepped over).
     pause: `memory_removed`: s the robot stands from the lowering.
+    pause_from: `memory_removed`: the first trial (schedule index, the opening walk
+      0) that pauses; the trials before lower the bar without a pause.
     psl_a, psl_b: the paired tasks: the two start positions, in [0, 1] (None: the
       task's own pair).
     terrain: the ground, a `terrain.Terrain` or a dict of its fields (roughness_m,
@@ -89,6 +91,7 @@ class TaskOptions:
   time_limit: float = None
   lower: str = crossing_lib.Lower.AFTER_FORE
   pause: float = 0.0
+  pause_from: int = 0
   psl_a: float = None
   psl_b: float = None
   terrain: object = None
@@ -114,7 +117,8 @@ class TaskOptions:
       calibration.nominal_stride("default", self.physics_timestep)
     if self.time_limit is not None:
       check_time_limit(self.time_limit)
-    object.__setattr__(self, "lower", crossing_lib.check_lowering(self.lower, self.pause))
+    object.__setattr__(self, "lower", crossing_lib.check_lowering(self.lower, self.pause,
+                                                                  self.pause_from))
     object.__setattr__(self, "terrain", terrain_lib.make_terrain(self.terrain))
     object.__setattr__(self, "sensor_faults", terrain_lib.make_faults(self.sensor_faults))
     for name in PAIRED_OPTIONS:

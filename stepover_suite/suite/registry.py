@@ -170,7 +170,8 @@ def _register(name, tags, build, num_trials_doc, four_legs=False,
           arena_lib.StepOverArena(terrain=opts.terrain), schedule=schedule,
           **opts.task_kwargs())
     else:
-      lowering = dict(lower=opts.lower, pause=opts.pause) if memory else {}
+      lowering = (dict(lower=opts.lower, pause=opts.pause, pause_from=opts.pause_from)
+                  if memory else {})
       task = _crossing_task(schedule, opts, **fixed, **lowering)
     # A memory trial's pause is added to its time limit.
     limit = _time_limit(opts, time_limit + (opts.pause if memory else 0.0))
@@ -179,7 +180,7 @@ def _register(name, tags, build, num_trials_doc, four_legs=False,
   factory.__signature__ = options_lib.signature(memory=memory, time_limit=time_limit,
                                                 paired=paired, terrain=terrain)
   factory.__doc__ = (build.__doc__ or "") + _COMMON_DOC.format(
-      num_trials=num_trials_doc, extra=" (with `lower` and `pause`)" if memory else "")
+      num_trials=num_trials_doc, extra=" (with `lower`, `pause` and `pause_from`)" if memory else "")
   TASKS.add(*tags)(factory)
 
 
@@ -340,14 +341,14 @@ def crossing_environment(schedule, environment_kwargs=None, num_bars=1,
 
 
 def _crossing_task(schedule, opts, num_bars=1, spacing=COURSE_SPACING,
-                   lower=crossing_lib.Lower.NEVER, pause=0.0):
+                   lower=crossing_lib.Lower.NEVER, pause=0.0, pause_from=0):
   arena = arena_lib.StepOverArena(obstacle_width=arena_lib.FULL_WIDTH, obstacle_y=0.0,
                                   num_obstacles=max(1, int(num_bars)),
                                   terrain=opts.terrain)
   return crossing_lib.Crossing(
       quadruped.Quadruped(), ir_array_lib.IRArray(), arena, schedule=schedule,
       num_bars=num_bars, spacing=spacing, lower=lower, pause=pause,
-      **opts.task_kwargs())
+      pause_from=pause_from, **opts.task_kwargs())
 
 
 def _register_four_legs(name, tags, build, num_trials_doc, **kwargs):

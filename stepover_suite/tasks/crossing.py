@@ -20,7 +20,8 @@ McVea & Pearson's experiment (`lower`): the bar is sunk into the floor once both
 paws stand past it (`Lower.AFTER_FORE`), or once the right fore toe is within
 `BEFORE_FORE_GAP` of it, before any fore leg reached it (`Lower.BEFORE_FORE`: seen,
 never stepped over; no cue rises). With `pause` > 0 the `pause` observation is 1 for
-that long from the lowering: the robot is to stand (the controller's part).
+that long from the lowering, in the trials from `pause_from` on: the robot is to
+stand (the controller's part).
 
 Per leg and bar the task records (`records.LegRecord`, `leg_records()`): the outcome
 (clean: past the bar, never touching it; collision, with where the leg first touched
@@ -63,9 +64,9 @@ class Lower(str, enum.Enum):
   BEFORE_FORE = "before_fore"   # RF's toe within BEFORE_FORE_GAP, no fore leg over it
 
 
-def check_lowering(lower, pause):
-  """`lower` as a `Lower`; ValueError, naming what is allowed, for a bad `lower` or
-  `pause` (s)."""
+def check_lowering(lower, pause, pause_from=0):
+  """`lower` as a `Lower`; ValueError, naming what is allowed, for a bad `lower`,
+  `pause` (s) or `pause_from` (a trial index)."""
   try:
     lower = Lower(lower)
   except ValueError:
@@ -75,6 +76,9 @@ def check_lowering(lower, pause):
                                      and 0 <= pause <= MAX_PAUSE):
     raise ValueError(f"pause must be a number of seconds in [0, {MAX_PAUSE:g}], got "
                      f"{pause!r}.")
+  if isinstance(pause_from, bool) or not (isinstance(pause_from, (int, np.integer))
+                                          and pause_from >= 0):
+    raise ValueError(f"pause_from must be a trial index >= 0, got {pause_from!r}.")
   return lower
 
 
@@ -82,7 +86,8 @@ class Crossing(stepover_lib.StepOver):
   """Trials of a schedule in which all four legs cross every bar."""
 
   def __init__(self, walker, ir_array, arena, schedule, num_bars=1,
-               spacing=(0.6, 1.0), lower=Lower.NEVER, pause=0.0, **kwargs):
+               spacing=(0.6, 1.0), lower=Lower.NEVER, pause=0.0, pause_from=0,
+               **kwargs):
     """Builds the task.
 
     Args:
@@ -93,6 +98,7 @@ class Crossing(stepover_lib.StepOver):
       spacing: (low, high) distance between successive bars' near faces, m.
       lower: a `Lower` (or its value): whether and when the first bar is sunk.
       pause: after the lowering, the `pause` observation is 1 for this long, s.
+      pause_from: the first trial (schedule index) that pauses.
       **kwargs: `stepover.StepOver`'s options.
     """
     if isinstance(num_bars, bool) or not (isinstance(num_bars, int) and num_bars >= 1
@@ -103,10 +109,10 @@ class Crossing(stepover_lib.StepOver):
     if not (0.4 <= low <= high <= 2.0):
       raise ValueError(f"spacing must be (low, high) m with 0.4 <= low <= high <= 2 (the "
                        f"robot must clear one bar before the next), got {spacing!r}.")
-    lower = check_lowering(lower, pause)
+    lower = check_lowering(lower, pause, pause_from)
     super().__init__(walker, ir_array, arena, schedule, **kwargs)
     self._num_bars, self._spacing = num_bars, (low, high)
-    self._lower, self._pause = lower, float(pause)
+    self._lower, self._pause, self._pause_from = lower, float(pause), int(pause_from)
     self._lowers = lower != Lower.NEVER   # a plain bool for the per-step check
     self._pause_obs = np.zeros(1)
     self._legs = legs_lib.LegJudge(walker)
@@ -172,6 +178,7 @@ class Crossing(stepover_lib.StepOver):
     self._pausing = False                        # the pause observation is 1
     self._pause_x = self._pause_travel = float("nan")   # the trunk's, m
     self._lowering_due = self._lowers            # the bar may yet be lowered
+    self._trial_pause = self._pause if self.trial_index >= self._pause_from else 0.0
     self._farthest, self._farthest_at = -math.inf, 0.0   # the trunk's x, m; s
     self._stuck = False
 
@@ -261,13 +268,13 @@ class Crossing(stepover_lib.StepOver):
       self._bars[0] = self._arena.lower_obstacle(physics, 0)
       self._lowered_at = self._sim_time
       self._lowering_due = False
-      if self._pause > 0:
+      if self._trial_pause > 0:
         self._pause_obs[0] = 1.0
         self._pausing = True
         self._pause_x = float(self._walker.trunk_position(physics)[0])
 
   def _update_pause(self, physics):
-    if self._sim_time - self._lowered_at >= self._pause - 1e-9:
+    if self._sim_time - self._lowered_at >= self._trial_pause - 1e-9:
       self._pause_obs[0] = 0.0
       self._pausing = False
       self._pause_travel = (float(self._walker.trunk_position(physics)[0])
