@@ -11,6 +11,8 @@ course, prints over the last `--last` courses:
   leg was in a modified swing, and the rest;
 - the learning signals δ raised in RF's reflex at bar k;
 - the median hip μ of the CPG over bar k's approach (100: the nominal stride);
+- the trunk's yaw (deg, from its quaternion) when RF's reflex swing began at bar k,
+  and the most |yaw| and |y| (m) of the course;
 - and the δ that RF's sole landings on the bar raised, per bar.
 
 The simulator's bar places are read here only to judge; the controller sees none.
@@ -19,6 +21,7 @@ The simulator's bar places are read here only to judge; the controller sees none
 """
 
 import collections
+import math
 
 import numpy as np
 import pandas as pd
@@ -80,6 +83,8 @@ def run(seed, trials, params=None, crossing_params=None, task_name="course"):
     state.update(trial=trial, bar=None, x=None, toe=0.0)
     deltas = collections.Counter()
     mus = collections.defaultdict(list)
+    yaws = {}
+    most_yaw = most_y = 0.0
     while not ts.last():
       rf_bar = task._rf_bar   # pylint: disable=protected-access
       state["bar"] = rf_bar
@@ -89,6 +94,11 @@ def run(seed, trials, params=None, crossing_params=None, task_name="course"):
       ts = env.step(ctrl.step(ts))
       if lead.signal.delta and not before and rf_bar is not None:
         deltas[rf_bar] = lead.signal.delta   # raised in bar rf_bar's reflex
+      q = env.physics.data.qpos
+      yaw = math.degrees(2.0 * math.atan2(q[6], q[3]))
+      most_yaw, most_y = max(most_yaw, abs(yaw)), max(most_y, abs(float(q[1])))
+      if lead.last_events & cpg_lib.EVENT_REFLEX_START and rf_bar is not None:
+        yaws[rf_bar] = yaw
       if rf_bar is not None:
         mus[rf_bar].append(lead.cpg.mu)
     if not task.current_trial.has_obstacle:
@@ -104,6 +114,8 @@ def run(seed, trials, params=None, crossing_params=None, task_name="course"):
                    "contact": r["contact"], "gap_at_swing_m": r["gap_at_swing_m"],
                    "delta": deltas.get(k, 0), "all_four_clean": all_clean[k],
                    "mu_median": float(np.median(mus[k])) if mus[k] else float("nan"),
+                   "yaw_at_reflex_deg": yaws.get(k, float("nan")),
+                   "course_most_yaw_deg": most_yaw, "course_most_y_m": most_y,
                    **{f"cells_{kind}": counts[(trial, k, kind)]
                       for kind in ("far", "trailing_swing", "near")}})
   return pd.DataFrame(rows)
@@ -125,9 +137,16 @@ def main(argv):
   courses = last.groupby(["seed", "trial"])["all_four_clean"].all()
   print(f"courses all four clean at every bar: {100 * courses.mean():.0f}%; (course, "
         f"bar) pairs all four clean: {100 * last['all_four_clean'].mean():.0f}%")
+  per_course = last.groupby(["seed", "trial"])[["course_most_yaw_deg",
+                                                 "course_most_y_m"]].first()
+  print(f"the trunk in a course, median (90th percentile) of the most: |yaw| "
+        f"{per_course['course_most_yaw_deg'].median():.1f}° "
+        f"({per_course['course_most_yaw_deg'].quantile(0.9):.1f}°), |y| "
+        f"{per_course['course_most_y_m'].median():.2f} m "
+        f"({per_course['course_most_y_m'].quantile(0.9):.2f} m)")
   print("bar | all four clean | RF clean | RF contacts | gap at reflex (median, in window) | cells per "
         "approach: far / during trailing swings / near | δ −1 / +1 | median μ in the "
-        "approach")
+        "approach | median |yaw| at the reflex")
   if _OUT.value:
     df.to_csv(_OUT.value, index=False)
   for k, b in last.groupby("bar"):
@@ -139,7 +158,8 @@ def main(argv):
           f"{100 * gap.median():.1f} cm, {100 * inside:.0f}% | "
           f"{b['cells_far'].mean():.1f} / {b['cells_trailing_swing'].mean():.1f} / "
           f"{b['cells_near'].mean():.1f} | {(b['delta'] < 0).mean():.2f} / "
-          f"{(b['delta'] > 0).mean():.2f} | μ {b['mu_median'].median():.0f}")
+          f"{(b['delta'] > 0).mean():.2f} | μ {b['mu_median'].median():.0f} | "
+          f"{b['yaw_at_reflex_deg'].abs().median():.1f}°")
   sole = last[last["contact"] == "sole"]
   print("RF's sole landings: δ per bar (−1 / 0 / +1):", {
       int(k): tuple(int((b["delta"] == d).sum()) for d in (-1, 0, 1))

@@ -76,6 +76,7 @@ def test_course_failures_benchmark_reports_every_bar():
   rows = [l for l in out.splitlines() if l[:1].isdigit()]
   assert [r.split(" | ")[0] for r in rows] == ["0", "1", "2", "3", "4"]
   assert "courses all four clean at every bar" in out
+  assert "the trunk in a course" in out and "|yaw|" in out
 
 
 @pytest.mark.slow
