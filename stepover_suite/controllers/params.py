@@ -224,11 +224,12 @@ class CrossingParams:
       only once every trailing leg has crossed the last (the learner stays gated
       until then); else when the cue falls.
     rearm_quiet_strides: after each re-arm the learner's layers learn but detect
-      nothing for this many strides (the gait settling after the trailing legs'
+      nothing for this many strides (docs/decisions.md, "The course: a floor under
+      every beam, and the heading kept") (the gait settling after the trailing legs'
       modified swings), as in the start from rest (`LearningParams.start_strides`).
     steer_gain: the heading keeper's gain: the left hips' swing × (1 + c), the right
       ones' × (1 − c), c = steer_gain · ψ (ψ the yaw from the gyro, rad; 0: no
-      steering; `heading.Heading`).
+      steering; `heading.Heading`; chosen on tuning seeds 50-52).
     steer_max: the most |c|, a fraction of the swing (< 1).
 
   The touch threshold and the settle window after a high swing are the learner's
@@ -261,8 +262,8 @@ class CrossingParams:
   max_knee: float = 5.0
   height_band: float = 0.3
   rearm_when_across: bool = True
-  rearm_quiet_strides: int = 0
-  steer_gain: float = 0.0
+  rearm_quiet_strides: int = 2
+  steer_gain: float = 1.0
   steer_max: float = 0.2
 
   def __post_init__(self):
