@@ -33,6 +33,7 @@ def test_no_steering_while_a_bar_is_crossed():
   h = heading_lib.Heading(2.0, 0.2, 0.008)
   h.psi = 0.05
   np.testing.assert_array_equal(h.hip_gains(True), [1.0] * 4)
+  assert h.hip_gains(True) is None   # unchanged: nothing to write
 
 
 @pytest.mark.parametrize("gain, cap, match", [(-1.0, 0.2, "steer_gain"),

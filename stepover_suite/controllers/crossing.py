@@ -32,6 +32,7 @@ from stepover_suite.controllers import trailing as trailing_lib
 REQUIRED_OBSERVATIONS = learning.REQUIRED_OBSERVATIONS + (
     names.OBS_PAUSE, names.OBS_KNEE_ANGLES, names.OBS_GYRO)
 _PAUSE, _CUE, _GYRO = names.OBS_PAUSE, names.OBS_STEPOVER_CUE, names.OBS_GYRO
+_IDLE = cpg_lib.SWING_IDLE
 
 
 class CrossingPolicy:
@@ -137,8 +138,9 @@ class CrossingPolicy:
     heading.sense(obs[_GYRO])
     lead = self.lead
     if heading.steering:
-      lead.cpg.set_hip_gains(heading.hip_gains(
-          lead.cpg.reflex_state != cpg_lib.SWING_IDLE or self.trailing.due))
+      gains = heading.hip_gains(lead.cpg.reflex_state != _IDLE or self.trailing.due)
+      if gains is not None:
+        lead.cpg.set_hip_gains(gains)
     if paused:   # stand: hold the last targets (the odometry follows any settling of
       return lead.held_action()   # the trunk)
     action = lead.step(timestep)

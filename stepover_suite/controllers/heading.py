@@ -23,6 +23,8 @@ from stepover_suite.common import constants as names
 
 # +1 for the left legs, −1 for the right (LF, RF, LH, RH).
 SIDE = np.array([1.0 if leg.startswith("L") else -1.0 for leg in names.LEGS])
+_LEFT = tuple(int(k) for k in np.flatnonzero(SIDE > 0))
+_RIGHT = tuple(int(k) for k in np.flatnonzero(SIDE < 0))
 
 
 class Heading:
@@ -42,6 +44,7 @@ class Heading:
     self._dt = float(control_timestep)
     self.psi = 0.0
     self._gains = np.ones(len(names.LEGS))
+    self._c = None   # the c of `_gains` (None: to be written)
 
   @property
   def steering(self):
@@ -50,6 +53,7 @@ class Heading:
   def begin_trial(self):
     """ψ = 0: the robot faces the corridor at every reset."""
     self.psi = 0.0
+    self._c = None
 
   def sense(self, gyro):
     """Adds one control step of the gyro's yaw rate (`gyro`: the trunk-frame angular
@@ -58,14 +62,21 @@ class Heading:
 
   def hip_gains(self, crossing):
     """The four hips' gains for the next step (`crossing`: a bar is being crossed,
-    no steering); the same array, rewritten, at every call."""
+    no steering): the same array, rewritten; None if they are the last call's."""
     c = 0.0 if crossing else min(max(self._gain * self.psi, -self._max), self._max)
-    np.multiply(SIDE, c, out=self._gains)
-    self._gains += 1.0
-    return self._gains
+    if c == self._c:
+      return None
+    self._c = c
+    g = self._gains
+    for k in _LEFT:
+      g[k] = 1.0 + c
+    for k in _RIGHT:
+      g[k] = 1.0 - c
+    return g
 
   def state_dict(self):
     return {"heading_psi": np.array(self.psi)}
 
   def load_state_dict(self, state):
     self.psi = float(state.get("heading_psi", 0.0))
+    self._c = None
