@@ -64,3 +64,25 @@ def test_the_controllers_psi_is_the_trunks_yaw_and_steering_turns_it_back():
     turned[gain] = math.degrees(yaw)
   assert abs(turned[0.0]) < 3.0
   assert -15.0 < turned[1.0] < -6.0   # turned right, towards ψ = 0
+
+
+@pytest.mark.parametrize("in_sight", [True, False])
+def test_steer_in_sight_false_keeps_the_hips_nominal_while_a_seen_bar_is_ahead(in_sight):
+  env = suite.load("stepover", "course", task_kwargs={"random": 3, "num_trials": 1})
+  ctrl = controllers.make("crossing", env, crossing_params=params_lib.CrossingParams(
+      steer_in_sight=in_sight))
+  ctrl.reset_learning()
+  ts = env.reset()
+  ctrl.begin_trial()
+  ctrl.heading.psi = 0.1
+  ctrl.trailing.memory.remember(1.0, 0.01, 0.0, stepped=False)   # seen, 1 m ahead
+  assert ctrl.trailing.bar_ahead
+  ts = env.step(ctrl.step(ts))
+  gains = ctrl.lead.cpg.hip_gains
+  if in_sight:
+    np.testing.assert_allclose(gains, [1.1, 0.9, 1.1, 0.9], atol=0.01)
+  else:
+    np.testing.assert_array_equal(gains, [1.0] * 4)
+  ctrl.trailing.memory.forget()   # no bar ahead: it steers
+  ts = env.step(ctrl.step(ts))
+  np.testing.assert_allclose(ctrl.lead.cpg.hip_gains, [1.1, 0.9, 1.1, 0.9], atol=0.01)

@@ -64,6 +64,7 @@ class CrossingPolicy:
                                         trace=trace)
     cp = self.trailing.params
     self.heading = heading_lib.Heading(cp.steer_gain, cp.steer_max, control_timestep)
+    self._hold_in_sight = not cp.steer_in_sight
     self._cue_was = False
     self._rearm_due = False   # the cue fell: re-arm once the reflex is done
 
@@ -138,7 +139,9 @@ class CrossingPolicy:
     heading.sense(obs[_GYRO])
     lead = self.lead
     if heading.steering:
-      gains = heading.hip_gains(lead.cpg.reflex_state != _IDLE or self.trailing.due)
+      trailing = self.trailing
+      gains = heading.hip_gains(lead.cpg.reflex_state != _IDLE or trailing.due
+                                or (self._hold_in_sight and trailing.bar_ahead))
       if gains is not None:
         lead.cpg.set_hip_gains(gains)
     if paused:   # stand: hold the last targets (the odometry follows any settling of

@@ -163,6 +163,12 @@ class TrailingLegs:
     """Whether a remembered bar that guides the legs lies ahead of a trailing leg."""
     return self._due
 
+  @property
+  def bar_ahead(self):
+    """Whether the memory holds a seen bar that RF has not yet passed."""
+    memory = self.memory
+    return memory.ready < len(memory.bars)
+
   # -- Per step ----------------------------------------------------------------------
 
   def sense(self, obs, moving):
