@@ -231,9 +231,11 @@ class CrossingParams:
       ones' × (1 − c), c = steer_gain · ψ (ψ the yaw from the gyro, rad; 0: no
       steering; `heading.Heading`; chosen on tuning seeds 50-52).
     steer_max: the most |c|, a fraction of the swing (< 1).
-    steer_in_sight: the keeper also steers while a bar the IR sightings hold lies
-      ahead of RF (False: the hips keep their nominal swing from the bar's first
-      sighting to RF's reflex, the strides the learner plans).
+    steer_in_sight: the keeper also steers while a bar the IR sightings put in the
+      memory lies ahead of RF (False, the default: the hips keep their nominal
+      swing from the bar's first sighting to RF's reflex, the strides the learner
+      plans; docs/decisions.md, "The course: the approach unsteered once the bar
+      is seen"; chosen on tuning seeds 50-52).
 
   The touch threshold and the settle window after a high swing are the learner's
   (`LearningParams.touch_threshold`, `settle_window`).
@@ -268,7 +270,7 @@ class CrossingParams:
   rearm_quiet_strides: int = 2
   steer_gain: float = 1.0
   steer_max: float = 0.2
-  steer_in_sight: bool = True
+  steer_in_sight: bool = False
 
   def __post_init__(self):
     for f in dataclasses.fields(self):
