@@ -64,6 +64,27 @@ def test_the_first_level_past_a_threshold_and_below_the_baseline():
   assert terrain.below_baseline(both, "adaptive") is None   # not run
 
 
+def test_only_selects_the_named_runs_in_the_studys_order():
+  exps = terrain.experiments(3, 2722)
+  picked = terrain.select(exps, ["cross_rough_1mm__crossing", "flat__cpg"])
+  assert [e.name for e in picked] == ["flat__cpg", "cross_rough_1mm__crossing"]
+  with pytest.raises(ValueError, match=r"unknown runs \['flat__ppo'\]; allowed: "
+                     r"flat__learning, flat__cpg"):
+    terrain.select(exps, ["flat__cpg", "flat__ppo"])
+
+
+def test_an_unknown_only_run_is_a_one_line_error_and_runs_nothing(tmp_path):
+  out = tmp_path / "terrain"
+  done = subprocess.run(
+      [sys.executable, "-m", "stepover_suite.terrain", f"--output_dir={out}",
+       "--only=cross_rough_2mm__crossing"],
+      capture_output=True, text=True, timeout=120, check=False)
+  assert done.returncode != 0
+  message = [line for line in done.stderr.splitlines() if "--only" in line]
+  assert len(message) == 1 and "unknown runs ['cross_rough_2mm__crossing']" in message[0]
+  assert not out.exists()
+
+
 @pytest.mark.slow
 def test_a_tiny_run_writes_the_report_and_figures(tmp_path):
   out = str(tmp_path / "terrain")

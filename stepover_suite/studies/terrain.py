@@ -2,7 +2,7 @@ r"""Off flat ground: where the paper's detector and learner break, as curves; th
 their figures and TERRAIN.md.
 
   python -m stepover_suite.terrain --output_dir=DIR [--workers=2] [--repeats=3] \
-      [--seed=2722] [--scale=1]
+      [--seed=2722] [--scale=1] [--only=cross_rough_0mm__crossing,...]
 
 Runs with `stepover_suite.runner.batch` (one run directory per condition and
 controller, `--resume`-able), every one-leg condition with the paper's learner
@@ -21,6 +21,9 @@ one):
 - the four-leg controller (`crossing`) on `cross_random_psl_n6` at two roughness
   levels and on the plane.
 Then `report()` writes DIR/TERRAIN.md and DIR/figures/terrain_*.png from the tables.
+`--only` runs just the named run directories (a study's committed directories keep
+only the merged tables, not the parts a resume reads: remove the runs to make again
+and name them here), then writes the report from every table in DIR.
 """
 
 import dataclasses
@@ -119,6 +122,19 @@ def experiments(repeats, seed, scale=1.0):
         task=c.task, controller="crossing", repeats=repeats, trials=n(TRIALS),
         seed=seed, base_distance=BASE_DISTANCE, task_options=_options(c))))
   return out
+
+
+def select(exps, names):
+  """The experiments named in `names` (run directory names), in the study's order.
+
+  Raises:
+    ValueError: a name is not one of the study's runs.
+  """
+  known = [e.name for e in exps]
+  unknown = sorted(set(names) - set(known))
+  if unknown:
+    raise ValueError(f"--only: unknown runs {unknown}; allowed: {', '.join(known)}.")
+  return [e for e in exps if e.name in set(names)]
 
 
 def _options(condition):
@@ -341,6 +357,8 @@ def define_flags():
   flags.DEFINE_bool("report_only", False, "Only (re)write the report.")
   flags.DEFINE_float("scale", 1.0, "Fraction of every run's trials (a quick look).",
                      lower_bound=0.001, upper_bound=1.0)
+  flags.DEFINE_list("only", None, "Only these runs (run directory names, e.g. "
+                    "cross_rough_1mm__crossing); the report reads every table.")
 
 
 def main(argv):
@@ -349,6 +367,12 @@ def main(argv):
   if not f.output_dir:
     raise app.UsageError("--output_dir is required.")
   out = f.output_dir
+  exps = experiments(f.repeats, f.seed, f.scale)
+  if f.only:
+    try:
+      exps = select(exps, f.only)
+    except ValueError as e:
+      raise app.UsageError(str(e)) from None
   if not f.report_only:
-    run_lib.run_study(experiments(f.repeats, f.seed, f.scale), out, f.workers)
+    run_lib.run_study(exps, out, f.workers)
   print(report(out))
