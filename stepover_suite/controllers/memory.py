@@ -346,6 +346,11 @@ class BarMemory:
       return None
     return self.bars[k] - toe
 
+  @property
+  def seen_ahead(self):
+    """Whether a seen bar that RF has not yet passed is remembered."""
+    return self.ready < len(self.bars)
+
   def pending(self, leg):
     """Whether a remembered bar that guides the legs lies ahead of leg `leg`."""
     return self.next_bar[leg] < self.ready

@@ -224,9 +224,10 @@ class CrossingParams:
       only once every trailing leg has crossed the last (the learner stays gated
       until then); else when the cue falls.
     rearm_quiet_strides: after each re-arm the learner's layers learn but detect
-      nothing for this many strides (docs/decisions.md, "The course: a floor under
-      every beam, and the heading kept") (the gait settling after the trailing legs'
-      modified swings), as in the start from rest (`LearningParams.start_strides`).
+      nothing for this many strides (the gait settling after the trailing legs'
+      modified swings), as in the start from rest (`LearningParams.start_strides`;
+      docs/decisions.md, "The course: a floor under every beam, and the heading
+      kept").
     steer_gain: the heading keeper's gain: the left hips' swing × (1 + c), the right
       ones' × (1 − c), c = steer_gain · ψ (ψ the yaw from the gyro, rad; 0: no
       steering; `heading.Heading`; chosen on tuning seeds 50-52).

@@ -166,8 +166,7 @@ class TrailingLegs:
   @property
   def bar_ahead(self):
     """Whether the memory holds a seen bar that RF has not yet passed."""
-    memory = self.memory
-    return memory.ready < len(memory.bars)
+    return self.memory.seen_ahead
 
   # -- Per step ----------------------------------------------------------------------
 
@@ -194,7 +193,7 @@ class TrailingLegs:
       self._note_seen()
     if events & _REFLEX_START:
       self.commit_bar()
-    elif memory.ready < len(memory.bars) and memory.pass_rf(
+    elif memory.seen_ahead and memory.pass_rf(
         self.odometry.toe_world(_RF)):   # RF passed a seen bar without a reflex
       self._due = memory.any_pending(TRAILING)
     if self._due:   # a remembered bar ahead of a trailing leg

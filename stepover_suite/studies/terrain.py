@@ -130,11 +130,11 @@ def select(exps, names):
   Raises:
     ValueError: a name is not one of the study's runs.
   """
-  known = [e.name for e in exps]
-  unknown = sorted(set(names) - set(known))
+  known, wanted = [e.name for e in exps], set(names)
+  unknown = sorted(wanted - set(known))
   if unknown:
     raise ValueError(f"--only: unknown runs {unknown}; allowed: {', '.join(known)}.")
-  return [e for e in exps if e.name in set(names)]
+  return [e for e in exps if e.name in wanted]
 
 
 def _options(condition):
