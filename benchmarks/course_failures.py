@@ -2,7 +2,8 @@
 
 Runs `course` with the `crossing` controller on tuning seeds and, per bar k of every
 course, prints over the last `--last` courses:
-- RF's outcome at bar k and where it first touched it (the legs table's contact);
+- RF's outcome at bar k and where it first touched it (the legs table's contact),
+  and the other legs' clean shares;
 - its gap at the reflex swing's lift-off (the simulator's), against the reflex's clean
   window;
 - the attention cells fired in bar k's approach (from RF's re-arming, or the trial's
@@ -13,7 +14,10 @@ course, prints over the last `--last` courses:
 - the median hip μ of the CPG over bar k's approach (100: the nominal stride);
 - the trunk's yaw (deg, from its quaternion) when RF's reflex swing began at bar k,
   and the most |yaw| and |y| (m) of the course;
-- and the δ that RF's sole landings on the bar raised, per bar.
+- and the δ that RF's sole landings on the bar raised, per bar;
+- then, over every bar, RF's outcome against its gap at the reflex (bins around the
+  clean window) and against the far cells of its approach: what a bar's outcome
+  follows.
 
 The simulator's bar places are read here only to judge; the controller sees none.
 
@@ -43,17 +47,21 @@ _TRIALS = flags.DEFINE_integer("trials", 120, "Courses after the opening walk.")
 _LAST = flags.DEFINE_integer("last", 50, "Courses counted, the last ones.")
 _PARAMS = flags.DEFINE_list("param", [], "LearningParams overrides, name=value.")
 _CROSSING = flags.DEFINE_list("crossing_param", [], "CrossingParams overrides.")
+_CPG = flags.DEFINE_list("cpg_param", [], "CPGParams overrides (e.g. the reflex's "
+                         "reflex_knee_factor).")
 _OUT = flags.DEFINE_string("out", None, "Also write the rows to this CSV.")
 FAR = 0.40   # m ahead of RF's toe: past the farthest beam's floor hit (30 cm + bracket)
 _RF = names.RIGHT_FORE_INDEX
+_OTHERS = tuple(leg for leg in names.LEGS if leg != names.RIGHT_FORE)
 
 
-def run(seed, trials, params=None, crossing_params=None, task_name="course"):
+def run(seed, trials, params=None, crossing_params=None, task_name="course",
+        cpg_params=None):
   """Rows per (course, bar): RF's outcome, gap at reflex and the approach's cells."""
   env = suite.load("stepover", task_name, task_kwargs={
       "random": seed, "num_trials": trials, "base_distance": 1.0355})
   ctrl = controllers.make("crossing", env, params=params,
-                          crossing_params=crossing_params)
+                          crossing_params=crossing_params, cpg_params=cpg_params)
   lead, task = ctrl.lead, env.task
   walker = task.walker
   counts = collections.Counter()
@@ -106,6 +114,7 @@ def run(seed, trials, params=None, crossing_params=None, task_name="course"):
     legs = task.leg_records()
     all_clean = {k: all(r["outcome"] == "clean" for r in legs if r["bar"] == k)
                  for k in {r["bar"] for r in legs}}
+    leg_clean = {(r["bar"], r["leg"]): r["outcome"] == "clean" for r in legs}
     for r in legs:
       if r["leg"] != names.RIGHT_FORE:
         continue
@@ -113,6 +122,8 @@ def run(seed, trials, params=None, crossing_params=None, task_name="course"):
       rows.append({"seed": seed, "trial": trial, "bar": k, "outcome": r["outcome"],
                    "contact": r["contact"], "gap_at_swing_m": r["gap_at_swing_m"],
                    "delta": deltas.get(k, 0), "all_four_clean": all_clean[k],
+                   **{f"{leg}_clean": leg_clean.get((k, leg), False)
+                      for leg in names.LEGS if leg != names.RIGHT_FORE},
                    "mu_median": float(np.median(mus[k])) if mus[k] else float("nan"),
                    "yaw_at_reflex_deg": yaws.get(k, float("nan")),
                    "course_most_yaw_deg": most_yaw, "course_most_y_m": most_y,
@@ -121,14 +132,40 @@ def run(seed, trials, params=None, crossing_params=None, task_name="course"):
   return pd.DataFrame(rows)
 
 
+_FAR_EDGES = (0, 1, 6, 21, 51, math.inf)   # far cells: 0, 1-5, 6-20, 21-50, > 50
+
+
+def _gap_edges(low, high):
+  """Gap bins (m) around the reflex's clean window [low, high]."""
+  return (-math.inf, 0.04, 0.05, low, high, 0.075, 0.085, math.inf)
+
+
+def by_bins(rows, column, edges):
+  """(label, rows) per bin [edges[k], edges[k+1]) of `column`, empty bins left out;
+  a length (`*_m`) is labelled in cm, a count by its first and last value."""
+  for lo, hi in zip(edges[:-1], edges[1:]):
+    b = rows[(rows[column] >= lo) & (rows[column] < hi)]
+    if not len(b):
+      continue
+    if column.endswith("_m"):
+      label = (f"< {100 * hi:.1f}" if lo == -math.inf else f"≥ {100 * lo:.1f}"
+               if hi == math.inf else f"{100 * lo:.1f}-{100 * hi:.1f}")
+    else:
+      label = (f"> {lo - 1:g}" if hi == math.inf else f"{lo:g}" if hi == lo + 1
+               else f"{lo:g}-{hi - 1:g}")
+    yield label, b
+
+
 def main(argv):
   del argv
   params = overrides.dataclass_from_text(params_lib.LearningParams, _PARAMS.value,
                                          "--param") if _PARAMS.value else None
   crossing = overrides.dataclass_from_text(params_lib.CrossingParams, _CROSSING.value,
                                            "--crossing_param") if _CROSSING.value else None
+  cpg = overrides.dataclass_from_text(cpg_lib.CPGParams, _CPG.value,
+                                      "--cpg_param") if _CPG.value else None
   low, high = calibration.reflex_clean_window(timing.DEFAULT_PHYSICS_TIMESTEP)
-  frames = [run(int(s), _TRIALS.value, params, crossing, _TASK.value)
+  frames = [run(int(s), _TRIALS.value, params, crossing, _TASK.value, cpg)
             for s in _SEEDS.value]
   df = pd.concat(frames)
   last = df[df["trial"] > df.groupby("seed")["trial"].transform("max") - _LAST.value]
@@ -144,22 +181,37 @@ def main(argv):
         f"({per_course['course_most_yaw_deg'].quantile(0.9):.1f}°), |y| "
         f"{per_course['course_most_y_m'].median():.2f} m "
         f"({per_course['course_most_y_m'].quantile(0.9):.2f} m)")
-  print("bar | all four clean | RF clean | RF contacts | gap at reflex (median, in window) | cells per "
+  print("bar | all four clean | RF clean | RF contacts | LF / LH / RH clean | gap at reflex (median, in window) | cells per "
         "approach: far / during trailing swings / near | δ −1 / +1 | median μ in the "
         "approach | median |yaw| at the reflex")
   if _OUT.value:
     df.to_csv(_OUT.value, index=False)
   for k, b in last.groupby("bar"):
     contacts = b.loc[b["outcome"] != "clean", "contact"].value_counts().to_dict()
+    others = " / ".join(f"{100 * b[leg + '_clean'].mean():.0f}%" for leg in _OTHERS)
     gap = b["gap_at_swing_m"]
     inside = ((gap >= low) & (gap <= high)).mean()
     print(f"{k} | {100 * b['all_four_clean'].mean():.0f}% | "
           f"{100 * (b['outcome'] == 'clean').mean():.0f}% | {contacts} | "
+          f"{others} | "
           f"{100 * gap.median():.1f} cm, {100 * inside:.0f}% | "
           f"{b['cells_far'].mean():.1f} / {b['cells_trailing_swing'].mean():.1f} / "
           f"{b['cells_near'].mean():.1f} | {(b['delta'] < 0).mean():.2f} / "
           f"{(b['delta'] > 0).mean():.2f} | μ {b['mu_median'].median():.0f} | "
           f"{b['yaw_at_reflex_deg'].abs().median():.1f}°")
+  print("RF's gap at the reflex (cm) | share of approaches | RF clean | all four clean "
+        "| RF's contacts")
+  for edges, b in by_bins(last, "gap_at_swing_m", _gap_edges(low, high)):
+    print(f"{edges} | {100 * len(b) / len(last):.0f}% | "
+          f"{100 * (b['outcome'] == 'clean').mean():.0f}% | "
+          f"{100 * b['all_four_clean'].mean():.0f}% | "
+          f"{b.loc[b['outcome'] != 'clean', 'contact'].value_counts().to_dict()}")
+  print("far cells in the approach | share of approaches | RF clean | gap in the window")
+  for edges, b in by_bins(last, "cells_far", _FAR_EDGES):
+    gap = b["gap_at_swing_m"]
+    print(f"{edges} | {100 * len(b) / len(last):.0f}% | "
+          f"{100 * (b['outcome'] == 'clean').mean():.0f}% | "
+          f"{100 * ((gap >= low) & (gap <= high)).mean():.0f}%")
   sole = last[last["contact"] == "sole"]
   print("RF's sole landings: δ per bar (−1 / 0 / +1):", {
       int(k): tuple(int((b["delta"] == d).sum()) for d in (-1, 0, 1))

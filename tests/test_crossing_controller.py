@@ -118,3 +118,34 @@ def test_a_state_saved_with_other_crossing_params_is_refused(tmp_path):
                            crossing_params=params_lib.CrossingParams(fore_mu=600.0))
   with pytest.raises(ValueError, match="other CrossingParams: \\[.fore_mu.\\]"):
     other.load(path)
+
+
+def test_rearm_weights_keeps_one_w_per_approach_context():
+  env = suite.load("stepover", "course", task_kwargs={"random": 5, "num_trials": 4,
+                                                      "time_limit": 60.0})
+  ctrl = controllers.make("crossing", env, crossing_params=params_lib.CrossingParams(
+      rearm_weights=True))
+  ctrl.reset_learning()
+  first = later = None   # each context's W as it was last set aside
+  swaps = 0
+  for _ in range(4):
+    ts = env.reset()
+    ctrl.begin_trial()
+    if first is not None:   # the first bar's W is back, the re-armed one set aside
+      np.testing.assert_array_equal(ctrl.lead.w, first)
+    if later is not None:
+      np.testing.assert_array_equal(ctrl._w_other, later)   # pylint: disable=protected-access
+    while not ts.last():
+      was = ctrl._rearmed   # pylint: disable=protected-access
+      ts = env.step(ctrl.step(ts))
+      if ctrl._rearmed and not was:   # pylint: disable=protected-access
+        swaps += 1
+        if later is not None:   # the re-armed approaches' W is back
+          np.testing.assert_array_equal(ctrl.lead.w, later)
+        first = ctrl._w_other.copy()   # pylint: disable=protected-access
+    if ctrl._rearmed:   # pylint: disable=protected-access
+      later = ctrl.lead.w.copy()
+    else:
+      first = ctrl.lead.w.copy()
+  assert swaps >= 2
+  assert later is not None and np.any(first != later)   # the contexts learned apart

@@ -59,14 +59,19 @@ class CrossingPolicy:
     self.trailing = trailing_lib.TrailingLegs(
         crossing_params, touch_threshold=params.touch_threshold,
         settle_window=params.settle_window, control_timestep=control_timestep)
+    cp = self.trailing.params
     self.lead = learning.LearningPolicy(observation_spec, action_spec, control_timestep,
                                         params=params, cpg_params=cpg_params,
                                         trace=trace)
-    cp = self.trailing.params
     self.heading = heading_lib.Heading(cp.steer_gain, cp.steer_max, control_timestep)
     self._hold_in_sight = not cp.steer_in_sight
     self._cue_was = False
     self._rearm_due = False   # the cue fell: re-arm once the reflex is done
+    # With `rearm_weights`: the W of the other approach context (the first bar's
+    # while a re-armed approach runs, and the other way round) and which runs.
+    self._own_weights = cp.rearm_weights
+    self._w_other = np.zeros_like(self.lead.w)
+    self._rearmed = False
 
   # The parts, and the learner's read-outs, as the runner and users read them.
 
@@ -121,12 +126,25 @@ class CrossingPolicy:
     self.lead.reset_learning()
     self.heading.begin_trial()
     self._cue_was = self._rearm_due = False
+    self._w_other[:] = 0.0
+    self._rearmed = False
 
   def begin_trial(self):
     self.trailing.begin_trial()
     self.lead.begin_trial()
     self.heading.begin_trial()
     self._cue_was = self._rearm_due = False
+    self._use_context(rearmed=False)
+
+  def _use_context(self, rearmed):
+    """With `rearm_weights`, the learner's W becomes the one of the approach
+    context (`rearmed`: after a re-arm; else the first bar's), the other kept."""
+    if self._own_weights and rearmed != self._rearmed:
+      w = self.lead.w
+      held = self._w_other.copy()
+      self._w_other[:] = w
+      w[:] = held
+      self._rearmed = rearmed
 
   # -- Per step ----------------------------------------------------------------------
 
@@ -154,6 +172,7 @@ class CrossingPolicy:
     if (self._rearm_due and lead.cpg.reflex_state == cpg_lib.SWING_DONE
         and not (self.trailing.params.rearm_when_across and self.trailing.due)):
       lead.rearm_reflex(self.trailing.params.rearm_quiet_strides)   # the next bar
+      self._use_context(rearmed=True)
       self._rearm_due = False
     self._cue_was = cue
     return action
@@ -166,6 +185,8 @@ class CrossingPolicy:
     state.update(self.heading.state_dict())
     state["crossing_cue_was"] = np.array(float(self._cue_was))
     state["crossing_rearm_due"] = np.array(float(self._rearm_due))
+    state["crossing_w_other"] = self._w_other.copy()
+    state["crossing_rearmed"] = np.array(float(self._rearmed))
     return state
 
   def save(self, path):
@@ -184,3 +205,9 @@ class CrossingPolicy:
                        f"{missing}.")
     self._cue_was = bool(state["crossing_cue_was"])
     self._rearm_due = bool(state["crossing_rearm_due"])
+    if "crossing_w_other" in state:   # states saved before `rearm_weights`: none
+      self._w_other[:] = state["crossing_w_other"]
+      self._rearmed = bool(state["crossing_rearmed"])
+    else:
+      self._w_other[:] = 0.0
+      self._rearmed = False

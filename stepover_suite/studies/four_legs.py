@@ -2,7 +2,7 @@ r"""The four-leg experiments: the whole robot over the bar, and the memory exper
 then their figures, videos and FOUR_LEGS.md.
 
   python -m stepover_suite.four_legs --output_dir=DIR [--workers=2] [--repeats=3] \
-      [--seed=2953] [--media]
+      [--seed=3181] [--media]
 
 Runs with `stepover_suite.runner.batch` (one run directory per experiment, `--resume`-able):
 - `cross_random_psl_n6`, `cross_random_psl_n10000` (200 trials) and `course` (200
@@ -218,12 +218,13 @@ def pause_summary(output_dir, skip=MEMORY_SKIP):
   return pd.DataFrame(rows)
 
 
-def _mm(v):
+def mm_text(v):
   """A length in m as mm text, "–" for NaN."""
   return "–" if not np.isfinite(v) else f"{1000 * v:.1f} mm"
 
 
-def _num(v):
+def num_text(v):
+  """A number as text with two decimals, "–" for NaN."""
   return "–" if not np.isfinite(v) else f"{v:.2f}"
 
 
@@ -316,12 +317,12 @@ def report(output_dir):
          "LF's strength", "trunk in the pause", "odometry in the pause",
          "hind gap error"],
         [[r.condition, f"{r.pause_s:g} s", r.hind_steps,
-          f"{_mm(r.LF_over_m)} ({_mm(r.LF_swing_m)})", _mm(r.RF_over_m),
-          _mm(r.hind_over_m), _mm(r.hind_swing_m), f"{r.hind_ratio:.2f}",
+          f"{mm_text(r.LF_over_m)} ({mm_text(r.LF_swing_m)})", mm_text(r.RF_over_m),
+          mm_text(r.hind_over_m), mm_text(r.hind_swing_m), f"{r.hind_ratio:.2f}",
           f"{100 * r.hind_twice:.0f}%",
-          f"{100 * r.hind_high_share:.0f}% ({_num(r.hind_strength)})",
-          _num(r.LF_strength), _mm(r.trunk_pause_m), _mm(r.odometry_pause_m),
-          _mm(r.hind_gap_error_m)]
+          f"{100 * r.hind_high_share:.0f}% ({num_text(r.hind_strength)})",
+          num_text(r.LF_strength), mm_text(r.trunk_pause_m), mm_text(r.odometry_pause_m),
+          mm_text(r.hind_gap_error_m)]
          for r in pauses.itertuples()])
     figures.memory_decay(pauses, os.path.join(figs, "four_legs_memory.png"))
     lines += ["", "![memory](figures/four_legs_memory.png)", ""]
@@ -341,7 +342,7 @@ def define_flags():
   flags.DEFINE_integer("workers", os.cpu_count() or 1, "Parallel repeats.",
                        lower_bound=1)
   flags.DEFINE_integer("repeats", 3, "Repeats of every experiment.", lower_bound=1)
-  flags.DEFINE_integer("seed", 2953, "Root seed (2953: the report's; no parameter "
+  flags.DEFINE_integer("seed", 3181, "Root seed (3181: the report's; no parameter "
                        "was chosen on it).",
                        lower_bound=0)
   flags.DEFINE_bool("media", True, "Also the paw-height figure and the mp4s.")
