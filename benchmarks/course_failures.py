@@ -16,8 +16,8 @@ course, prints over the last `--last` courses:
   and the most |yaw| and |y| (m) of the course;
 - and the δ that RF's sole landings on the bar raised, per bar;
 - then, over every bar, RF's outcome against its gap at the reflex (bins around the
-  clean window) and against the far cells of its approach: what a bar's outcome
-  follows.
+  clean window; "no reflex": RF met the bar without one) and against the far cells
+  of its approach: what a bar's outcome follows.
 
 The simulator's bar places are read here only to judge; the controller sees none.
 
@@ -201,7 +201,9 @@ def main(argv):
           f"{b['yaw_at_reflex_deg'].abs().median():.1f}°")
   print("RF's gap at the reflex (cm) | share of approaches | RF clean | all four clean "
         "| RF's contacts")
-  for edges, b in by_bins(last, "gap_at_swing_m", _gap_edges(low, high)):
+  no_reflex = [("no reflex", last[last["gap_at_swing_m"].isna()])]
+  for edges, b in [*by_bins(last, "gap_at_swing_m", _gap_edges(low, high)),
+                   *(r for r in no_reflex if len(r[1]))]:
     print(f"{edges} | {100 * len(b) / len(last):.0f}% | "
           f"{100 * (b['outcome'] == 'clean').mean():.0f}% | "
           f"{100 * b['all_four_clean'].mean():.0f}% | "

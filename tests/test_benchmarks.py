@@ -73,10 +73,26 @@ def test_crossing_cost_benchmark_prints_a_ratio_per_four_leg_task():
 
 def test_course_failures_benchmark_reports_every_bar():
   out = _script("course_failures.py", "--seeds=60", "--trials=1", "--last=1")
-  rows = [l for l in out.splitlines() if l[:1].isdigit()]
+  lines = out.splitlines()
+  gap_table = next(k for k, l in enumerate(lines) if l.startswith("RF's gap at the reflex"))
+  rows = [l for l in lines[:gap_table] if l[:1].isdigit()]
   assert [r.split(" | ")[0] for r in rows] == ["0", "1", "2", "3", "4"]
   assert "courses all four clean at every bar" in out
   assert "the trunk in a course" in out and "|yaw|" in out
+  # The gap bins and the far-cell bins each hold all five approaches.
+  far_table = next(k for k, l in enumerate(lines) if l.startswith("far cells in"))
+  for table in (lines[gap_table + 1:far_table], lines[far_table + 1:]):
+    shares = [float(l.split(" | ")[1].rstrip("%")) for l in table if " | " in l]
+    assert shares and sum(shares) == pytest.approx(100, abs=len(shares))
+
+
+def test_seen_decay_benchmark_refuses_a_bad_time_constant(tmp_path):
+  result = subprocess.run(
+      [sys.executable, os.path.join(_ROOT, "benchmarks", "seen_decay.py"),
+       f"--output_dir={tmp_path}", "--taus=2,0"], capture_output=True, text=True)
+  assert result.returncode != 0
+  assert "--taus takes times in s > 0 (inf: no decay), got '0'" in result.stderr
+  assert not any(tmp_path.iterdir())   # nothing run
 
 
 @pytest.mark.slow
