@@ -225,7 +225,8 @@ class CrossingParams:
       until then); else when the cue falls.
     rearm_weights: the approaches after a re-arm (a course's bars after the first)
       learn and use their own W, the first bar's approach (from the trial's start)
-      the other; docs/decisions.md, "The course: one W per approach context".
+      the other (False, the default: one W; docs/decisions.md, "The course: one W
+      per approach context, tried").
     rearm_quiet_strides: after each re-arm the learner's layers learn but detect
       nothing for this many strides (the gait settling after the trailing legs'
       modified swings), as in the start from rest (`LearningParams.start_strides`;
@@ -271,7 +272,7 @@ class CrossingParams:
   max_knee: float = 5.0
   height_band: float = 0.3
   rearm_when_across: bool = True
-  rearm_weights: bool = True
+  rearm_weights: bool = False
   rearm_quiet_strides: int = 2
   steer_gain: float = 1.0
   steer_max: float = 0.2
