@@ -208,7 +208,8 @@ def main(argv):
           f"{100 * (b['outcome'] == 'clean').mean():.0f}% | "
           f"{100 * b['all_four_clean'].mean():.0f}% | "
           f"{b.loc[b['outcome'] != 'clean', 'contact'].value_counts().to_dict()}")
-  print("far cells in the approach | share of approaches | RF clean | gap in the window")
+  print("far cells in the approach | share of approaches | RF clean | gap in the "
+        "window")
   for edges, b in by_bins(last, "cells_far", _FAR_EDGES):
     gap = b["gap_at_swing_m"]
     print(f"{edges} | {100 * len(b) / len(last):.0f}% | "

@@ -74,7 +74,8 @@ def test_crossing_cost_benchmark_prints_a_ratio_per_four_leg_task():
 def test_course_failures_benchmark_reports_every_bar():
   out = _script("course_failures.py", "--seeds=60", "--trials=1", "--last=1")
   lines = out.splitlines()
-  gap_table = next(k for k, l in enumerate(lines) if l.startswith("RF's gap at the reflex"))
+  gap_table = next(k for k, l in enumerate(lines)
+                   if l.startswith("RF's gap at the reflex"))
   rows = [l for l in lines[:gap_table] if l[:1].isdigit()]
   assert [r.split(" | ")[0] for r in rows] == ["0", "1", "2", "3", "4"]
   assert "courses all four clean at every bar" in out

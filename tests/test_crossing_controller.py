@@ -134,7 +134,8 @@ def test_rearm_weights_keeps_one_w_per_approach_context():
     if first is not None:   # the first bar's W is back, the re-armed one set aside
       np.testing.assert_array_equal(ctrl.lead.w, first)
     if later is not None:
-      np.testing.assert_array_equal(ctrl._w_other, later)   # pylint: disable=protected-access
+      held = ctrl._w_other   # pylint: disable=protected-access
+      np.testing.assert_array_equal(held, later)
     while not ts.last():
       was = ctrl._rearmed   # pylint: disable=protected-access
       ts = env.step(ctrl.step(ts))

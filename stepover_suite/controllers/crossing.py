@@ -16,8 +16,8 @@ bars (`course`) the reflex is re-armed for the next bar once the cue falls (with
 `CrossingParams.rearm_when_across`, once the trailing legs have crossed too: the
 learner stays gated until then), and the learner's δ is reset: one δ per bar.
 
-State: `state_dict()` is the three parts' (each under its own keys) and the
-re-arming flags; `save`/`load` write and read it as `.npz`.
+State: `state_dict()` is the three parts' (each under its own keys), the
+re-arming flags and the set-aside W of `CrossingParams.rearm_weights`; `save`/`load` write and read it as `.npz`.
 """
 
 import numpy as np
@@ -59,10 +59,10 @@ class CrossingPolicy:
     self.trailing = trailing_lib.TrailingLegs(
         crossing_params, touch_threshold=params.touch_threshold,
         settle_window=params.settle_window, control_timestep=control_timestep)
-    cp = self.trailing.params
     self.lead = learning.LearningPolicy(observation_spec, action_spec, control_timestep,
                                         params=params, cpg_params=cpg_params,
                                         trace=trace)
+    cp = self.trailing.params
     self.heading = heading_lib.Heading(cp.steer_gain, cp.steer_max, control_timestep)
     self._hold_in_sight = not cp.steer_in_sight
     self._cue_was = False

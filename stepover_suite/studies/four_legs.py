@@ -321,7 +321,8 @@ def report(output_dir):
           mm_text(r.hind_over_m), mm_text(r.hind_swing_m), f"{r.hind_ratio:.2f}",
           f"{100 * r.hind_twice:.0f}%",
           f"{100 * r.hind_high_share:.0f}% ({num_text(r.hind_strength)})",
-          num_text(r.LF_strength), mm_text(r.trunk_pause_m), mm_text(r.odometry_pause_m),
+          num_text(r.LF_strength), mm_text(r.trunk_pause_m),
+          mm_text(r.odometry_pause_m),
           mm_text(r.hind_gap_error_m)]
          for r in pauses.itertuples()])
     figures.memory_decay(pauses, os.path.join(figs, "four_legs_memory.png"))
