@@ -158,12 +158,14 @@ def by_bins(rows, column, edges):
 
 def main(argv):
   del argv
-  params = overrides.dataclass_from_text(params_lib.LearningParams, _PARAMS.value,
-                                         "--param") if _PARAMS.value else None
-  crossing = overrides.dataclass_from_text(params_lib.CrossingParams, _CROSSING.value,
-                                           "--crossing_param") if _CROSSING.value else None
-  cpg = overrides.dataclass_from_text(cpg_lib.CPGParams, _CPG.value,
-                                      "--cpg_param") if _CPG.value else None
+  try:   # a bad override: one line that names the allowed fields
+    params, crossing, cpg = (
+        overrides.dataclass_from_text(cls, flag.value, f"--{flag.name}")
+        if flag.value else None for cls, flag in (
+            (params_lib.LearningParams, _PARAMS), (params_lib.CrossingParams, _CROSSING),
+            (cpg_lib.CPGParams, _CPG)))
+  except ValueError as e:
+    raise app.UsageError(str(e)) from None
   low, high = calibration.reflex_clean_window(timing.DEFAULT_PHYSICS_TIMESTEP)
   frames = [run(int(s), _TRIALS.value, params, crossing, _TASK.value, cpg)
             for s in _SEEDS.value]

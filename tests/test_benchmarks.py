@@ -106,3 +106,11 @@ def test_terrain_cost_benchmark_prints_a_ratio_per_condition_it_runs():
     row = [l for l in out.splitlines() if l.startswith(name + " ")]
     assert len(row) == 1 and "rounds" in row[0], out
   assert "worst heightfield ratio" in out
+
+
+def test_course_failures_benchmark_refuses_an_unknown_override():
+  result = subprocess.run(
+      [sys.executable, os.path.join(_ROOT, "benchmarks", "course_failures.py"),
+       "--cpg_param=foo=1"], capture_output=True, text=True)
+  assert result.returncode != 0 and "Traceback" not in result.stderr
+  assert "--cpg_param wants name=value with a CPGParams field, got 'foo=1'" in result.stderr
