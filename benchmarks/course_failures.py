@@ -123,7 +123,7 @@ def run(seed, trials, params=None, crossing_params=None, task_name="course",
                    "contact": r["contact"], "gap_at_swing_m": r["gap_at_swing_m"],
                    "delta": deltas.get(k, 0), "all_four_clean": all_clean[k],
                    **{f"{leg}_clean": leg_clean.get((k, leg), False)
-                      for leg in names.LEGS if leg != names.RIGHT_FORE},
+                      for leg in _OTHERS},
                    "mu_median": float(np.median(mus[k])) if mus[k] else float("nan"),
                    "yaw_at_reflex_deg": yaws.get(k, float("nan")),
                    "course_most_yaw_deg": most_yaw, "course_most_y_m": most_y,
@@ -183,8 +183,8 @@ def main(argv):
         f"({per_course['course_most_yaw_deg'].quantile(0.9):.1f}°), |y| "
         f"{per_course['course_most_y_m'].median():.2f} m "
         f"({per_course['course_most_y_m'].quantile(0.9):.2f} m)")
-  print("bar | all four clean | RF clean | RF contacts | LF / LH / RH clean | gap at reflex (median, in window) | cells per "
-        "approach: far / during trailing swings / near | δ −1 / +1 | median μ in the "
+  print("bar | all four clean | RF clean | RF contacts | LF / LH / RH clean | gap at "
+        "reflex (median, in window) | cells per approach: far / during trailing swings / near | δ −1 / +1 | median μ in the "
         "approach | median |yaw| at the reflex")
   if _OUT.value:
     df.to_csv(_OUT.value, index=False)
@@ -192,7 +192,7 @@ def main(argv):
     contacts = b.loc[b["outcome"] != "clean", "contact"].value_counts().to_dict()
     others = " / ".join(f"{100 * b[leg + '_clean'].mean():.0f}%" for leg in _OTHERS)
     gap = b["gap_at_swing_m"]
-    inside = ((gap >= low) & (gap <= high)).mean()
+    inside = gap.between(low, high).mean()
     print(f"{k} | {100 * b['all_four_clean'].mean():.0f}% | "
           f"{100 * (b['outcome'] == 'clean').mean():.0f}% | {contacts} | "
           f"{others} | "
@@ -203,9 +203,11 @@ def main(argv):
           f"{b['yaw_at_reflex_deg'].abs().median():.1f}°")
   print("RF's gap at the reflex (cm) | share of approaches | RF clean | all four clean "
         "| RF's contacts")
-  no_reflex = [("no reflex", last[last["gap_at_swing_m"].isna()])]
-  for edges, b in [*by_bins(last, "gap_at_swing_m", _gap_edges(low, high)),
-                   *(r for r in no_reflex if len(r[1]))]:
+  bins = list(by_bins(last, "gap_at_swing_m", _gap_edges(low, high)))
+  no_reflex = last[last["gap_at_swing_m"].isna()]
+  if len(no_reflex):
+    bins.append(("no reflex", no_reflex))
+  for edges, b in bins:
     print(f"{edges} | {100 * len(b) / len(last):.0f}% | "
           f"{100 * (b['outcome'] == 'clean').mean():.0f}% | "
           f"{100 * b['all_four_clean'].mean():.0f}% | "
@@ -213,10 +215,9 @@ def main(argv):
   print("far cells in the approach | share of approaches | RF clean | gap in the "
         "window")
   for edges, b in by_bins(last, "cells_far", _FAR_EDGES):
-    gap = b["gap_at_swing_m"]
     print(f"{edges} | {100 * len(b) / len(last):.0f}% | "
           f"{100 * (b['outcome'] == 'clean').mean():.0f}% | "
-          f"{100 * ((gap >= low) & (gap <= high)).mean():.0f}%")
+          f"{100 * b['gap_at_swing_m'].between(low, high).mean():.0f}%")
   sole = last[last["contact"] == "sole"]
   print("RF's sole landings: δ per bar (−1 / 0 / +1):", {
       int(k): tuple(int((b["delta"] == d).sum()) for d in (-1, 0, 1))

@@ -65,8 +65,7 @@ def main(argv):
     raise app.UsageError("--output_dir is required.")
   taus = _taus(_TAUS.value)
   run_lib.run_study(experiments(taus, _REPEATS.value, _SEED.value, _SCALE.value),
-                    _OUT.value,
-                    _WORKERS.value)
+                    _OUT.value, _WORKERS.value)
   print(f"seen only, seed {_SEED.value}, {_REPEATS.value} repeat(s); trials after the "
         f"first {four_legs.MEMORY_SKIP}")
   print("τ_seen | pause | hind steps | hind high swings (their strength) | hind over "

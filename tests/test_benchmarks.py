@@ -113,4 +113,5 @@ def test_course_failures_benchmark_refuses_an_unknown_override():
       [sys.executable, os.path.join(_ROOT, "benchmarks", "course_failures.py"),
        "--cpg_param=foo=1"], capture_output=True, text=True)
   assert result.returncode != 0 and "Traceback" not in result.stderr
-  assert "--cpg_param wants name=value with a CPGParams field, got 'foo=1'" in result.stderr
+  assert ("--cpg_param wants name=value with a CPGParams field, got 'foo=1'"
+          in result.stderr)

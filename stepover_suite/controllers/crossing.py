@@ -16,8 +16,9 @@ bars (`course`) the reflex is re-armed for the next bar once the cue falls (with
 `CrossingParams.rearm_when_across`, once the trailing legs have crossed too: the
 learner stays gated until then), and the learner's δ is reset: one δ per bar.
 
-State: `state_dict()` is the three parts' (each under its own keys), the
-re-arming flags and the set-aside W of `CrossingParams.rearm_weights`; `save`/`load` write and read it as `.npz`.
+State: `state_dict()` is the three parts' (each under its own keys), the re-arming
+flags and the set-aside W of `CrossingParams.rearm_weights`; `save`/`load` write and
+read it as `.npz`.
 """
 
 import numpy as np
@@ -69,7 +70,6 @@ class CrossingPolicy:
     self._rearm_due = False   # the cue fell: re-arm once the reflex is done
     # With `rearm_weights`: the W of the other approach context (the first bar's
     # while a re-armed approach runs, and the other way round) and which runs.
-    self._own_weights = cp.rearm_weights
     self._w_other = np.zeros_like(self.lead.w)
     self._rearmed = False
 
@@ -139,7 +139,7 @@ class CrossingPolicy:
   def _use_context(self, rearmed):
     """With `rearm_weights`, the learner's W becomes the one of the approach
     context (`rearmed`: after a re-arm; else the first bar's), the other kept."""
-    if self._own_weights and rearmed != self._rearmed:
+    if self.trailing.params.rearm_weights and rearmed != self._rearmed:
       w = self.lead.w
       held = self._w_other.copy()
       self._w_other[:] = w
