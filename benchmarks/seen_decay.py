@@ -3,8 +3,10 @@ r"""The seen-only memory's decay against its time constant `CrossingParams.seen_
 Runs the four-leg report's seen-only memory conditions (`memory_removed`, the bar
 sunk when RF's toe is 15 cm from it, before any fore leg reached it, then a pause of
 0, 1, 2, 5 or 10 s; `stepover_suite.studies.four_legs.MEMORY_CONDITIONS`) once per
-value of `--taus`, each into DIR/tau<τ>/, and prints per τ and pause, over the trials
-after the first `MEMORY_SKIP` (`four_legs.pause_summary`):
+value of `--taus`, each into DIR/tau<τ>/, every repeat's learner starting from the
+one the same repeat of the report's `MEMORY_SOURCE` trained (run once, into
+DIR/cross_random_psl_n10000, with the default τ), and prints per τ and pause, over
+every trial (`four_legs.pause_summary`):
 - the share of hind steps over the bar's old place that the memory made high swings,
   and the bar's median strength exp(−age/τ) when they were chosen;
 - the hind step's height over the place and its ratio to the leg's ordinary swing;
@@ -53,10 +55,14 @@ def _taus(values):
 
 
 def experiments(taus, repeats, seed, scale=1.0):
-  """The seen-only conditions of the four-leg report, once per τ (`tau<τ>/<name>`)."""
-  base = [e for e in four_legs.experiments(repeats, seed, scale) if e.name in SEEN]
-  return [four_legs.Experiment(f"tau{tau:g}/{e.name}", dataclasses.replace(
-      e.spec, crossing_params=f"seen_tau={tau:g}")) for tau in taus for e in base]
+  """The learners' source run, then the seen-only conditions of the four-leg report
+  once per τ (`tau<τ>/<name>`)."""
+  every = four_legs.experiments(repeats, seed, scale)
+  source = [e for e in every if e.name == four_legs.MEMORY_SOURCE]
+  return source + [dataclasses.replace(
+      e, name=f"tau{tau:g}/{e.name}",
+      spec=dataclasses.replace(e.spec, crossing_params=f"seen_tau={tau:g}"))
+      for tau in taus for e in every if e.name in SEEN]
 
 
 def main(argv):
@@ -66,8 +72,8 @@ def main(argv):
   taus = _taus(_TAUS.value)
   run_lib.run_study(experiments(taus, _REPEATS.value, _SEED.value, _SCALE.value),
                     _OUT.value, _WORKERS.value)
-  print(f"seen only, seed {_SEED.value}, {_REPEATS.value} repeat(s); trials after the "
-        f"first {four_legs.MEMORY_SKIP}")
+  print(f"seen only, seed {_SEED.value}, {_REPEATS.value} repeat(s), learners trained "
+        f"by {four_legs.MEMORY_SOURCE}; every trial")
   print("τ_seen | pause | hind steps | hind high swings (their strength) | hind over "
         "the place | hind ratio | LF over the place (its ordinary swing)")
   for tau in taus:

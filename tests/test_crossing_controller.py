@@ -118,6 +118,11 @@ def test_a_state_saved_with_other_crossing_params_is_refused(tmp_path):
                            crossing_params=params_lib.CrossingParams(fore_mu=600.0))
   with pytest.raises(ValueError, match="other CrossingParams: \\[.fore_mu.\\]"):
     other.load(path)
+  # A batch's `initial_state` takes the learned arrays and keeps its own params.
+  ctrl.lead.w[:] = 0.25
+  other.load_state_dict(ctrl.state_dict(), path, check_crossing_params=False)
+  np.testing.assert_array_equal(other.lead.w, ctrl.lead.w)
+  assert other.trailing.params.fore_mu == 600.0
 
 
 def test_rearm_weights_keeps_one_w_per_approach_context():

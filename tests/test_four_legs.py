@@ -1,5 +1,6 @@
 """The four-leg experiments runner: its runs, FOUR_LEGS.md and figures at a tiny scale."""
 
+import json
 import os
 import subprocess
 import sys
@@ -18,10 +19,18 @@ def test_the_experiments_cover_every_task_and_memory_condition():
   specs = {e.name: e.spec for e in four_legs.experiments(3, 70)}
   assert specs["cross_random_psl_n6"].trials == 200
   assert specs["memory_stepped_pause600"].task_options == (
-      f"lower=after_fore,pause=600,pause_from={four_legs.MEMORY_SKIP + 1}")
+      "lower=after_fore,pause=600,pause_from=1")
   assert specs["memory_stepped_pause600"].trials == four_legs.LONG_PAUSE_TRIALS
   assert specs["memory_seen_pause5"].task_options == (
-      f"lower=before_fore,pause=5,pause_from={four_legs.MEMORY_SKIP + 1}")
+      "lower=before_fore,pause=5,pause_from=1")
+  # The heights and the memory start from trained learners, whose runs come first.
+  order = [e.name for e in four_legs.experiments(3, 70)]
+  for e in four_legs.experiments(3, 70):
+    expected = {"height": four_legs.HEIGHT_SOURCE,
+                "memory": four_legs.MEMORY_SOURCE}.get(e.name.split("_")[0])
+    assert e.start_from == expected
+    if expected:
+      assert order.index(expected) < order.index(e.name)
   assert specs["height_15mm_fixed"].crossing_params == "height_ref=0"
   assert specs["height_15mm"].task_options == "obstacle_height=0.015"
   assert specs["baseline_learning_cross_random_psl_n6"].controller == "learning"
@@ -44,3 +53,6 @@ def test_a_tiny_run_writes_the_report_and_figures(tmp_path):
   for png in ("four_legs_learning.png", "four_legs_memory.png",
               "four_legs_height.png"):
     assert os.path.getsize(os.path.join(out, "figures", png)) > 1000
+  flags = json.load(open(os.path.join(out, "memory_seen_pause2", "run.json")))["flags"]
+  assert flags["initial_state"] == os.path.join(out, four_legs.MEMORY_SOURCE)
+  assert "every trial, each repeat's learner starting from" in report

@@ -11,6 +11,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from stepover_suite import controllers
 from stepover_suite.runner import experiment
 from stepover_suite.runner import batch as run
 from stepover_suite.runner import spec as spec_lib
@@ -249,6 +250,46 @@ def test_batches_on_one_pool_give_each_batch_its_own_rows(reference, tmp_path):
   trials, strides = _rows(str(tmp_path / "a"))
   pd.testing.assert_frame_equal(trials, ref_trials)
   pd.testing.assert_frame_equal(strides, ref_strides)
+
+
+def test_a_batch_started_from_another_s_learners_continues_them(reference, tmp_path):
+  source, _ = reference
+  for r in range(3):   # every learner batch saves its learners
+    with np.load(store.state_path(source, r), allow_pickle=False) as data:
+      assert "w" in data.files
+  out = str(tmp_path / "from")
+  fresh = str(tmp_path / "fresh")
+  flags = dict(FLAGS, task="random_psl_n6", repeats=2, trials=2)
+  run.run_batches([(dict(flags, initial_state=source), out), (flags, fresh)],
+                  workers=2)
+  trials = pd.read_parquet(os.path.join(out, "trials.parquet"))
+  # Repeat 1 by hand: a fresh learner loaded with the source's repeat 1.
+  job = spec_lib.RepeatJob("random_psl_n6", "learning", 1,
+                           spec_lib.repeat_seeds(7, 2)[1], 2, 0.3)
+  env = worker.environment(job)
+  ctrl = controllers.make("learning", env)
+  rows, _ = experiment.run_trials(
+      env, ctrl, on_fresh_learner=lambda c: c.load(store.state_path(source, 1)))
+  mine = pd.DataFrame(rows)
+  theirs = trials[trials["repeat"] == 1].reset_index(drop=True)
+  for column in ("outcome", "n_detections", "approach_mu", "delta"):
+    assert list(mine[column]) == list(theirs[column])
+  # ... and not what a fresh learner does (its forward model flags the opening walk).
+  fresh_trials = pd.read_parquet(os.path.join(fresh, "trials.parquet"))
+  assert list(fresh_trials["n_detections"]) != list(trials["n_detections"])
+
+
+def test_a_batch_chained_in_one_call_waits_for_its_source(tmp_path):
+  source, out = str(tmp_path / "src"), str(tmp_path / "dep")
+  flags = dict(FLAGS, repeats=2)
+  # A source must come before the batches that start from it.
+  with pytest.raises(ValueError, match="has no learner state for repeats 0, 1"):
+    run.run_batches([(dict(flags, initial_state=source), out), (flags, source)],
+                    workers=2)
+  assert not os.path.exists(out) and not os.path.exists(source)
+  run.run_batches([(flags, source), (dict(flags, initial_state=source), out)],
+                  workers=2)
+  assert store.done_repeats(out) == {0, 1}
 
 
 def test_a_four_leg_batch_writes_the_legs_table(tmp_path):

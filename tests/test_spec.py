@@ -80,3 +80,13 @@ def test_crossing_params_go_to_the_crossing_controller_only():
   with pytest.raises(ValueError, match="seen_tau"):
     spec_lib.BatchSpec(task="cross_random_psl_n6", controller="crossing",
                        crossing_params="seen_tau=0")
+
+
+def test_initial_state_starts_a_learner_only():
+  spec = spec_lib.BatchSpec(task="single_ap", initial_state="runs/n6")
+  assert spec.as_flags()["initial_state"] == "runs/n6"
+  assert "initial_state" not in spec_lib.BatchSpec(task="single_ap").as_flags()
+  with pytest.raises(ValueError, match="initial_state starts a learner"):
+    spec_lib.BatchSpec(task="single_ap", controller="cpg", initial_state="runs/n6")
+  with pytest.raises(ValueError, match="must be a run directory"):
+    spec_lib.BatchSpec(task="single_ap", initial_state=3)

@@ -195,9 +195,14 @@ class CrossingPolicy:
 
   def load(self, path):
     """Restores a state written by `save` (errors as `LearningPolicy.load`)."""
-    state = learning.read_state(path)
+    self.load_state_dict(learning.read_state(path), path)
+
+  def load_state_dict(self, state, path="state", check_crossing_params=True):
+    """Restores `state_dict()` (`path` names its source in errors); without
+    `check_crossing_params`, also one saved with other CrossingParams (the arrays are
+    taken as they are, the controller keeps its own)."""
     self.lead.load_state_dict(state, path)
-    self.trailing.load_state_dict(state, path)
+    self.trailing.load_state_dict(state, path, check_params=check_crossing_params)
     self.heading.load_state_dict(state)
     missing = [k for k in ("crossing_cue_was", "crossing_rearm_due") if k not in state]
     if missing:

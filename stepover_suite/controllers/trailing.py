@@ -428,12 +428,13 @@ class TrailingLegs:
                                          self._travel[_LONG]])
     return state
 
-  def load_state_dict(self, state, source="state"):
-    """Restores `state_dict()`.
+  def load_state_dict(self, state, source="state", check_params=True):
+    """Restores `state_dict()` (`check_params`: only one saved with these
+    `CrossingParams`).
 
     Raises:
-      ValueError: a key missing, saved with other `CrossingParams`, or a value of
-        another shape or non-finite (`source` names it).
+      ValueError: a key missing, saved with other `CrossingParams` (if checked), or a
+        value of another shape or non-finite (`source` names it).
     """
     expected = self.state_dict()
     missing = sorted(set(expected) - set(state))
@@ -443,7 +444,7 @@ class TrailingLegs:
     saved = json.loads(str(state["trailing_params_json"]))
     ours = json.loads(str(expected["trailing_params_json"]))
     differ = sorted(k for k in set(saved) | set(ours) if saved.get(k) != ours.get(k))
-    if differ:
+    if differ and check_params:
       raise ValueError(f"{source!r} was saved with other CrossingParams: {differ}.")
     for key, value in expected.items():
       got = np.asarray(state[key])

@@ -3,12 +3,15 @@
 `run_batch(spec, output_dir, ...)` with a `BatchSpec` is what
 `python -m stepover_suite.run` calls (see there for the command line);
 `stepover_suite.studies.reproduce` calls `run_batches` for every task.
-A repeat is written atomically, as its own parquet files under `parts/`, when it
-finishes; a restarted run with `resume=True` runs only the missing repeats.
+A repeat is written atomically, as its own parquet files under `parts/` (and a
+learner's final state under `states/`), when it finishes; a restarted run with
+`resume=True` runs only the missing repeats. A batch whose `initial_state` is another
+batch of the same call starts each repeat once that batch's repeat is written.
 """
 
 
 import concurrent.futures
+import dataclasses
 import os
 
 import pandas as pd
@@ -28,12 +31,36 @@ def _jobs(spec, output_dir):
                              spec.base_distance, spec.trace_cell, spec.video_trials,
                              os.path.join(output_dir, "videos"),
                              store.progress_path(output_dir, r), spec.params,
-                             spec.task_options, spec.policy, spec.crossing_params)
+                             spec.task_options, spec.policy, spec.crossing_params,
+                             None if spec.initial_state is None
+                             else store.state_path(spec.initial_state, r))
           for r in range(spec.repeats) if r not in finished]
 
 
+def check_sources(batches):
+  """ValueError unless every batch's `initial_state` has a state for each of its
+  repeats, now or from a batch of `batches` that runs before it."""
+  earlier = {}
+  for spec, output_dir in batches:
+    source = spec.initial_state
+    if source is not None:
+      key = os.path.abspath(source)
+      coming = (set(range(earlier[key])) - store.done_repeats(source)
+                if key in earlier else set())
+      missing = [r for r in range(spec.repeats) if r not in coming
+                 and not os.path.exists(store.state_path(source, r))]
+      if missing:
+        raise ValueError(f"initial_state {source!r} has no learner state for repeat"
+                         f"{'s' if len(missing) > 1 else ''} "
+                         f"{', '.join(map(str, missing))} of {output_dir!r}: run that "
+                         f"learner batch first (its states/repeat_NNNNN.npz), with at "
+                         f"least {spec.repeats} repeats.")
+    earlier[os.path.abspath(output_dir)] = spec.repeats
+
+
 def _run_jobs(batches, pool):
-  """Submits every missing repeat of `batches` to `pool` and writes each as it ends."""
+  """Submits every missing repeat of `batches` to `pool`, each once its initial state
+  is written, and writes each as it ends."""
   jobs = [(output_dir, job) for spec, output_dir in batches
           for job in _jobs(spec, output_dir)]
   # Schedule lengths (for the time left): building an environment is cheap, and every
@@ -51,20 +78,30 @@ def _run_jobs(batches, pool):
       {(output_dir, job.repeat): (lengths[output_dir], job.video_trials)
        for output_dir, job in jobs}, progress_path=lambda key: store.progress_path(*key))
   pending = {}
+  waiting = list(jobs)
+
+  def submit_ready():
+    for item in [i for i in waiting if i[1].initial_state is None
+                 or os.path.exists(i[1].initial_state)]:
+      waiting.remove(item)
+      pending[pool.submit(worker.run_repeat, item[1])] = item
+
   try:
-    pending = {pool.submit(worker.run_repeat, job): (output_dir, job)
-               for output_dir, job in jobs}
+    submit_ready()
     while pending:
       done, _ = concurrent.futures.wait(
           pending, timeout=2.0, return_when=concurrent.futures.FIRST_COMPLETED)
       for future in done:
         output_dir, job = pending.pop(future)
-        tables = future.result()
-        store.write_repeat(output_dir, job.repeat, tables)
+        tables, state = future.result()
+        store.write_repeat(output_dir, job.repeat, tables, state)
         progress.finish((output_dir, job.repeat), tables[0])
         if os.path.exists(job.progress_path):
           os.remove(job.progress_path)
+      submit_ready()
       progress.poll()
+    if waiting:   # `check_sources` rules this out
+      raise RuntimeError(f"{len(waiting)} repeats wait for a state no batch writes.")
   except KeyboardInterrupt:
     raise Interrupted(f"interrupted: finished repeats are kept, {len(pending)} not "
                       "written; rerun with --resume") from None
@@ -80,10 +117,15 @@ class Interrupted(KeyboardInterrupt):
 
 
 def run_study(experiments, output_dir, workers=1):
-  """Runs a study's experiments (each with `name` and `spec`) into
+  """Runs a study's experiments (each with `name`, `spec` and optionally
+  `start_from`, the name of the experiment whose learners it starts from) into
   `output_dir`/`name`, resuming them all if any was begun before (interrupted even
   before its tables were merged)."""
-  batches = [(e.spec, os.path.join(output_dir, e.name)) for e in experiments]
+  def spec(e):
+    source = getattr(e, "start_from", None)
+    return e.spec if source is None else dataclasses.replace(
+        e.spec, initial_state=os.path.join(output_dir, source))
+  batches = [(spec(e), os.path.join(output_dir, e.name)) for e in experiments]
   resume = any(store.started(d) for _, d in batches)
   return run_batches(batches, resume=resume, workers=workers)
 
@@ -94,7 +136,8 @@ def run_batches(batches, resume=False, workers=1, executor="process", scheduler=
   Args:
     batches: a sequence of (spec, output_dir), each spec a `BatchSpec` (or its flags
       dict); their repeats are submitted in this order (put the longest first, so
-      that the short ones fill the last free workers).
+      that the short ones fill the last free workers), a repeat with an
+      `initial_state` once that state is written (its batch after the source's).
     resume, workers, executor, scheduler: as `run_batch`.
 
   Returns:
@@ -105,6 +148,7 @@ def run_batches(batches, resume=False, workers=1, executor="process", scheduler=
     raise ValueError("--scheduler needs --executor=dask.")
   for spec, output_dir in batches:   # refusals first: nothing started, nothing written
     store.prepare_output(output_dir, spec.as_flags(), resume, create=False)
+  check_sources(batches)
   pool, client = executors.make(executor, workers, scheduler)
   created = []
   stopped = False

@@ -26,7 +26,7 @@ _CONTROLLER_LEG = records.ControllerLegRecord().as_row()
 
 
 def run_trials(env, ctrl, num_trials=None, task_name="", repeat=0, seed=None,
-               on_trial=None, recorder=None, leg_rows=None):
+               on_trial=None, recorder=None, leg_rows=None, on_fresh_learner=None):
   """Runs `num_trials` episodes (default: the schedule); returns (trials, strides).
 
   Args:
@@ -39,6 +39,8 @@ def run_trials(env, ctrl, num_trials=None, task_name="", repeat=0, seed=None,
     leg_rows: optional list; a four-leg task's rows per trial, bar and leg
       (LEG_COLUMNS: the task's `leg_records` joined with the controller's) are
       appended to it.
+    on_fresh_learner: optional callback(ctrl) after each `reset_learning()` the
+      schedule asks for (e.g. loading a trained learner's state).
 
   Returns:
     Two lists of dicts: trial rows (TRIAL_COLUMNS) and stride rows (STRIDE_COLUMNS).
@@ -51,6 +53,8 @@ def run_trials(env, ctrl, num_trials=None, task_name="", repeat=0, seed=None,
     if getattr(task.next_trial, "reset_learner", False) and hasattr(ctrl,
                                                                       "reset_learning"):
       ctrl.reset_learning()
+      if on_fresh_learner is not None:
+        on_fresh_learner(ctrl)
     ts = env.reset()
     ctrl.begin_trial()
     if recorder is not None and recorder.wants(k):

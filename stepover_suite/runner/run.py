@@ -13,7 +13,9 @@ repeat. Outputs in `--output_dir`: `trials.parquet`, `strides.parquet`, for a fo
 task `legs.parquet` (a row per trial, bar and leg), with `--trace_cell`
 also `traces.parquet` (one cell through the layers, per stride) and `patterns.parquet`
 (each trial's activation pattern: the cells that fired, and how often), and `run.json`
-(flags, versions, git revision, per-repeat seeds); with `--video_trials=3,10` an mp4
+(flags, versions, git revision, per-repeat seeds), and a learner's state at each
+repeat's end in `states/` (`--initial_state=THAT_DIR` starts another run's repeats
+from them); with `--video_trials=3,10` an mp4
 of trials 3 and 10 of every repeat in `videos/` (offscreen: EGL, or else OSMesa, loaded
 when a repeat films its first trial; needs `pip install "stepover_suite[video]"`).
 Progress (trials done, clean rate so far, time left) goes to stderr every few seconds.
@@ -68,6 +70,9 @@ def define_flags():
                       "python -m stepover_suite.train_ppo).")
   flags.DEFINE_string("crossing_params", None, "CrossingParams overrides of the "
                       "crossing controller, 'name=value,...', e.g. 'height_ref=0'.")
+  flags.DEFINE_string("initial_state", None, "A learner run's directory: repeat r's "
+                      "learner starts from its repeat r's final state "
+                      "(states/repeat_r.npz), not from zeros.")
   flags.DEFINE_string("task_options", None, "Other options of the task, 'name=value,...', "
                       "e.g. 'start_jitter=0' or 'oracle=true'.")
 

@@ -14,7 +14,7 @@ from stepover_suite.runner import video
 
 RUN_FLAGS = ("task", "controller", "repeats", "trials", "seed", "trace_cell",
              "base_distance", "video_trials", "params", "task_options", "policy",
-             "crossing_params")
+             "crossing_params", "initial_state")
 # Task options a batch sets through its own fields, not `task_options`.
 _OWN_TASK_OPTIONS = ("random", "num_trials", "base_distance", "environment_kwargs")
 AUTO_CELL = "auto"
@@ -75,6 +75,9 @@ class BatchSpec:
     policy: the `ppo` controller's saved policy (a `.zip` path).
     crossing_params: `CrossingParams` overrides of the `crossing` controller,
       'name=value,...' (None: the defaults), e.g. 'height_ref=0'.
+    initial_state: a learner batch's run directory: repeat r's learner starts from
+      its repeat r's final state (`states/repeat_r.npz`) instead of zeros (None:
+      fresh). Its LearningParams must be the run's; CrossingParams may differ.
   """
   task: str
   controller: str = "learning"
@@ -88,6 +91,7 @@ class BatchSpec:
   task_options: str = None
   policy: str = None
   crossing_params: str = None
+  initial_state: str = None
 
   def __post_init__(self):
     tasks = suite.TASKS_BY_DOMAIN[suite.DOMAIN]
@@ -127,6 +131,14 @@ class BatchSpec:
       raise ValueError(f"policy (a saved policy's path) goes with the {list(POLICIES)} "
                        f"controllers, and they need one; got controller "
                        f"{self.controller!r}, policy {self.policy!r}.")
+    if self.initial_state is not None:
+      if not isinstance(self.initial_state, (str, os.PathLike)):
+        raise ValueError(f"initial_state must be a run directory, got "
+                         f"{self.initial_state!r}.")
+      if self.controller not in LEARNERS:
+        raise ValueError(f"initial_state starts a learner ({list(LEARNERS)}) from a "
+                         f"trained state; the {self.controller!r} controller has none.")
+      set_("initial_state", os.fspath(self.initial_state))
     if self.policy is not None:
       set_("policy", str(self.policy))
       if not os.path.isfile(self.policy):
@@ -151,9 +163,10 @@ class BatchSpec:
   def as_flags(self):
     """The spec as the run's flags (run.json; text as on the command line)."""
     cell = self.trace_cell
-    # crossing_params only when set: the run.json of runs made before it stay valid.
-    extra = ({} if self.crossing_params is None
-             else {"crossing_params": self.crossing_params})
+    # crossing_params and initial_state only when set: the run.json of runs made
+    # before them stay valid.
+    extra = {k: getattr(self, k) for k in ("crossing_params", "initial_state")
+             if getattr(self, k) is not None}
     return {**extra, "task": self.task, "controller": self.controller, "repeats": self.repeats,
             "trials": self.trials, "seed": self.seed,
             "trace_cell": cell if cell is None or cell == AUTO_CELL
@@ -215,6 +228,7 @@ class RepeatJob:
   task_options: str = None
   policy: str = None
   crossing_params: str = None
+  initial_state: str = None   # the state file the learner starts from (None: fresh)
 
 
 def repeat_seeds(seed, repeats):

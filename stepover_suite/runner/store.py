@@ -5,12 +5,15 @@ atomically), and the merged tables.
   OUTPUT_DIR/parts/repeat_NNNNN.KIND.parquet   one repeat's table (KIND: trials,
                                           strides, traces, patterns, legs); the trials
                                           part is written last and marks it done
+  OUTPUT_DIR/states/repeat_NNNNN.npz      a learner's state at the repeat's end (the
+                                          controller's `save`; before the trials part)
   OUTPUT_DIR/KIND.parquet                 every finished repeat's rows, in order
 """
 
 import json
 import os
 
+import numpy as np
 import pandas as pd
 
 from stepover_suite.common import files
@@ -28,10 +31,21 @@ def progress_path(output_dir, repeat):
   return os.path.join(output_dir, "parts", f"repeat_{repeat:05d}.progress")
 
 
-def write_repeat(output_dir, repeat, tables):
-  """Writes one repeat's tables atomically (temporary file, then rename)."""
+def state_path(output_dir, repeat):
+  """The controller's state at the end of repeat `repeat` (.npz)."""
+  return os.path.join(output_dir, "states", f"repeat_{repeat:05d}.npz")
+
+
+def write_repeat(output_dir, repeat, tables, state=None):
+  """Writes one repeat's tables, and its controller's final `state` (named arrays)
+  if given, atomically (temporary file, then rename)."""
   trials, strides, traces, patterns, legs = tables
   os.makedirs(os.path.join(output_dir, "parts"), exist_ok=True)
+  if state is not None:
+    os.makedirs(os.path.join(output_dir, "states"), exist_ok=True)
+    with files.atomic_path(state_path(output_dir, repeat)) as tmp:
+      with open(tmp, "wb") as f:
+        np.savez(f, **state)
   # The trials part is renamed last: its presence marks the repeat as done.
   for kind, table in (("strides", strides), ("traces", traces), ("patterns", patterns),
                       ("legs", legs), ("trials", trials)):

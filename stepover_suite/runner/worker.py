@@ -7,6 +7,8 @@ import pandas as pd
 from stepover_suite import controllers
 from stepover_suite import suite
 from stepover_suite.common import records
+from stepover_suite.controllers import crossing
+from stepover_suite.controllers import learning
 from stepover_suite.runner import experiment
 from stepover_suite.runner import progress as progress_lib
 from stepover_suite.runner import spec as spec_lib
@@ -25,8 +27,9 @@ def environment(job):
 
 
 def run_repeat(job):
-  """One repeat: returns (trials, strides, traces, patterns, legs) DataFrames (traces
-  and patterns None without --trace_cell, legs None but for a four-leg task)."""
+  """One repeat: returns ((trials, strides, traces, patterns, legs), state): the
+  DataFrames (traces and patterns None without --trace_cell, legs None but for a
+  four-leg task) and the controller's final `state_dict()` (None if it has none)."""
   env = environment(job)
   trace = job.trace_cell is not None and job.controller in spec_lib.LEARNERS
   options = {"trace": True} if trace else {}
@@ -37,6 +40,9 @@ def run_repeat(job):
   if job.crossing_params is not None:
     options["crossing_params"] = spec_lib.crossing_params(job.crossing_params)
   ctrl = controllers.make(job.controller, env, **options)
+  start = None
+  if job.initial_state is not None:
+    start = _starter(job.initial_state)
   traces, patterns = [], []
   progress_lib.note(job.progress_path)   # a fresh start, also on --resume
 
@@ -58,17 +64,31 @@ def run_repeat(job):
   leg_rows = []
   trial_rows, stride_rows = experiment.run_trials(
       env, ctrl, task_name=job.task, repeat=job.repeat, seed=job.seed,
-      on_trial=collect, recorder=recorder, leg_rows=leg_rows)
+      on_trial=collect, recorder=recorder, leg_rows=leg_rows, on_fresh_learner=start)
+  state = ctrl.state_dict() if hasattr(ctrl, "state_dict") else None
   trials = pd.DataFrame(trial_rows, columns=list(experiment.TRIAL_COLUMNS))
   strides = pd.DataFrame(stride_rows, columns=list(experiment.STRIDE_COLUMNS))
   legs = (pd.DataFrame(leg_rows, columns=list(experiment.LEG_COLUMNS))
           if hasattr(env.task, "leg_records") else None)
   if not trace:
-    return trials, strides, None, None, legs
+    return (trials, strides, None, None, legs), state
   obstacle_trials = set(trials.loc[trials["obstacle_height_m"] > 0, "trial"])
   return (trials, strides, _trace_table(job, traces, obstacle_trials),
           pd.DataFrame(patterns, columns=["task", "repeat", "trial", "psl", "i", "j",
-                                          "count"]), legs)
+                                          "count"]), legs), state
+
+
+def _starter(path):
+  """callback(ctrl) loading the learner state saved at `path` (its CrossingParams
+  may differ from the controller's: the learned arrays are taken as they are)."""
+  state = learning.read_state(path)
+
+  def start(ctrl):
+    if isinstance(ctrl, crossing.CrossingPolicy):
+      ctrl.load_state_dict(state, path, check_crossing_params=False)
+    else:
+      ctrl.load_state_dict(state, path)
+  return start
 
 
 def _trace_table(job, traces, obstacle_trials):

@@ -1,8 +1,9 @@
 """One clean four-leg crossing and one memory trial: paw traces, a figure, two mp4s.
 
-`make(output_dir, seed)` trains a `crossing` controller on `cross_random_psl_n6`
-(`TRAIN_TRIALS` trials after the opening walk), then runs further trials until one is
-clean for all four legs (at most `MAX_TRIES`). Of that trial it writes, from the
+`make(output_dir, seed, initial_state)` loads a trained `crossing` controller's state
+(or, without one, trains it on `cross_random_psl_n6`: `TRAIN_TRIALS` trials after the
+opening walk), then runs further `cross_random_psl_n6` trials until one is clean for
+all four legs (at most `MAX_TRIES`). Of that trial it writes, from the
 simulator (this is analysis: the controller never sees it), each paw's lowest height
 against its toe's place relative to the bar (`four_legs_paw_trace.csv`,
 `figures/four_legs_paw_heights.png`) and films it (`videos/clean_crossing.mp4`);
@@ -56,14 +57,26 @@ def _writer(env, path):
   return writer, None
 
 
-def make(output_dir, seed=70):
-  """Writes the trace, the figure and the videos; returns what it wrote."""
+def make(output_dir, seed=70, initial_state=None):
+  """Writes the trace, the figure and the videos; returns what it wrote.
+
+  Args:
+    output_dir: where they go.
+    seed: the environments' seed.
+    initial_state: a trained `crossing` controller's state (.npz, e.g. a batch's
+      `states/repeat_00000.npz`); None: trained here.
+  """
+  train = 0 if initial_state is not None else TRAIN_TRIALS
   env = suite.load("stepover", "cross_random_psl_n6", task_kwargs={
-      "random": seed, "num_trials": TRAIN_TRIALS + MAX_TRIES, "base_distance": _BASE})
+      "random": seed, "num_trials": train + MAX_TRIES, "base_distance": _BASE})
   ctrl = controllers.make("crossing", env)
   ctrl.reset_learning()
-  for _ in range(TRAIN_TRIALS + 1):
-    _trial(env, ctrl)
+  if initial_state is not None:
+    ctrl.load(initial_state)
+    env.reset()   # the schedule's opening walk: skipped, the learner is trained
+  else:
+    for _ in range(TRAIN_TRIALS + 1):
+      _trial(env, ctrl)
   wrote, why = [], None
   videos = os.path.join(output_dir, "videos")
   for _ in range(MAX_TRIES):
@@ -77,7 +90,8 @@ def make(output_dir, seed=70):
     if writer is not None:
       os.remove(writer.path)
   else:
-    print(f"No clean crossing in {MAX_TRIES} trials after {TRAIN_TRIALS} of learning.")
+    print(f"No clean crossing in {MAX_TRIES} trials of a learner "
+          + (f"from {initial_state}." if train == 0 else f"trained {train} trials."))
     return wrote
   table = pd.DataFrame(trace)
   table = table[np.abs(table["toe_past_bar_m"]) < 0.25]

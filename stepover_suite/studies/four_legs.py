@@ -11,11 +11,16 @@ Runs with `stepover_suite.runner.batch` (one run directory per experiment, `--re
   memory), one repeat, the first `BASELINE_TRIALS` trials;
 - the bar's height (`HEIGHTS`): `cross_random_psl_n6` with bars of 0.5, 0.85 and
   1.5 cm (1 cm is the run above), with the memory's height scaling and without
-  (`height_ref=0`: the knees chosen at 1 cm for every bar);
+  (`height_ref=0`: the knees chosen at 1 cm for every bar), `HEIGHT_TRIALS` trials,
+  each repeat's learner starting from the one `cross_random_psl_n6`'s repeat trained
+  at 1 cm;
 - `memory_removed` in each condition of `MEMORY_CONDITIONS`: the bar lowered before
   the fore legs reached it (seen only) with pauses of 0-10 s, and after they stepped
-  over it with pauses of 0 s to 10 min (from the trial after the `MEMORY_SKIP` the
-  summary leaves out, which lower the bar without a pause).
+  over it with pauses of 0 s to 10 min, every trial pausing, each repeat's learner
+  starting from the one `cross_random_psl_n10000`'s repeat trained (the same psl
+  k/10000).
+A run that starts from another's learner waits for its repeat (`BatchSpec.
+initial_state`).
 Then `report()` writes DIR/FOUR_LEGS.md and DIR/figures/four_legs_*.png, and
 `--media` the paw-height figure of one clean crossing and the mp4s
 (`crossing_media.py`).
@@ -33,6 +38,7 @@ from absl import flags
 
 from stepover_suite.runner import batch as run_lib
 from stepover_suite.runner import spec as spec_lib
+from stepover_suite.runner import store
 from stepover_suite.common import constants as names
 from stepover_suite.analysis import tables
 
@@ -45,24 +51,25 @@ STEPPED_PAUSES = (0, 10, 60, 600)       # s: up to their 10 min
 MEMORY_CONDITIONS = {
     **{f"memory_seen_pause{p}": ("before_fore", float(p)) for p in SEEN_PAUSES},
     **{f"memory_stepped_pause{p}": ("after_fore", float(p)) for p in STEPPED_PAUSES}}
-MEMORY_TRIALS = 40
+MEMORY_TRIALS = 20
 LONG_PAUSE = 60.0          # s: conditions with pauses this long run fewer trials
-LONG_PAUSE_TRIALS = 16
+LONG_PAUSE_TRIALS = 4
 HEIGHTS = (0.005, 0.0085, 0.015)   # m: the bars beside the 1 cm of cross_random_psl_n6
-HEIGHT_TRIALS = 100
+HEIGHT_TRIALS = 30
 FIXED_KNEES = "height_ref=0"       # CrossingParams: no height scaling
 LAST = 50   # the block of trials "after learning"
-# Memory trials left out of its summary: the learner still learning; they lower the
-# bar without the pause (`pause_from`).
-MEMORY_SKIP = 10
+HEIGHT_SOURCE = "cross_random_psl_n6"        # the learners the heights start from
+MEMORY_SOURCE = "cross_random_psl_n10000"    # the learners the memory starts from
 HIND = ("LH", "RH")
 
 
 @dataclasses.dataclass(frozen=True)
 class Experiment:
-  """One run directory of the four-leg experiments."""
+  """One run directory of the four-leg experiments (`start_from`: the experiment
+  whose learners its repeats start from; None: fresh learners)."""
   name: str
   spec: spec_lib.BatchSpec
+  start_from: str = None
 
 
 def experiments(repeats, seed, scale=1.0):
@@ -80,13 +87,15 @@ def experiments(repeats, seed, scale=1.0):
       out.append(Experiment(name, spec_lib.BatchSpec(
           task="cross_random_psl_n6", controller="crossing", repeats=repeats,
           trials=n(HEIGHT_TRIALS), seed=seed, base_distance=BASE_DISTANCE,
-          task_options=f"obstacle_height={h:g}", crossing_params=crossing)))
+          task_options=f"obstacle_height={h:g}", crossing_params=crossing),
+          start_from=HEIGHT_SOURCE))
   for name, (lower, pause) in MEMORY_CONDITIONS.items():
     count = LONG_PAUSE_TRIALS if pause >= LONG_PAUSE else MEMORY_TRIALS
     out.append(Experiment(name, spec_lib.BatchSpec(
         task="memory_removed", controller="crossing", repeats=repeats,
         trials=n(count), seed=seed, base_distance=BASE_DISTANCE,
-        task_options=f"lower={lower},pause={pause:g},pause_from={MEMORY_SKIP + 1}")))
+        task_options=f"lower={lower},pause={pause:g},pause_from=1"),
+        start_from=MEMORY_SOURCE))
   return out
 
 
@@ -149,9 +158,22 @@ def course_by_bar(run_dir, last=LAST):
   return pd.DataFrame(rows)
 
 
-def memory_summary(run_dir, skip=MEMORY_SKIP, legs_kept=HIND):
+def pause_from(run_dir):
+  """The first trial of a `memory_removed` run that paused (its `pause_from`)."""
+  text = tables.run_flags(*os.path.split(run_dir)).get("task_options")
+  return int(spec_lib.task_kwargs("memory_removed", text).get("pause_from", 0))
+
+
+def started_trained(run_dir):
+  """Whether a run's learners started from another run's (`initial_state`)."""
+  return tables.run_flags(*os.path.split(run_dir)).get("initial_state") is not None
+
+
+def memory_summary(run_dir, skip=None, legs_kept=HIND):
   """The paws of `legs_kept` over the bar's old place, per trial after the first
-  `skip`: height over it, the leg's ordinary swing height and their ratio."""
+  `skip` (None: the trials before the run's `pause_from`): height over it, the leg's
+  ordinary swing height and their ratio."""
+  skip = pause_from(run_dir) - 1 if skip is None else skip
   legs = _legs(run_dir)
   legs = legs[legs["leg"].isin(legs_kept) & (legs["trial"] > skip)].copy()
   legs["ratio"] = legs["height_over_bar_m"] / legs["swing_height_m"]
@@ -185,7 +207,7 @@ def height_summary(output_dir, last=LAST):
   return pd.DataFrame(rows)
 
 
-def pause_summary(output_dir, skip=MEMORY_SKIP):
+def pause_summary(output_dir, skip=None):
   """Per memory condition: the pause, the paws' step height over the bar's old
   place (median, m; LF, RF, and the hind legs), the share of hind steps ≥ 2× their
   ordinary swing, the trunk's and the odometry's travel over the pause, and the hind
@@ -280,9 +302,13 @@ def report(output_dir):
     lines += ["![learning](figures/four_legs_learning.png)", ""]
   heights = height_summary(output_dir)
   if len(heights):
+    trained = started_trained(os.path.join(output_dir, heights["run"].iloc[-1]))
+    which = (f"every trial of every repeat, each repeat's learner starting from the "
+             f"one the same repeat of `{HEIGHT_SOURCE}` trained at 1 cm (the 1 cm "
+             f"rows: that run's last {LAST} trials)" if trained
+             else f"the last {LAST} trials of every repeat")
     lines += ["## The bar's height in the memory", "",
-              f"`cross_random_psl_n6` at each bar height, the last {LAST} trials of "
-              "every repeat; `scaled`: the trailing legs' high-swing knee flexion "
+              f"`cross_random_psl_n6` at each bar height, {which}; `scaled`: the trailing legs' high-swing knee flexion "
               "scales with the height the IR sightings gave (the default); `fixed`: "
               "the knees chosen at 1 cm for every bar (`height_ref=0`). Medians over "
               "the hind legs' (LH, RH) steps over the bar.", ""]
@@ -298,9 +324,13 @@ def report(output_dir):
     lines += ["", "![height](figures/four_legs_height.png)", ""]
   pauses = pause_summary(output_dir)
   if len(pauses):
+    first = os.path.join(output_dir, pauses["condition"].iloc[0])
+    which = (f"every trial, each repeat's learner starting from the one the same "
+             f"repeat of `{MEMORY_SOURCE}` trained" if started_trained(first) else
+             f"trials after the first {pause_from(first) - 1} of each repeat (a "
+             "trained learner)")
     lines += ["## The memory experiment: seen only, and stepped over", "",
-              f"`memory_removed`, trials after the first {MEMORY_SKIP} of each repeat "
-              "(a trained learner). *Seen*: the bar sunk when RF's toe is "
+              f"`memory_removed`, {which}. *Seen*: the bar sunk when RF's toe is "
               "15 cm from it, before any fore leg reached it, the robot standing for "
               "the pause. *Stepped*: sunk once both fore paws stood past it. Heights "
               "are of the paw's lowest corner over the bar's place (medians); the "
@@ -362,6 +392,7 @@ def main(argv):
     run_lib.run_study(experiments(f.repeats, f.seed, f.scale), out, f.workers)
     if f.media:
       from stepover_suite.studies import crossing_media   # pylint: disable=import-outside-toplevel
-      crossing_media.make(out, seed=f.seed)
+      crossing_media.make(out, seed=f.seed, initial_state=store.state_path(
+          os.path.join(out, HEIGHT_SOURCE), 0))
   print(report(out))
 
