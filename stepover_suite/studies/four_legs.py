@@ -2,7 +2,7 @@ r"""The four-leg experiments: the whole robot over the bar, and the memory exper
 then their figures, videos and FOUR_LEGS.md.
 
   python -m stepover_suite.four_legs --output_dir=DIR [--workers=2] [--repeats=3] \
-      [--seed=2953] [--media]
+      [--seed=3391] [--media]
 
 Runs with `stepover_suite.runner.batch` (one run directory per experiment, `--resume`-able):
 - `cross_random_psl_n6`, `cross_random_psl_n10000` (200 trials) and `course` (200
@@ -373,7 +373,7 @@ def define_flags():
   flags.DEFINE_integer("workers", os.cpu_count() or 1, "Parallel repeats.",
                        lower_bound=1)
   flags.DEFINE_integer("repeats", 3, "Repeats of every experiment.", lower_bound=1)
-  flags.DEFINE_integer("seed", 2953, "Root seed (2953: the report's; no parameter "
+  flags.DEFINE_integer("seed", 3391, "Root seed (3391: the report's; no parameter "
                        "was chosen on it).",
                        lower_bound=0)
   flags.DEFINE_bool("media", True, "Also the paw-height figure and the mp4s.")
