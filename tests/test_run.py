@@ -220,6 +220,14 @@ def test_bad_flags_exit_with_a_clear_message(tmp_path):
        "--trace_cell=11,3", f"--output_dir={tmp_path / 'y'}"],
       capture_output=True, text=True)
   assert result.returncode != 0 and "trace_cell" in result.stderr
+  out = tmp_path / "z"
+  result = subprocess.run(
+      [sys.executable, "-m", "stepover_suite.run", "--task=single_ap",
+       f"--initial_state={tmp_path / 'none'}", f"--output_dir={out}"],
+      capture_output=True, text=True)
+  error = result.stderr.strip().splitlines()[-1]
+  assert result.returncode == 2 and "has no learner state for repeat 0" in error
+  assert not out.exists()
 
 
 def test_trace_table_for_a_cell(tmp_path):

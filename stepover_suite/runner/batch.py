@@ -103,8 +103,9 @@ def _run_jobs(batches, pool):
     if waiting:   # `check_sources` rules this out
       raise RuntimeError(f"{len(waiting)} repeats wait for a state no batch writes.")
   except KeyboardInterrupt:
-    raise Interrupted(f"interrupted: finished repeats are kept, {len(pending)} not "
-                      "written; rerun with --resume") from None
+    raise Interrupted(f"interrupted: finished repeats are kept, "
+                      f"{len(pending) + len(waiting)} not written; rerun with --resume"
+                      ) from None
   finally:
     # On any early exit, the repeats not yet started are dropped: shutdown(wait=True)
     # would otherwise run them all, for results nobody writes.
