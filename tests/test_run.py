@@ -298,6 +298,15 @@ def test_a_batch_chained_in_one_call_waits_for_its_source(tmp_path):
   run.run_batches([(flags, source), (dict(flags, initial_state=source), out)],
                   workers=2)
   assert store.done_repeats(out) == {0, 1}
+  # Killed between a source repeat's state and its trials part: that state is not
+  # used until the repeat is run again.
+  os.remove(store.part_path(source, 1, "trials"))
+  os.remove(store.part_path(out, 1, "trials"))
+  with pytest.raises(ValueError, match="has no learner state for repeat 1 of"):
+    run.run_batches([(dict(flags, initial_state=source), out)], resume=True)
+  run.run_batches([(flags, source), (dict(flags, initial_state=source), out)],
+                  resume=True, workers=2)
+  assert store.done_repeats(out) == {0, 1} == store.done_repeats(source)
 
 
 def test_a_four_leg_batch_writes_the_legs_table(tmp_path):

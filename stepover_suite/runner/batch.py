@@ -32,8 +32,7 @@ def _jobs(spec, output_dir):
                              os.path.join(output_dir, "videos"),
                              store.progress_path(output_dir, r), spec.params,
                              spec.task_options, spec.policy, spec.crossing_params,
-                             None if spec.initial_state is None
-                             else store.state_path(spec.initial_state, r))
+                             spec.initial_state)
           for r in range(spec.repeats) if r not in finished]
 
 
@@ -47,8 +46,8 @@ def check_sources(batches):
       key = os.path.abspath(source)
       coming = (set(range(earlier[key])) - store.done_repeats(source)
                 if key in earlier else set())
-      missing = [r for r in range(spec.repeats) if r not in coming
-                 and not os.path.exists(store.state_path(source, r))]
+      missing = [r for r in range(spec.repeats)
+                 if r not in coming and not store.has_state(source, r)]
       if missing:
         raise ValueError(f"initial_state {source!r} has no learner state for repeat"
                          f"{'s' if len(missing) > 1 else ''} "
@@ -82,7 +81,7 @@ def _run_jobs(batches, pool):
 
   def submit_ready():
     for item in [i for i in waiting if i[1].initial_state is None
-                 or os.path.exists(i[1].initial_state)]:
+                 or store.has_state(i[1].initial_state, i[1].repeat)]:
       waiting.remove(item)
       pending[pool.submit(worker.run_repeat, item[1])] = item
 

@@ -228,7 +228,7 @@ class RepeatJob:
   task_options: str = None
   policy: str = None
   crossing_params: str = None
-  initial_state: str = None   # the state file the learner starts from (None: fresh)
+  initial_state: str = None   # the run whose repeat's state it starts from (None: fresh)
 
 
 def repeat_seeds(seed, repeats):

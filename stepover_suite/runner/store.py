@@ -36,6 +36,12 @@ def state_path(output_dir, repeat):
   return os.path.join(output_dir, "states", f"repeat_{repeat:05d}.npz")
 
 
+def has_state(output_dir, repeat):
+  """Whether repeat `repeat` of `output_dir` is done and left its learner's state."""
+  return (os.path.exists(state_path(output_dir, repeat))
+          and os.path.exists(part_path(output_dir, repeat, "trials")))
+
+
 def write_repeat(output_dir, repeat, tables, state=None):
   """Writes one repeat's tables, and its controller's final `state` (named arrays)
   if given, atomically (temporary file, then rename)."""

@@ -12,6 +12,7 @@ from stepover_suite.controllers import learning
 from stepover_suite.runner import experiment
 from stepover_suite.runner import progress as progress_lib
 from stepover_suite.runner import spec as spec_lib
+from stepover_suite.runner import store
 from stepover_suite.runner import video
 
 def environment(job):
@@ -42,7 +43,7 @@ def run_repeat(job):
   ctrl = controllers.make(job.controller, env, **options)
   start = None
   if job.initial_state is not None:
-    start = _starter(job.initial_state)
+    start = _starter(store.state_path(job.initial_state, job.repeat))
   traces, patterns = [], []
   progress_lib.note(job.progress_path)   # a fresh start, also on --resume
 
