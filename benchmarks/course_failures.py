@@ -144,7 +144,7 @@ def by_bins(rows, column, edges):
   """(label, rows) per bin [edges[k], edges[k+1]) of `column`, empty bins left out;
   a length (`*_m`) is labelled in cm, a count by its first and last value."""
   for lo, hi in zip(edges[:-1], edges[1:]):
-    b = rows[(rows[column] >= lo) & (rows[column] < hi)]
+    b = rows[rows[column].between(lo, hi, inclusive="left")]
     if not len(b):
       continue
     if column.endswith("_m"):
@@ -184,8 +184,9 @@ def main(argv):
         f"{per_course['course_most_y_m'].median():.2f} m "
         f"({per_course['course_most_y_m'].quantile(0.9):.2f} m)")
   print("bar | all four clean | RF clean | RF contacts | LF / LH / RH clean | gap at "
-        "reflex (median, in window) | cells per approach: far / during trailing swings / near | δ −1 / +1 | median μ in the "
-        "approach | median |yaw| at the reflex")
+        "reflex (median, in window) | cells per approach: far / during trailing "
+        "swings / near | δ −1 / +1 | median μ in the approach | median |yaw| at the "
+        "reflex")
   if _OUT.value:
     df.to_csv(_OUT.value, index=False)
   for k, b in last.groupby("bar"):
