@@ -16,8 +16,9 @@ course, prints over the last `--last` courses:
   and the most |yaw| and |y| (m) of the course;
 - and the δ that RF's sole landings on the bar raised, per bar;
 - then, over every bar, RF's outcome against its gap at the reflex (bins around the
-  clean window; "no reflex": RF met the bar without one) and against the far cells
-  of its approach: what a bar's outcome follows.
+  clean window; "no reflex": RF met the bar without one), against the far cells
+  of its approach and against the approach's length (RF's toe to the bar when the
+  approach began): what a bar's outcome follows.
 
 The simulator's bar places are read here only to judge; the controller sees none.
 
@@ -83,12 +84,21 @@ def run(seed, trials, params=None, crossing_params=None, task_name="course",
     return result
 
   lead.attention.end_phase = counting_end_phase
+  rearm = lead.rearm_reflex
+
+  def recording_rearm(*args, **kwargs):
+    state["rearmed"] = True
+    return rearm(*args, **kwargs)
+
+  lead.rearm_reflex = recording_rearm
   rows = []
   ctrl.reset_learning()
   for trial in range(trials + 1):
     ts = env.reset()
     ctrl.begin_trial()
-    state.update(trial=trial, bar=None, x=None, toe=0.0)
+    state.update(trial=trial, bar=None, x=None, toe=0.0, rearmed=False)
+    # RF's toe to each bar when its approach began (the trial's start, a re-arm), m.
+    approach = {}
     deltas = collections.Counter()
     mus = collections.defaultdict(list)
     yaws = {}
@@ -109,6 +119,11 @@ def run(seed, trials, params=None, crossing_params=None, task_name="course",
         yaws[rf_bar] = yaw
       if rf_bar is not None:
         mus[rf_bar].append(lead.cpg.mu)
+      start = state["rearmed"] or (rf_bar == 0 and 0 not in approach)
+      if start and task._rf_bar is not None:   # pylint: disable=protected-access
+        k = task._rf_bar   # pylint: disable=protected-access
+        approach[k] = task._bars[k]["x"] - walker.toe_x(env.physics, _RF)   # pylint: disable=protected-access
+      state["rearmed"] = False
     if not task.current_trial.has_obstacle:
       continue
     legs = task.leg_records()
@@ -121,7 +136,8 @@ def run(seed, trials, params=None, crossing_params=None, task_name="course",
       k = r["bar"]
       rows.append({"seed": seed, "trial": trial, "bar": k, "outcome": r["outcome"],
                    "contact": r["contact"], "gap_at_swing_m": r["gap_at_swing_m"],
-                   "delta": deltas.get(k, 0), "all_four_clean": all_clean[k],
+                   "delta": deltas.get(k, 0),
+                   "approach_m": approach.get(k, float("nan")), "all_four_clean": all_clean[k],
                    **{f"{leg}_clean": leg_clean.get((k, leg), False)
                       for leg in _OTHERS},
                    "mu_median": float(np.median(mus[k])) if mus[k] else float("nan"),
@@ -133,6 +149,7 @@ def run(seed, trials, params=None, crossing_params=None, task_name="course",
 
 
 _FAR_EDGES = (0, 1, 6, 21, 51, math.inf)   # far cells: 0, 1-5, 6-20, 21-50, > 50
+_APPROACH_EDGES = (-math.inf, 0.3, 0.4, 0.5, 0.6, 0.8, math.inf)   # m
 
 
 def _gap_edges(low, high):
@@ -219,6 +236,13 @@ def main(argv):
     print(f"{edges} | {100 * len(b) / len(last):.0f}% | "
           f"{100 * (b['outcome'] == 'clean').mean():.0f}% | "
           f"{100 * b['gap_at_swing_m'].between(low, high).mean():.0f}%")
+  print("RF's toe to the bar as its approach began (cm) | share of approaches | RF "
+        "clean | gap in the window | median gap at the reflex")
+  for edges, b in by_bins(last, "approach_m", _APPROACH_EDGES):
+    print(f"{edges} | {100 * len(b) / len(last):.0f}% | "
+          f"{100 * (b['outcome'] == 'clean').mean():.0f}% | "
+          f"{100 * b['gap_at_swing_m'].between(low, high).mean():.0f}% | "
+          f"{100 * b['gap_at_swing_m'].median():.1f}")
   sole = last[last["contact"] == "sole"]
   print("RF's sole landings: δ per bar (−1 / 0 / +1):", {
       int(k): tuple(int((b["delta"] == d).sum()) for d in (-1, 0, 1))

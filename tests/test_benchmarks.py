@@ -80,9 +80,12 @@ def test_course_failures_benchmark_reports_every_bar():
   assert [r.split(" | ")[0] for r in rows] == ["0", "1", "2", "3", "4"]
   assert "courses all four clean at every bar" in out
   assert "the trunk in a course" in out and "|yaw|" in out
-  # The gap bins and the far-cell bins each hold all five approaches.
+  # The gap bins, the far-cell bins and the approach-length bins each hold all five
+  # approaches.
   far_table = next(k for k, l in enumerate(lines) if l.startswith("far cells in"))
-  for table in (lines[gap_table + 1:far_table], lines[far_table + 1:]):
+  length_table = next(k for k, l in enumerate(lines) if l.startswith("RF's toe to the"))
+  for table in (lines[gap_table + 1:far_table], lines[far_table + 1:length_table],
+                lines[length_table + 1:]):
     shares = [float(l.split(" | ")[1].rstrip("%")) for l in table if " | " in l]
     assert shares and sum(shares) == pytest.approx(100, abs=len(shares))
 
