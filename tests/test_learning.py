@@ -134,6 +134,45 @@ def test_records_and_traces(env):
     records.cell_trace(traces, cell=(11, 1))
 
 
+def _stumble(ctrl):
+  """One δ = −1 from a touch in the air, on the traces the learner holds."""
+  ctrl.signal.reset()
+  ctrl._lifted = True   # pylint: disable=protected-access
+  before = ctrl.w.copy()
+  ctrl._observe_touch(_obs(sole=4.0), cpg_lib.SWING_ACTIVE)   # pylint: disable=protected-access
+  assert ctrl.signal.delta == -1
+  return float((ctrl.w - before).sum())
+
+
+def test_an_annealed_step_shrinks_with_the_signals_learned_and_restarts_fresh(env):
+  from stepover_suite.controllers import params as params_lib  # pylint: disable=g-import-not-at-top
+  prm = params_lib.LearningParams(alpha_half=2.0)
+  ctrl = controllers.make("learning", env, params=prm)
+  x = 2 * prm.trace_eps   # one active cell's trace
+  for fresh in (False, True):
+    if fresh:
+      ctrl.reset_learning()
+    ctrl.begin_trial()
+    w = 0.0
+    for n in range(3):   # Eq. 7 with the n-th signal's α_STM / (1 + n / alpha_half)
+      ctrl.stm.x[:] = 0.0
+      ctrl.stm.x[3, 5] = x
+      expected = -x * (abs(w) + prm.c) * prm.alpha_stm / (1 + n / prm.alpha_half)
+      assert _stumble(ctrl) == pytest.approx(expected, rel=1e-9)
+      w += expected
+    assert int(ctrl.state_dict()["signals_learned"]) == 3
+  # The paper's constant step: every signal's α_STM is alpha_stm.
+  plain = controllers.make("learning", env)
+  plain.begin_trial()
+  plain.stm.x[3, 5] = x
+  _stumble(plain)
+  plain.stm.x[:] = 0.0
+  plain.stm.x[3, 5] = x
+  w1 = -x * prm.c * prm.alpha_stm
+  assert _stumble(plain) == pytest.approx(-x * (abs(w1) + prm.c) * prm.alpha_stm,
+                                          rel=1e-9)
+
+
 def test_save_then_load_gives_identical_actions(env, tmp_path):
   a = controllers.make("learning", env)
   rng = np.random.default_rng(0)

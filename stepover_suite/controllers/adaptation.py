@@ -11,7 +11,8 @@ Updated once per stride phase, with dt the phase's duration in seconds:
    the reflex swing: any touch while the paw is in the air → −1; a fore or back touch
    after touchdown, within the settle window → +1; the paw placed on the bar (its sole
    raised above the other fore paw's) → +1; at most one per trial.
-6. Weights: on δ ≠ 0, for every cell with x_ij > ε, Δw_ij = δ x_ij (|w_ij| + c) α_STM;
+6. Weights: on δ ≠ 0, for every cell with x_ij > ε, Δw_ij = δ x_ij (|w_ij| + c) α_STM
+   (with `LearningParams.alpha_half` > 0, the n-th δ's α_STM / (1 + n / alpha_half));
    clip to [−1, 1]; then each phase column is kept in bounds by `LearningParams.
    column_rule`: capped at Σ_i |w_ij| ≤ 1 (the default), or normalised to
    Σ_i |w_ij| = 1 (the paper's) (Eq. 7).
@@ -68,7 +69,7 @@ class ShortTermMemory:
     self._o[:] = state["stm_drive"]
 
 
-def update_weights(w, x, delta, params):
+def update_weights(w, x, delta, params, alpha=None):
   """Eq. 7 in place on W for the cells with an active trace; returns the cells changed.
 
   Args:
@@ -76,9 +77,11 @@ def update_weights(w, x, delta, params):
     x: (n_s, n_p) traces.
     delta: the learning signal, −1 or +1.
     params: `LearningParams` (alpha_stm, c, trace_eps, column_rule).
+    alpha: the step α_STM of this update, 1/m (None: `params.alpha_stm`).
   """
+  alpha = params.alpha_stm if alpha is None else alpha
   active = x > params.trace_eps
-  w[active] += delta * x[active] * (np.abs(w[active]) + params.c) * params.alpha_stm
+  w[active] += delta * x[active] * (np.abs(w[active]) + params.c) * alpha
   np.clip(w, -1.0, 1.0, out=w)
   column_sum = np.abs(w).sum(axis=0)
   if params.column_rule == params_lib.ColumnRule.NORMALIZE:

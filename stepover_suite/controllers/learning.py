@@ -37,7 +37,8 @@ _RF = names.RIGHT_FORE_INDEX
 _LF = names.LEFT_FORE_INDEX
 _HIP_SPAN = float(body_schema.HIP_X[0] - body_schema.HIP_X[2])   # m: fore to hind hips
 # State keys newer than the format version: a state without them loads with zeros.
-_OPTIONAL_KEYS = ("oracle_sum", "oracle_count", "cpg_legs", "cpg_leg_p", "quiet_until")
+_OPTIONAL_KEYS = ("oracle_sum", "oracle_count", "cpg_legs", "cpg_leg_p", "quiet_until",
+                  "signals_learned")
 _STEPPING_OVER = (cpg_lib.SWING_ACTIVE, cpg_lib.SWING_LANDING, cpg_lib.SWING_DONE)
 
 
@@ -77,6 +78,7 @@ class LearningPolicy(policy.CPGPolicy):
     self._trace = bool(trace)
     self._oracle_sum = np.zeros(self.params.n_sensors)
     self._oracle_count = 0
+    self._signals_learned = 0
     super().__init__(observation_spec, action_spec, control_timestep, cpg_params)
     if self.cpg.params.n_phases != self.params.n_phases:
       raise ValueError("CPGParams.n_phases and LearningParams.n_phases differ.")
@@ -87,6 +89,7 @@ class LearningPolicy(policy.CPGPolicy):
     """A fresh learner: W = 0, g = 1, FIM weights 0; then a fresh trial."""
     self.attention.reset_learning()
     self.w[:] = 0.0
+    self._signals_learned = 0   # δ ≠ 0 learned from since the fresh learner
     self.begin_trial()
 
   def begin_trial(self):
@@ -179,7 +182,11 @@ class LearningPolicy(policy.CPGPolicy):
         sole, fore, back, in_air=state == cpg_lib.SWING_ACTIVE and self._lifted,
         placed=placed, time_since_placed=self._since_placed, raised=raised)
     if delta:
-      adaptation.update_weights(self.w, self.stm.x, delta, self.params)
+      prm = self.params
+      alpha = (prm.alpha_stm / (1.0 + self._signals_learned / prm.alpha_half)
+               if prm.alpha_half > 0 else None)
+      adaptation.update_weights(self.w, self.stm.x, delta, prm, alpha)
+      self._signals_learned += 1
 
   def _posture(self, obs):
     """(height m, pitch rad) of the trunk over its loaded paws, from the hip readings
@@ -314,6 +321,7 @@ class LearningPolicy(policy.CPGPolicy):
              "phase_stepping_over": np.array(self._phase_stepping_over),
              "phase_stride": np.array([self._phase, self._stride]),
              "quiet_until": np.array(self._quiet_until),
+             "signals_learned": np.array(self._signals_learned),
              "oracle_sum": self._oracle_sum.copy(),
              "oracle_count": np.array(self._oracle_count)}
     state.update(self.attention.state_dict())
@@ -371,6 +379,7 @@ class LearningPolicy(policy.CPGPolicy):
     self._phase_stepping_over = bool(state["phase_stepping_over"])
     self._phase, self._stride = (int(v) for v in state["phase_stride"])
     self._quiet_until = int(state["quiet_until"])
+    self._signals_learned = int(state["signals_learned"])
     self._oracle_sum[:] = state["oracle_sum"]
     self._oracle_count = int(state["oracle_count"])
     self.attention.load_state_dict(state)

@@ -53,6 +53,10 @@ class LearningParams:
       FIM").
     alpha_stm: α_STM, learning rate of W (Eq. 7), 1/m (paper 10; "α_STM and A,
       fitted").
+    alpha_half: 0: α_STM constant (the paper's); > 0: the learner's n-th learning
+      signal (n = 0, 1, …, counted from a fresh learner) steps with
+      α_STM / (1 + n / alpha_half), in signals ("The course: the detector and the
+      learning step, tried").
     c: c, the offset that starts learning from W = 0 (Eq. 7).
     trace_eps: ε, a trace x > ε is active and learns on δ, m.
     column_rule: `ColumnRule` after Eq. 7 ("Columns capped, not normalised").
@@ -98,6 +102,7 @@ class LearningParams:
   hip_scale: float = 1.0
   touch_scale: float = 0.01
   alpha_stm: float = 1e4
+  alpha_half: float = 0.0
   c: float = 0.1
   trace_eps: float = 1e-5
   column_rule: ColumnRule = ColumnRule.CAP
@@ -128,7 +133,7 @@ class LearningParams:
       if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
         raise ValueError(f"LearningParams.{name} must be a positive number, got {value!r}.")
     for name in ("c", "trace_eps", "touch_threshold", "hip_scale", "touch_scale",
-                 "raised_landing", "adaptive_k"):
+                 "raised_landing", "adaptive_k", "alpha_half"):
       value = getattr(self, name)
       if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
         raise ValueError(f"LearningParams.{name} must be a number >= 0, got {value!r}.")
