@@ -120,9 +120,10 @@ def run(seed, trials, params=None, crossing_params=None, task_name="course",
       if rf_bar is not None:
         mus[rf_bar].append(lead.cpg.mu)
       start = state["rearmed"] or (rf_bar == 0 and 0 not in approach)
-      if start and task._rf_bar is not None:   # pylint: disable=protected-access
-        k = task._rf_bar   # pylint: disable=protected-access
-        approach[k] = task._bars[k]["x"] - walker.toe_x(env.physics, _RF)   # pylint: disable=protected-access
+      ahead = task._rf_bar   # pylint: disable=protected-access
+      if start and ahead is not None:
+        bar_x = task._bars[ahead]["x"]   # pylint: disable=protected-access
+        approach[ahead] = bar_x - walker.toe_x(env.physics, _RF)
       state["rearmed"] = False
     if not task.current_trial.has_obstacle:
       continue
@@ -136,8 +137,8 @@ def run(seed, trials, params=None, crossing_params=None, task_name="course",
       k = r["bar"]
       rows.append({"seed": seed, "trial": trial, "bar": k, "outcome": r["outcome"],
                    "contact": r["contact"], "gap_at_swing_m": r["gap_at_swing_m"],
-                   "delta": deltas.get(k, 0),
-                   "approach_m": approach.get(k, float("nan")), "all_four_clean": all_clean[k],
+                   "delta": deltas.get(k, 0), "approach_m": approach.get(k, math.nan),
+                   "all_four_clean": all_clean[k],
                    **{f"{leg}_clean": leg_clean.get((k, leg), False)
                       for leg in _OTHERS},
                    "mu_median": float(np.median(mus[k])) if mus[k] else float("nan"),
