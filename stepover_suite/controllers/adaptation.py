@@ -69,17 +69,20 @@ class ShortTermMemory:
     self._o[:] = state["stm_drive"]
 
 
-def update_weights(w, x, delta, params, alpha=None):
+def update_weights(w, x, delta, params, signals=0):
   """Eq. 7 in place on W for the cells with an active trace; returns the cells changed.
 
   Args:
     w: (n_s, n_p) weights, modified in place.
     x: (n_s, n_p) traces.
     delta: the learning signal, −1 or +1.
-    params: `LearningParams` (alpha_stm, c, trace_eps, column_rule).
-    alpha: the step α_STM of this update, 1/m (None: `params.alpha_stm`).
+    params: `LearningParams` (alpha_stm, alpha_half, c, trace_eps, column_rule).
+    signals: the learning signals learned from before this one (the step is
+      α_STM / (1 + signals / alpha_half) if `params.alpha_half` > 0).
   """
-  alpha = params.alpha_stm if alpha is None else alpha
+  alpha = params.alpha_stm
+  if params.alpha_half > 0:
+    alpha = alpha / (1.0 + signals / params.alpha_half)
   active = x > params.trace_eps
   w[active] += delta * x[active] * (np.abs(w[active]) + params.c) * alpha
   np.clip(w, -1.0, 1.0, out=w)

@@ -182,10 +182,8 @@ class LearningPolicy(policy.CPGPolicy):
         sole, fore, back, in_air=state == cpg_lib.SWING_ACTIVE and self._lifted,
         placed=placed, time_since_placed=self._since_placed, raised=raised)
     if delta:
-      prm = self.params
-      alpha = (prm.alpha_stm / (1.0 + self._signals_learned / prm.alpha_half)
-               if prm.alpha_half > 0 else None)
-      adaptation.update_weights(self.w, self.stm.x, delta, prm, alpha)
+      adaptation.update_weights(self.w, self.stm.x, delta, self.params,
+                                self._signals_learned)
       self._signals_learned += 1
 
   def _posture(self, obs):

@@ -309,7 +309,8 @@ def report(output_dir):
              else f"the last {LAST} trials of every repeat")
     lines += ["## The bar's height in the memory", "",
               f"`cross_random_psl_n6` at each bar height, {which}; `scaled`: the "
-              "trailing legs' high-swing knee flexion scales with the height the IR sightings gave (the default); `fixed`: "
+              "trailing legs' high-swing knee flexion scales with the height the IR "
+              "sightings gave (the default); `fixed`: "
               "the knees chosen at 1 cm for every bar (`height_ref=0`). Medians over "
               "the hind legs' (LH, RH) steps over the bar.", ""]
     lines += tables.markdown_table(
