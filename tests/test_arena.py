@@ -6,6 +6,7 @@ import pytest
 from dm_control.composer.variation import distributions
 
 from dm_control import composer
+from dm_control import mjcf
 
 from stepover_suite.entities import arena as arena_lib
 from stepover_suite.entities import ir_array
@@ -174,3 +175,20 @@ def test_standing_paws_touch_the_pads_or_the_heightfield(contact):
     assert "terrain" not in touched
   else:
     assert "terrain" in touched
+
+
+def test_set_collides_switches_a_bar_and_leaves_a_lowered_one_off():
+  arena = arena_lib.StepOverArena(num_obstacles=2)
+  physics = mjcf.Physics.from_mjcf_model(arena.mjcf_model)
+  rs = np.random.RandomState(0)
+  for k in range(2):
+    arena.place_obstacle(physics, rs, index=k, x=1.0 + k, height=0.01)
+  geoms = [physics.bind(g).element_id for g in arena.obstacle_geoms]
+  arena.set_collides(physics, 1, False)
+  assert physics.model.geom_contype[geoms[1]] == 0 < physics.model.geom_contype[geoms[0]]
+  arena.set_collides(physics, 1, True)
+  assert physics.model.geom_contype[geoms[1]] == physics.model.geom_contype[geoms[0]]
+  arena.lower_obstacle(physics, 0)
+  arena.set_collides(physics, 0, True)
+  assert physics.model.geom_contype[geoms[0]] == 0
+  assert physics.model.geom_conaffinity[geoms[0]] == 0

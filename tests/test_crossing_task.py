@@ -202,3 +202,34 @@ def test_bad_spacing_and_bar_counts_are_refused():
     make(num_bars=3)
   with pytest.raises(ValueError, match="spacing"):
     make(num_bars=2, spacing=(0.1, 0.2))
+
+
+def test_a_course_prunes_the_bars_out_of_reach_without_changing_the_trajectory():
+  def run(prune):
+    env = suite.load("stepover", "course", task_kwargs={"random": 11, "num_trials": 2})
+    ctrl = controllers.make("crossing", env)
+    ts = env.reset()   # the opening walk, then the first course
+    ctrl.begin_trial()
+    while not ts.last():
+      ts = env.step(ctrl.step(ts))
+    ts = env.reset()
+    ctrl.begin_trial()
+    task, model = env.task, env.physics.model
+    if not prune:
+      task._prune = False   # pylint: disable=protected-access
+    geoms = [env.physics.bind(g).element_id for g in task.arena.obstacle_geoms]
+    colliding = []
+    for _ in range(2500):   # 20 s: over the first bar and on to the second
+      ts = env.step(ctrl.step(ts))
+      x = env.physics.bind(task.walker.root_body).xpos[0]
+      colliding.append([model.geom_contype[g] > 0 for g in geoms])
+      for k, bar in enumerate(task.arena.obstacles):   # every bar within reach collides
+        if bar["x"] - task._reach <= x < bar["x"] + bar["depth"] + task._reach:  # pylint: disable=protected-access
+          assert colliding[-1][k]
+    return env.physics.data.qpos.copy(), np.array(colliding)
+
+  qpos, colliding = run(prune=True)
+  qpos_all, colliding_all = run(prune=False)
+  np.testing.assert_array_equal(qpos, qpos_all)
+  assert colliding_all.all()
+  assert colliding.sum(axis=1).max() <= 2 and not colliding[:, -1].any()

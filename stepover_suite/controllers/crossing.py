@@ -66,6 +66,7 @@ class CrossingPolicy:
     cp = self.trailing.params
     self.heading = heading_lib.Heading(cp.steer_gain, cp.steer_max, control_timestep)
     self._hold_in_sight = not cp.steer_in_sight
+    self._steering = self.heading.steering
     self._cue_was = False
     self._rearm_due = False   # the cue fell: re-arm once the reflex is done
     # With `rearm_weights`: the W of the other approach context (the first bar's
@@ -152,26 +153,25 @@ class CrossingPolicy:
     """The 12 joint targets (rad) for the next control step."""
     obs = timestep.observation
     paused = obs[_PAUSE][0] > 0.5
-    self.trailing.sense(obs, not paused)
-    heading = self.heading
+    trailing, heading, lead = self.trailing, self.heading, self.lead
+    cpg = lead.cpg
+    trailing.sense(obs, not paused)
     heading.sense(obs[_GYRO])
-    lead = self.lead
-    if heading.steering:
-      trailing = self.trailing
-      gains = heading.hip_gains(lead.cpg.reflex_state != _IDLE or trailing.due
+    if self._steering:
+      gains = heading.hip_gains(cpg.reflex_state != _IDLE or trailing.due
                                 or (self._hold_in_sight and trailing.bar_ahead))
       if gains is not None:
-        lead.cpg.set_hip_gains(gains)
+        cpg.set_hip_gains(gains)
     if paused:   # stand: hold the last targets (the odometry follows any settling of
       return lead.held_action()   # the trunk)
     action = lead.step(timestep)
-    self.trailing.step(obs, lead.cpg, lead.last_events)
+    trailing.step(obs, cpg, lead.last_events)
     cue = obs[_CUE][0] > 0.5
     if self._cue_was and not cue:
       self._rearm_due = True
-    if (self._rearm_due and lead.cpg.reflex_state == cpg_lib.SWING_DONE
-        and not (self.trailing.params.rearm_when_across and self.trailing.due)):
-      lead.rearm_reflex(self.trailing.params.rearm_quiet_strides)   # the next bar
+    if (self._rearm_due and cpg.reflex_state == cpg_lib.SWING_DONE
+        and not (trailing.params.rearm_when_across and trailing.due)):
+      lead.rearm_reflex(trailing.params.rearm_quiet_strides)   # the next bar
       self._use_context(rearmed=True)
       self._rearm_due = False
     self._cue_was = cue

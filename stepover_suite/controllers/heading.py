@@ -23,8 +23,9 @@ from stepover_suite.common import constants as names
 
 # +1 for the left legs, −1 for the right (LF, RF, LH, RH).
 SIDE = np.array([1.0 if leg.startswith("L") else -1.0 for leg in names.LEGS])
-_LEFT = tuple(int(k) for k in np.flatnonzero(SIDE > 0))
-_RIGHT = tuple(int(k) for k in np.flatnonzero(SIDE < 0))
+# The legs alternate left, right (LF, RF, LH, RH): each side is a strided slice.
+_LEFT, _RIGHT = slice(0, None, 2), slice(1, None, 2)
+assert (SIDE[_LEFT] > 0).all() and (SIDE[_RIGHT] < 0).all()
 
 
 class Heading:
@@ -63,15 +64,20 @@ class Heading:
   def hip_gains(self, crossing):
     """The four hips' gains for the next step (`crossing`: a bar is being crossed,
     no steering): the same array, rewritten; None if they are the last call's."""
-    c = 0.0 if crossing else min(max(self._gain * self.psi, -self._max), self._max)
+    if crossing:
+      c = 0.0
+    else:
+      c = self._gain * self.psi
+      if c > self._max:
+        c = self._max
+      elif c < -self._max:
+        c = -self._max
     if c == self._c:
       return None
     self._c = c
     g = self._gains
-    for k in _LEFT:
-      g[k] = 1.0 + c
-    for k in _RIGHT:
-      g[k] = 1.0 - c
+    g[_LEFT] = 1.0 + c
+    g[_RIGHT] = 1.0 - c
     return g
 
   def state_dict(self):

@@ -324,6 +324,16 @@ class StepOverArena(composer.Arena):
     self._apply(physics, index, v)
     return dict(v)
 
+  def set_collides(self, physics, index, on):
+    """Turns bar `index`'s collisions on or off in the compiled model, its place and
+    its beam readings unchanged (a task's pruning of bars beyond the robot's reach);
+    a bar absent or lowered stays off."""
+    v = self._placed[index]
+    on = bool(on and v and v["height"] > 0 and not v["lowered"])
+    geom = physics.bind(self._geoms[index]).element_id
+    physics.model.geom_contype[geom] = _FLOOR_CONTYPE if on else 0
+    physics.model.geom_conaffinity[geom] = _FLOOR_CONAFFINITY if on else 0
+
   def _check_index(self, index):
     if isinstance(index, bool) or not (isinstance(index, (int, np.integer))
                                        and 0 <= index < self.num_obstacles):

@@ -245,6 +245,11 @@ class Quadruped(composer.Entity):
     v = self.indices(physics)
     return v.sensordata[getattr(v, sensor)].copy()
 
+  def gyro(self, physics):
+    """The trunk's angular velocity in its own frame, rad/s (`imu(physics, "gyro")`)."""
+    v = self.indices(physics)
+    return v.sensordata[v.gyro].copy()
+
   def world_zaxis(self, physics):
     """The world's z axis in the trunk frame."""
     v = self.indices(physics)
@@ -439,8 +444,7 @@ class QuadrupedObservables(composer.Observables):
 
   @composer.observable
   def sensors_gyro(self):
-    return observables_lib.FreshGeneric(
-        functools.partial(self._entity.imu, sensor="gyro"))
+    return observables_lib.FreshGeneric(self._entity.gyro)
 
   @composer.observable
   def sensors_accelerometer(self):

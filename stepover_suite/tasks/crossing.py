@@ -38,6 +38,7 @@ import math
 
 import numpy as np
 
+from stepover_suite.common import body_schema
 from stepover_suite.common import constants as names
 from stepover_suite.common import noise as noise_lib
 from stepover_suite.entities import observables as observables_lib
@@ -55,6 +56,7 @@ STALL_TIME = 20.0         # s without the trunk passing its farthest x by
 STALL_ADVANCE = 0.02      # m: a trial is stuck (a stride carries it ≈ 7 cm)
 _STRIDES_AFTER = 2        # LF lift-offs after all paws are past: one whole stride
 _NEAR_BIT, _ALL_PAST_BIT = legs_lib.NEAR_BIT, legs_lib.ALL_PAST_BIT
+PRUNE_PAD = 0.05          # m: beyond the robot's reach, before a bar stops colliding
 
 
 class Lower(str, enum.Enum):
@@ -156,6 +158,12 @@ class Crossing(stepover_lib.StepOver):
     self._geom_bar = np.full(model.ngeom, -1, dtype=int)
     for k, geom in enumerate(self._arena.obstacle_geoms):
       self._geom_bar[physics.bind(geom).element_id] = k
+    # m: no geom of the robot comes nearer a bar than this while its trunk's origin is
+    # farther from it along x (the toes' reach, the largest geom's bounding sphere and
+    # both margins, and PRUNE_PAD).
+    robot = physics.bind(self._walker.mjcf_model.find_all("geom"))
+    self._reach = (body_schema.REACH + float(np.max(robot.rbound))
+                   + 2 * float(np.max(model.geom_margin)) + PRUNE_PAD)
 
   def initialize_episode(self, physics, random_state):
     super().initialize_episode(physics, random_state)
@@ -181,6 +189,13 @@ class Crossing(stepover_lib.StepOver):
     self._trial_pause = self._pause if self.trial_index >= self._pause_from else 0.0
     self._farthest, self._farthest_at = -math.inf, 0.0   # the trunk's x, m; s
     self._stuck = False
+    # With several bars, those out of the robot's reach do not collide: per bar the
+    # trunk's x range within reach, and the range of x over which the set stays.
+    self._prune = len(self._bars) > 1
+    self._reach_lo = [b["x"] - self._reach for b in self._bars]
+    self._reach_hi = [b["x"] + b["depth"] + self._reach for b in self._bars]
+    self._collides = [True] * len(self._bars)
+    self._keep_lo, self._keep_hi = math.inf, -math.inf   # the first step sets them
 
   # -- Per step ----------------------------------------------------------------------
 
@@ -192,6 +207,8 @@ class Crossing(stepover_lib.StepOver):
       self._update_pause(physics)
       self._farthest_at = self._sim_time
     x = self._xpos[self._trunk_body, 0]
+    if self._prune and not self._keep_lo <= x < self._keep_hi:
+      self._prune_bars(physics, x)
     if x > self._farthest + STALL_ADVANCE:
       self._farthest, self._farthest_at = x, self._sim_time
     elif self._sim_time - self._farthest_at > STALL_TIME:
@@ -209,6 +226,23 @@ class Crossing(stepover_lib.StepOver):
     if (self._all_past_liftoffs is not None
         and len(self._strides) - self._all_past_liftoffs >= _STRIDES_AFTER):
       self._finish(self._crossing_outcome())
+
+  def _prune_bars(self, physics, x):
+    """Each bar collides only while the trunk's x (m) is within its reach; then the
+    range of x over which that stays so. MuJoCo finds no contact with a bar out of
+    reach, so the trajectory is unchanged; the collision pass costs less."""
+    lo, hi = -math.inf, math.inf
+    for k, (a, b) in enumerate(zip(self._reach_lo, self._reach_hi)):
+      on = a <= x < b
+      if on != self._collides[k]:
+        self._arena.set_collides(physics, k, on)
+        self._collides[k] = on
+      for edge in (a, b):
+        if edge <= x:
+          lo = max(lo, edge)
+        else:
+          hi = min(hi, edge)
+    self._keep_lo, self._keep_hi = lo, hi
 
   def should_terminate_episode(self, physics):
     return self._outcome is not None or self._stuck
