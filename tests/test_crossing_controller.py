@@ -155,3 +155,24 @@ def test_rearm_weights_keeps_one_w_per_approach_context():
       first = ctrl.lead.w.copy()
   assert swaps >= 2
   assert later is not None and np.any(first != later)   # the contexts learned apart
+
+
+def test_rearm_alpha_scales_the_step_of_the_approaches_after_a_rearm_only():
+  env = suite.load("stepover", "course", task_kwargs={"random": 5, "num_trials": 3,
+                                                      "time_limit": 60.0})
+  ctrl = controllers.make("crossing", env, crossing_params=params_lib.CrossingParams(
+      rearm_alpha=0.3))
+  ctrl.reset_learning()
+  scales = []
+  for _ in range(3):
+    ts = env.reset()
+    ctrl.begin_trial()
+    scales.append([ctrl.lead._alpha_scale])   # pylint: disable=protected-access
+    while not ts.last():
+      ts = env.step(ctrl.step(ts))
+      if ctrl.lead._alpha_scale != scales[-1][-1]:   # pylint: disable=protected-access
+        scales[-1].append(ctrl.lead._alpha_scale)   # pylint: disable=protected-access
+  assert all(s[0] == 1.0 for s in scales)   # each course's first bar: α_STM
+  assert any(s == [1.0, 0.3] for s in scales[1:])   # the later bars: 0.3 α_STM
+  with pytest.raises(ValueError, match="rearm_alpha must be > 0"):
+    params_lib.CrossingParams(rearm_alpha=0.0)

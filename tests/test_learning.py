@@ -173,6 +173,30 @@ def test_an_annealed_step_shrinks_with_the_signals_learned_and_restarts_fresh(en
                                           rel=1e-9)
 
 
+def test_a_rearm_scales_the_step_until_the_trial_ends_and_the_state_keeps_it(env):
+  ctrl = controllers.make("learning", env)
+  prm = ctrl.params
+  x = 2 * prm.trace_eps
+  ctrl.begin_trial()
+  ctrl.rearm_reflex(alpha_scale=0.25)
+  ctrl.stm.x[:] = 0.0
+  ctrl.stm.x[3, 5] = x
+  assert _stumble(ctrl) == pytest.approx(-x * prm.c * prm.alpha_stm * 0.25, rel=1e-9)
+  assert float(ctrl.state_dict()["alpha_scale"]) == 0.25
+  other = controllers.make("learning", env)
+  other.load_state_dict(ctrl.state_dict())
+  assert float(other.state_dict()["alpha_scale"]) == 0.25
+  old = {k: v for k, v in ctrl.state_dict().items() if k != "alpha_scale"}
+  other.load_state_dict(old)   # a state saved before the option: the constant step
+  assert float(other.state_dict()["alpha_scale"]) == 1.0
+  ctrl.begin_trial()   # the next trial starts with α_STM
+  ctrl.stm.x[:] = 0.0
+  ctrl.stm.x[3, 5] = x
+  w = float(ctrl.w[3, 5])
+  assert _stumble(ctrl) == pytest.approx(-x * (abs(w) + prm.c) * prm.alpha_stm,
+                                         rel=1e-9)
+
+
 def test_save_then_load_gives_identical_actions(env, tmp_path):
   a = controllers.make("learning", env)
   rng = np.random.default_rng(0)

@@ -69,7 +69,7 @@ class ShortTermMemory:
     self._o[:] = state["stm_drive"]
 
 
-def update_weights(w, x, delta, params, signals=0):
+def update_weights(w, x, delta, params, signals=0, scale=1.0):
   """Eq. 7 in place on W for the cells with an active trace; returns the cells changed.
 
   Args:
@@ -79,8 +79,10 @@ def update_weights(w, x, delta, params, signals=0):
     params: `LearningParams` (alpha_stm, alpha_half, c, trace_eps, column_rule).
     signals: the learning signals learned from before this one (the step is
       α_STM / (1 + signals / alpha_half) if `params.alpha_half` > 0).
+    scale: α_STM's factor for this signal (`CrossingParams.rearm_alpha` after a
+      course's re-arm; 1: α_STM).
   """
-  alpha = params.alpha_stm
+  alpha = params.alpha_stm * scale
   if params.alpha_half > 0:
     alpha = alpha / (1.0 + signals / params.alpha_half)
   active = x > params.trace_eps

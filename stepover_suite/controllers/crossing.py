@@ -171,7 +171,8 @@ class CrossingPolicy:
       self._rearm_due = True
     if (self._rearm_due and cpg.reflex_state == cpg_lib.SWING_DONE
         and not (trailing.params.rearm_when_across and trailing.due)):
-      lead.rearm_reflex(trailing.params.rearm_quiet_strides)   # the next bar
+      lead.rearm_reflex(trailing.params.rearm_quiet_strides,   # the next bar
+                        trailing.params.rearm_alpha)
       self._use_context(rearmed=True)
       self._rearm_due = False
     self._cue_was = cue

@@ -98,6 +98,7 @@ class LearningPolicy(policy.CPGPolicy):
     self.attention.begin_trial()
     self._oracle_sum[:] = 0.0
     self._oracle_count = 0
+    self._alpha_scale = 1.0   # α_STM's factor in this approach (`rearm_reflex`)
     self.stm.reset()
     self.burst.reset()
     self.signal.reset()
@@ -118,11 +119,13 @@ class LearningPolicy(policy.CPGPolicy):
     self._trace_rows = []
     self._trace_stride = self._new_trace_stride() if self._trace else None
 
-  def rearm_reflex(self, quiet_strides=0):
+  def rearm_reflex(self, quiet_strides=0, alpha_scale=1.0):
     """The next bar's approach (a course): RF's reflex idle, no δ, and the reflex's
     touch state (lifted, landing checked, time since placed) fresh, as at a trial's
     start; the traces, bl and μ go on. For `quiet_strides` strides from now on the
-    layers learn but detect nothing, as in the start from rest."""
+    layers learn but detect nothing, as in the start from rest; until the trial ends
+    W learns with α_STM × `alpha_scale`."""
+    self._alpha_scale = float(alpha_scale)
     self.cpg.clear_reflex()
     self.signal.reset()
     self._since_placed = 0.0
@@ -183,7 +186,7 @@ class LearningPolicy(policy.CPGPolicy):
         placed=placed, time_since_placed=self._since_placed, raised=raised)
     if delta:
       adaptation.update_weights(self.w, self.stm.x, delta, self.params,
-                                self._signals_learned)
+                                self._signals_learned, self._alpha_scale)
       self._signals_learned += 1
 
   def _posture(self, obs):
@@ -320,6 +323,7 @@ class LearningPolicy(policy.CPGPolicy):
              "phase_stride": np.array([self._phase, self._stride]),
              "quiet_until": np.array(self._quiet_until),
              "signals_learned": np.array(self._signals_learned),
+             "alpha_scale": np.array(self._alpha_scale),
              "oracle_sum": self._oracle_sum.copy(),
              "oracle_count": np.array(self._oracle_count)}
     state.update(self.attention.state_dict())
@@ -348,6 +352,7 @@ class LearningPolicy(policy.CPGPolicy):
     expected = self.state_dict()
     for key in _OPTIONAL_KEYS:   # absent from states saved before they existed
       state.setdefault(key, np.zeros_like(expected[key]))
+    state.setdefault("alpha_scale", np.array(1.0))   # likewise, the constant step
     missing = sorted(set(expected) - set(state))
     if missing:
       raise ValueError(f"{path!r} is not a learner state: missing {missing}.")
@@ -378,6 +383,7 @@ class LearningPolicy(policy.CPGPolicy):
     self._phase, self._stride = (int(v) for v in state["phase_stride"])
     self._quiet_until = int(state["quiet_until"])
     self._signals_learned = int(state["signals_learned"])
+    self._alpha_scale = float(state["alpha_scale"])
     self._oracle_sum[:] = state["oracle_sum"]
     self._oracle_count = int(state["oracle_count"])
     self.attention.load_state_dict(state)

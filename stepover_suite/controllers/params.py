@@ -232,6 +232,9 @@ class CrossingParams:
       learn and use their own W, the first bar's approach (from the trial's start)
       the other (False, the default: one W; docs/decisions.md, "The course: one W
       per approach context, tried").
+    rearm_alpha: the approaches after a re-arm learn with α_STM times this (1, the
+      default: the same step; docs/decisions.md, "The course: a smaller step after
+      the re-arm, tried").
     rearm_quiet_strides: after each re-arm the learner's layers learn but detect
       nothing for this many strides (the gait settling after the trailing legs'
       modified swings), as in the start from rest (`LearningParams.start_strides`;
@@ -278,6 +281,7 @@ class CrossingParams:
   height_band: float = 0.3
   rearm_when_across: bool = True
   rearm_weights: bool = False
+  rearm_alpha: float = 1.0
   rearm_quiet_strides: int = 2
   steer_gain: float = 1.0
   steer_max: float = 0.2
@@ -322,6 +326,9 @@ class CrossingParams:
     if self.max_knee < max(self.fore_knee, self.hind_knee):
       raise ValueError(f"CrossingParams.max_knee must be >= fore_knee and hind_knee, "
                        f"got {self.max_knee!r}.")
+    if self.rearm_alpha <= 0:
+      raise ValueError(f"CrossingParams.rearm_alpha must be > 0, got "
+                       f"{self.rearm_alpha!r}.")
     if self.step_rate <= 0:
       raise ValueError(f"CrossingParams.step_rate must be > 0, got {self.step_rate!r}.")
     for name in ("fore_mu", "hind_mu", "short_mu", "long_mu"):
