@@ -173,6 +173,24 @@ def test_an_annealed_step_shrinks_with_the_signals_learned_and_restarts_fresh(en
                                           rel=1e-9)
 
 
+def test_a_two_stage_step_drops_after_the_set_number_of_signals(env):
+  from stepover_suite.controllers import params as params_lib  # pylint: disable=g-import-not-at-top
+  prm = params_lib.LearningParams(alpha_drop_after=2, alpha_drop=0.25)
+  ctrl = controllers.make("learning", env, params=prm)
+  x = 2 * prm.trace_eps
+  ctrl.begin_trial()
+  w = 0.0
+  for n in range(4):   # signals 0 and 1 with α_STM, 2 and 3 with α_STM × alpha_drop
+    ctrl.stm.x[:] = 0.0
+    ctrl.stm.x[3, 5] = x
+    step = prm.alpha_stm * (prm.alpha_drop if n >= prm.alpha_drop_after else 1.0)
+    expected = -x * (abs(w) + prm.c) * step
+    assert _stumble(ctrl) == pytest.approx(expected, rel=1e-9)
+    w += expected
+  with pytest.raises(ValueError, match="alpha_drop_after must be an integer"):
+    params_lib.LearningParams(alpha_drop_after=2.5)
+
+
 def test_a_rearm_scales_the_step_until_the_trial_ends_and_the_state_keeps_it(env):
   ctrl = controllers.make("learning", env)
   prm = ctrl.params

@@ -76,15 +76,19 @@ def update_weights(w, x, delta, params, signals=0, scale=1.0):
     w: (n_s, n_p) weights, modified in place.
     x: (n_s, n_p) traces.
     delta: the learning signal, −1 or +1.
-    params: `LearningParams` (alpha_stm, alpha_half, c, trace_eps, column_rule).
+    params: `LearningParams` (alpha_stm, alpha_half, alpha_drop_after, alpha_drop, c,
+      trace_eps, column_rule).
     signals: the learning signals learned from before this one (the step is
-      α_STM / (1 + signals / alpha_half) if `params.alpha_half` > 0).
+      α_STM / (1 + signals / alpha_half) if `params.alpha_half` > 0, and times
+      alpha_drop once signals >= alpha_drop_after > 0).
     scale: α_STM's factor for this signal (`CrossingParams.rearm_alpha` after a
       course's re-arm; 1: α_STM).
   """
   alpha = params.alpha_stm * scale
   if params.alpha_half > 0:
     alpha = alpha / (1.0 + signals / params.alpha_half)
+  if 0 < params.alpha_drop_after <= signals:
+    alpha = alpha * params.alpha_drop
   active = x > params.trace_eps
   w[active] += delta * x[active] * (np.abs(w[active]) + params.c) * alpha
   np.clip(w, -1.0, 1.0, out=w)

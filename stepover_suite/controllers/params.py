@@ -57,6 +57,9 @@ class LearningParams:
       signal (n = 0, 1, …, counted from a fresh learner) steps with
       α_STM / (1 + n / alpha_half), in signals ("The course: the detector and the
       learning step, tried").
+    alpha_drop_after, alpha_drop: 0: off; > 0: the learner's n-th learning signal
+      steps with α_STM × alpha_drop once n >= alpha_drop_after (a two-stage step;
+      "The course: a smaller step after the re-arm, tried").
     c: c, the offset that starts learning from W = 0 (Eq. 7).
     trace_eps: ε, a trace x > ε is active and learns on δ, m.
     column_rule: `ColumnRule` after Eq. 7 ("Columns capped, not normalised").
@@ -103,6 +106,8 @@ class LearningParams:
   touch_scale: float = 0.01
   alpha_stm: float = 1e4
   alpha_half: float = 0.0
+  alpha_drop_after: int = 0
+  alpha_drop: float = 1.0
   c: float = 0.1
   trace_eps: float = 1e-5
   column_rule: ColumnRule = ColumnRule.CAP
@@ -127,16 +132,19 @@ class LearningParams:
   def __post_init__(self):
     positive = ("th", "sigma_f_ratio", "alpha_g", "lms_step", "lms_eps", "alpha_stm",
                 "tau_bl", "a_k", "gain_a", "settle_window", "g_min", "adaptive_tau",
-                "posture_scale")
+                "posture_scale", "alpha_drop")
     for name in positive:
       value = getattr(self, name)
       if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
         raise ValueError(f"LearningParams.{name} must be a positive number, got {value!r}.")
     for name in ("c", "trace_eps", "touch_threshold", "hip_scale", "touch_scale",
-                 "raised_landing", "adaptive_k", "alpha_half"):
+                 "raised_landing", "adaptive_k", "alpha_half", "alpha_drop_after"):
       value = getattr(self, name)
       if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
         raise ValueError(f"LearningParams.{name} must be a number >= 0, got {value!r}.")
+    if int(self.alpha_drop_after) != self.alpha_drop_after:
+      raise ValueError(f"LearningParams.alpha_drop_after must be an integer >= 0 (signals), "
+                       f"got {self.alpha_drop_after!r}.")
     if not self.g_max >= self.g_min:
       raise ValueError(f"g_max ({self.g_max}) must be >= g_min ({self.g_min}).")
     if not self.a_minus <= 0 <= self.a_plus or self.a_k + self.a_minus <= 0:
