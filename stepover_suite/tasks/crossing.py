@@ -194,8 +194,8 @@ class Crossing(stepover_lib.StepOver):
     self._prune = len(self._bars) > 1
     self._reach_lo = [b["x"] - self._reach for b in self._bars]
     self._reach_hi = [b["x"] + b["depth"] + self._reach for b in self._bars]
-    self._collides = [True] * len(self._bars)
-    self._keep_lo, self._keep_hi = math.inf, -math.inf   # the first step sets them
+    self._collides = [None] * len(self._bars)   # unknown: the first step writes each
+    self._keep_lo, self._keep_hi = math.inf, -math.inf   # empty: the first step sets it
 
   # -- Per step ----------------------------------------------------------------------
 
