@@ -262,7 +262,7 @@ class StepOverArena(composer.Arena):
     """(lower, upper) corners of bar `index` as last placed, m; None if absent or
     lowered."""
     v = self._placed[index]
-    if not v or v["height"] <= 0 or v["lowered"]:
+    if not _present(v):
       return None
     return (np.array([v["x"], v["y"] - v["width"] / 2, v["bottom"]]),
             np.array([v["x"] + v["depth"], v["y"] + v["width"] / 2,
@@ -328,11 +328,8 @@ class StepOverArena(composer.Arena):
     """Turns bar `index`'s collisions on or off in the compiled model, its place and
     its beam readings unchanged (a task's pruning of bars beyond the robot's reach);
     a bar absent or lowered stays off."""
-    v = self._placed[index]
-    on = bool(on and v and v["height"] > 0 and not v["lowered"])
     geom = physics.bind(self._geoms[index]).element_id
-    physics.model.geom_contype[geom] = _FLOOR_CONTYPE if on else 0
-    physics.model.geom_conaffinity[geom] = _FLOOR_CONAFFINITY if on else 0
+    _write_collides(physics.model, geom, on and _present(self._placed[index]))
 
   def _check_index(self, index):
     if isinstance(index, bool) or not (isinstance(index, (int, np.integer))
@@ -344,7 +341,7 @@ class StepOverArena(composer.Arena):
     model = physics.model
     body = physics.bind(self._bodies[index]).element_id
     geom = physics.bind(self._geoms[index]).element_id
-    present = v["height"] > 0 and not v["lowered"]
+    present = _present(v)
     top, bottom = v["base"] + max(v["height"], 1e-4), v["bottom"]
     half = np.array([v["depth"] / 2, v["width"] / 2, (top - bottom) / 2])
     if v["shape"] is terrain_lib.BarShape.POLE:
@@ -368,5 +365,15 @@ class StepOverArena(composer.Arena):
     else:
       x = v["x"] + half[0] if present else _PARKED_X
       model.body_pos[body] = [x, v["y"], centre_z]
-    model.geom_contype[geom] = _FLOOR_CONTYPE if present else 0
-    model.geom_conaffinity[geom] = _FLOOR_CONAFFINITY if present else 0
+    _write_collides(model, geom, present)
+
+
+def _present(v):
+  """Whether a placed bar (`_placed`'s dict, or None) stands above the floor."""
+  return bool(v) and v["height"] > 0 and not v["lowered"]
+
+
+def _write_collides(model, geom, on):
+  """Bar geom `geom` meets the robot as the floor does (on) or nothing (off)."""
+  model.geom_contype[geom] = _FLOOR_CONTYPE if on else 0
+  model.geom_conaffinity[geom] = _FLOOR_CONAFFINITY if on else 0
