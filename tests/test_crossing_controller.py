@@ -1,6 +1,10 @@
 """The four-leg controller: observation-only, the memory committed by the fore legs'
 stepping, the pause, the planner, and its state saved as .npz."""
 
+import glob
+import json
+import os
+
 import numpy as np
 import pytest
 
@@ -123,6 +127,36 @@ def test_a_state_saved_with_other_crossing_params_is_refused(tmp_path):
   other.load_state_dict(ctrl.state_dict(), path, check_crossing_params=False)
   np.testing.assert_array_equal(other.lead.w, ctrl.lead.w)
   assert other.trailing.params.fore_mu == 600.0
+
+
+def test_a_state_saved_before_a_crossing_param_existed_loads_with_its_default(
+    tmp_path):
+  env = _env()
+  ctrl = controllers.make("crossing", env)
+  state = ctrl.state_dict()
+  saved = json.loads(str(state["trailing_params_json"]))
+  del saved["rearm_alpha"]   # as saved before the option was added
+  state["trailing_params_json"] = np.array(json.dumps(saved, sort_keys=True))
+  path = str(tmp_path / "old.npz")
+  np.savez(path, **state)
+  controllers.make("crossing", env).load(path)
+  # With the option set otherwise than its default, the old state is refused.
+  other = controllers.make("crossing", env, crossing_params=params_lib.CrossingParams(
+      rearm_alpha=0.5))
+  with pytest.raises(ValueError, match="other CrossingParams: \\[.rearm_alpha.\\]"):
+    other.load(path)
+
+
+def test_the_committed_four_leg_reports_learners_load():
+  root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+  paths = sorted(glob.glob(os.path.join(root, "docs", "results", "four_legs",
+                                        "cross_random_psl_n*", "states", "*.npz")))
+  assert len(paths) == 6
+  env = _env()
+  for path in paths:
+    ctrl = controllers.make("crossing", env)
+    ctrl.load(path)
+    assert np.any(ctrl.lead.w != 0.0)   # a trained W
 
 
 def test_rearm_weights_keeps_one_w_per_approach_context():

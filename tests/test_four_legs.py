@@ -32,6 +32,10 @@ def test_the_experiments_cover_every_task_and_memory_condition():
     if expected:
       assert order.index(expected) < order.index(e.name)
   assert specs["height_15mm_fixed"].crossing_params == "height_ref=0"
+  # A fixed-knee control only where the scaling changes the knees.
+  assert {n for n in names if n.endswith("_fixed")} == {
+      four_legs.height_name(h, fixed=True) for h in four_legs.FIXED_HEIGHTS}
+  assert "height_8.5mm_fixed" not in names
   assert specs["height_15mm"].task_options == "obstacle_height=0.015"
   assert specs["baseline_learning_cross_random_psl_n6"].controller == "learning"
   assert all(s.controller == "crossing" for n, s in specs.items()

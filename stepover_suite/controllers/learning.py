@@ -359,11 +359,8 @@ class LearningPolicy(policy.CPGPolicy):
     if int(state["format_version"]) != _FORMAT_VERSION:
       raise ValueError(f"{path!r} has format version {int(state['format_version'])}, "
                        f"expected {_FORMAT_VERSION}.")
-    saved = json.loads(str(state["params_json"]))
-    ours = json.loads(json.dumps(dataclasses.asdict(self.params)))
-    defaults = json.loads(json.dumps(dataclasses.asdict(params_lib.LearningParams())))
-    differ = sorted(k for k in set(saved) | set(ours)
-                    if saved.get(k, defaults.get(k)) != ours.get(k))
+    differ = params_lib.differing_fields(json.loads(str(state["params_json"])),
+                                         self.params)
     if differ:
       raise ValueError(f"{path!r} was saved with other LearningParams: {differ}.")
     for key, value in expected.items():

@@ -3,6 +3,7 @@ controller's trailing legs (`CrossingParams`), each in one frozen object."""
 
 import dataclasses
 import enum
+import json
 import math
 
 from stepover_suite.common import calibration
@@ -353,3 +354,14 @@ class CrossingParams:
     if int(self.plan_depth) != self.plan_depth or self.plan_depth < 1:
       raise ValueError(f"CrossingParams.plan_depth must be an integer >= 1, got "
                        f"{self.plan_depth!r}.")
+
+
+def differing_fields(saved, params):
+  """The names of `params`' fields (a params dataclass) whose values differ from
+  `saved` (its fields as saved: `json.loads` of `json.dumps(dataclasses.asdict(.))`),
+  sorted. A field `saved` lacks was added after it was saved, and counts as its
+  default (every field is added with the behaviour before it as its default)."""
+  ours = json.loads(json.dumps(dataclasses.asdict(params)))
+  defaults = json.loads(json.dumps(dataclasses.asdict(type(params)())))
+  return sorted(k for k in set(saved) | set(ours)
+                if saved.get(k, defaults.get(k)) != ours.get(k))

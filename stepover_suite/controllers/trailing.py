@@ -441,9 +441,8 @@ class TrailingLegs:
     if missing:
       raise ValueError(f"{source!r} is not a four-leg controller state: missing "
                        f"{missing}.")
-    saved = json.loads(str(state["trailing_params_json"]))
-    ours = json.loads(str(expected["trailing_params_json"]))
-    differ = sorted(k for k in set(saved) | set(ours) if saved.get(k) != ours.get(k))
+    differ = params_lib.differing_fields(
+        json.loads(str(state["trailing_params_json"])), self.params)
     if differ and check_params:
       raise ValueError(f"{source!r} was saved with other CrossingParams: {differ}.")
     for key, value in expected.items():

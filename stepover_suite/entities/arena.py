@@ -374,6 +374,12 @@ def _present(v):
 
 
 def _write_collides(model, geom, on):
-  """Bar geom `geom` meets the robot as the floor does (on) or nothing (off)."""
-  model.geom_contype[geom] = _FLOOR_CONTYPE if on else 0
-  model.geom_conaffinity[geom] = _FLOOR_CONAFFINITY if on else 0
+  """Bar geom `geom` meets the robot as the floor does (on) or nothing (off); its
+  body's masks (MuJoCo's broadphase filters bodies by them; the bar is its body's
+  only geom) follow."""
+  contype, conaffinity = (_FLOOR_CONTYPE, _FLOOR_CONAFFINITY) if on else (0, 0)
+  model.geom_contype[geom] = contype
+  model.geom_conaffinity[geom] = conaffinity
+  body = model.geom_bodyid[geom]
+  model.body_contype[body] = contype
+  model.body_conaffinity[body] = conaffinity

@@ -152,8 +152,9 @@ class Quadruped(composer.Entity):
       raise ValueError(
           f"The action must be {len(self._actuators)} joint position targets in radians "
           f"(LF, RF, LH, RH x roll, pitch, knee), got shape {action.shape}.")
-    # A finite sum has only finite terms; only an overflowing one needs the full check.
-    if not math.isfinite(action.sum()) and not np.isfinite(action).all():
+    # A finite sum has only finite terms; only an overflowing one needs the full check
+    # (summed as a list of floats: cheaper than a numpy reduction over 12 values).
+    if not math.isfinite(sum(action.tolist())) and not np.isfinite(action).all():
       raise ValueError(f"The action must be finite, got {action!r}.")
     return action
 

@@ -1,16 +1,17 @@
 """One clean four-leg crossing and one memory trial: paw traces, a figure, two mp4s.
 
-`make(output_dir, seed, initial_state)` loads a trained `crossing` controller's state
-(or, without one, trains it on `cross_random_psl_n6`: `TRAIN_TRIALS` trials after the
-opening walk), then runs further `cross_random_psl_n6` trials until one is clean for
+`make(output_dir, seed, initial_state, videos)` loads a trained `crossing`
+controller's state (or, without one, trains it on `cross_random_psl_n6`:
+`TRAIN_TRIALS` trials after the opening walk), then runs further `cross_random_psl_n6` trials until one is clean for
 all four legs (at most `MAX_TRIES`). Of that trial it writes, from the
 simulator (this is analysis: the controller never sees it), each paw's lowest height
 against its toe's place relative to the bar (`four_legs_paw_trace.csv`,
-`figures/four_legs_paw_heights.png`) and films it (`videos/clean_crossing.mp4`);
-then, with the same learner, one `memory_removed` trial (bar lowered after the fore
-legs, a 2 s pause), filmed (`videos/memory_trial.mp4`). Videos need the `video`
-extra and an offscreen OpenGL; without them the figure is still made and the reason
-printed.
+`figures/four_legs_paw_heights.png`); with `videos`, it films that trial
+(`videos/clean_crossing.mp4`), then, with the same learner, one `memory_removed`
+trial (bar lowered after the fore legs, a 2 s pause; `videos/memory_trial.mp4`).
+Filming leaves the trials unchanged (rendering reads the simulator's state only).
+Videos need the `video` extra and an offscreen OpenGL; without them the figure is
+still made and the reason printed.
 """
 
 import os
@@ -57,14 +58,16 @@ def _writer(env, path):
   return writer, None
 
 
-def make(output_dir, seed=70, initial_state=None):
-  """Writes the trace, the figure and the videos; returns what it wrote.
+def make(output_dir, seed=70, initial_state=None, videos=True):
+  """Writes the trace, the figure and (with `videos`) the videos; returns what it
+  wrote.
 
   Args:
     output_dir: where they go.
     seed: the environments' seed.
     initial_state: a trained `crossing` controller's state (.npz, e.g. a batch's
       `states/repeat_00000.npz`); None: trained here.
+    videos: also film the clean crossing and a memory trial (mp4s).
   """
   train = 0 if initial_state is not None else TRAIN_TRIALS
   env = suite.load("stepover", "cross_random_psl_n6", task_kwargs={
@@ -77,10 +80,11 @@ def make(output_dir, seed=70, initial_state=None):
   else:
     for _ in range(TRAIN_TRIALS + 1):
       _trial(env, ctrl)
-  wrote, why = [], None
-  videos = os.path.join(output_dir, "videos")
+  wrote, why, writer = [], None, None
+  video_dir = os.path.join(output_dir, "videos")
   for _ in range(MAX_TRIES):
-    writer, why = _writer(env, os.path.join(videos, "candidate.mp4"))
+    if videos:
+      writer, why = _writer(env, os.path.join(video_dir, "candidate.mp4"))
     trace = []
     record = _trial(env, ctrl, writer, trace)
     if writer is not None:
@@ -95,26 +99,29 @@ def make(output_dir, seed=70, initial_state=None):
     return wrote
   table = pd.DataFrame(trace)
   table = table[np.abs(table["toe_past_bar_m"]) < 0.25]
+  os.makedirs(output_dir, exist_ok=True)
   csv = os.path.join(output_dir, "four_legs_paw_trace.csv")
   table.to_csv(csv, index=False)
   wrote += [csv, figures.paw_heights(
       table, os.path.join(output_dir, "figures", "four_legs_paw_heights.png"))]
+  if not videos:
+    return wrote
   if why:
     print(why)
     return wrote
-  clean = os.path.join(videos, "clean_crossing.mp4")
+  clean = os.path.join(video_dir, "clean_crossing.mp4")
   os.replace(writer.path, clean)
   wrote.append(clean)
   memory = suite.load("stepover", "memory_removed", task_kwargs={
       "random": seed + 1, "num_trials": 1, "base_distance": _BASE, "pause": 2.0})
   memory.reset()   # the schedule's opening walk: skipped, the learner is trained
-  writer, why = _writer(memory, os.path.join(videos, "memory.mp4"))
+  writer, why = _writer(memory, os.path.join(video_dir, "memory.mp4"))
   if why:
     print(why)
     return wrote
   record = _trial(memory, ctrl, writer)
   writer.close()
-  path = os.path.join(videos, "memory_trial.mp4")
+  path = os.path.join(video_dir, "memory_trial.mp4")
   os.replace(writer.path, path)
   wrote.append(f"{path} (outcome {record['outcome']})")
   return wrote

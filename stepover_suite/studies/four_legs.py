@@ -2,7 +2,7 @@ r"""The four-leg experiments: the whole robot over the bar, and the memory exper
 then their figures, videos and FOUR_LEGS.md.
 
   python -m stepover_suite.four_legs --output_dir=DIR [--workers=2] [--repeats=3] \
-      [--seed=3391] [--media]
+      [--seed=3391] [--media] [--videos]
 
 Runs with `stepover_suite.runner.batch` (one run directory per experiment, `--resume`-able):
 - `cross_random_psl_n6`, `cross_random_psl_n10000` (200 trials) and `course` (200
@@ -10,8 +10,9 @@ Runs with `stepover_suite.runner.batch` (one run directory per experiment, `--re
 - a baseline: `cross_random_psl_n6` with the one-leg `learning` controller (no
   memory), one repeat, the first `BASELINE_TRIALS` trials;
 - the bar's height (`HEIGHTS`): `cross_random_psl_n6` with bars of 0.5, 0.85 and
-  1.5 cm (1 cm is the run above), with the memory's height scaling and without
-  (`height_ref=0`: the knees chosen at 1 cm for every bar), `HEIGHT_TRIALS` trials,
+  1.5 cm (1 cm is the run above), with the memory's height scaling and, at
+  `FIXED_HEIGHTS`, without (`height_ref=0`: the knees chosen at 1 cm for every bar),
+  `HEIGHT_TRIALS` trials,
   each repeat's learner starting from the one `cross_random_psl_n6`'s repeat trained
   at 1 cm;
 - `memory_removed` in each condition of `MEMORY_CONDITIONS`: the bar lowered before
@@ -21,9 +22,9 @@ Runs with `stepover_suite.runner.batch` (one run directory per experiment, `--re
   k/10000).
 A run that starts from another's learner waits for its repeat (`BatchSpec.
 initial_state`).
-Then `report()` writes DIR/FOUR_LEGS.md and DIR/figures/four_legs_*.png, and
-`--media` the paw-height figure of one clean crossing and the mp4s
-(`crossing_media.py`).
+Then `report()` writes DIR/FOUR_LEGS.md and DIR/figures/four_legs_*.png, `--media`
+(the default) the paw-height figure of one clean crossing, and `--videos` its mp4 and
+a memory trial's (`crossing_media.py`).
 """
 
 
@@ -55,6 +56,10 @@ MEMORY_TRIALS = 20
 LONG_PAUSE = 60.0          # s: conditions with pauses this long run fewer trials
 LONG_PAUSE_TRIALS = 4
 HEIGHTS = (0.005, 0.0085, 0.015)   # m: the bars beside the 1 cm of cross_random_psl_n6
+# m: the bars with a fixed-knee run too. The IR sightings remember the 0.85 cm bar,
+# like the 1 cm one, within `CrossingParams.height_band` of `height_ref`: the scaling
+# leaves their knees as chosen at 1 cm.
+FIXED_HEIGHTS = (0.005, 0.015)
 HEIGHT_TRIALS = 30
 FIXED_KNEES = "height_ref=0"       # CrossingParams: no height scaling
 LAST = 50   # the block of trials "after learning"
@@ -82,8 +87,10 @@ def experiments(repeats, seed, scale=1.0):
       task="cross_random_psl_n6", controller="learning", repeats=1,
       trials=n(BASELINE_TRIALS), seed=seed, base_distance=BASE_DISTANCE)))
   for h in HEIGHTS:
-    for name, crossing in ((height_name(h), None), (height_name(h, fixed=True),
-                                                     FIXED_KNEES)):
+    runs = [(height_name(h), None)]
+    if h in FIXED_HEIGHTS:
+      runs.append((height_name(h, fixed=True), FIXED_KNEES))
+    for name, crossing in runs:
       out.append(Experiment(name, spec_lib.BatchSpec(
           task="cross_random_psl_n6", controller="crossing", repeats=repeats,
           trials=n(HEIGHT_TRIALS), seed=seed, base_distance=BASE_DISTANCE,
@@ -377,7 +384,10 @@ def define_flags():
   flags.DEFINE_integer("seed", 3391, "Root seed (3391: the report's; no parameter "
                        "was chosen on it).",
                        lower_bound=0)
-  flags.DEFINE_bool("media", True, "Also the paw-height figure and the mp4s.")
+  flags.DEFINE_bool("media", True, "Also the paw-height figure of one clean "
+                    "crossing.")
+  flags.DEFINE_bool("videos", False, "Also film that crossing and a memory trial "
+                    "(mp4s; the `video` extra and an offscreen OpenGL).")
   flags.DEFINE_bool("report_only", False, "Only (re)write the report.")
   flags.DEFINE_float("scale", 1.0, "Fraction of every experiment's trials (a quick "
                      "look).", lower_bound=0.001, upper_bound=1.0)
@@ -394,6 +404,6 @@ def main(argv):
     if f.media:
       from stepover_suite.studies import crossing_media   # pylint: disable=import-outside-toplevel
       crossing_media.make(out, seed=f.seed, initial_state=store.state_path(
-          os.path.join(out, HEIGHT_SOURCE), 0))
+          os.path.join(out, HEIGHT_SOURCE), 0), videos=f.videos)
   print(report(out))
 

@@ -58,7 +58,7 @@ class Environment(composer.Environment):
     warnings = self._physics._warnings  # pylint: disable=protected-access
     self._raw = (model, data, model.opt, int(model.opt.disableflags), warnings)
     self._warnings_seen = warnings.copy()
-    self._warnings_total = int(warnings.sum())
+    self._warnings_bytes = warnings.tobytes()
     return timestep
 
   def add_extra_hook(self, hook_name, hook_callable):
@@ -135,10 +135,10 @@ class Environment(composer.Environment):
       opt.disableflags = flags
     mujoco.mj_step(model, data, 1)
     # `physics.check_invalid_state()`, cheaper: MuJoCo's warning counters only grow,
-    # so a new warning shows as a larger total.
-    total = int(warnings.sum())
-    if total != self._warnings_total:
-      self._warnings_total = total
+    # so a new warning shows as changed bytes.
+    now = warnings.tobytes()
+    if now != self._warnings_bytes:
+      self._warnings_bytes = now
       new = warnings > self._warnings_seen
       self._warnings_seen = warnings.copy()
       if new.any():
