@@ -20,6 +20,22 @@ def test_phase_averager_means_each_phase():
   assert avg.count == 0
 
 
+def test_a_scaled_sample_is_the_inputs_scaled_then_added_exactly():
+  rng = np.random.default_rng(3)
+  fused, plain = attention.PhaseAverager(10, 10), attention.PhaseAverager(10, 10)
+  inputs_f, inputs_p = np.full(10, 0.5), np.full(10, 0.5)   # 8, 9: left as they are
+  for _ in range(7):
+    ranges, hips, sole = rng.uniform(0, 0.3, 10), rng.normal(0, 0.4, 4), rng.uniform(
+        0, 20, 4)
+    fused.add_scaled(ranges, hips, 1.3, sole, 0.01, inputs_f)
+    inputs_p[:4], inputs_p[4:8] = hips * 1.3, sole * 0.01
+    plain.add(ranges, inputs_p)
+  np.testing.assert_array_equal(inputs_f, inputs_p)
+  (r_f, p_f), (r_p, p_p) = fused.take(), plain.take()
+  np.testing.assert_array_equal(r_f, r_p)
+  np.testing.assert_array_equal(p_f, p_p)
+
+
 def test_lms_learns_a_periodic_stride_pattern_within_a_walk():
   rng = np.random.default_rng(0)
   fim = attention.ForwardModel(10, 16, 8, step=P.lms_step, eps=P.lms_eps)

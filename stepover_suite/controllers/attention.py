@@ -20,6 +20,7 @@ one phase column at a time:
 Units: ranges and d, h, o in metres; g dimensionless.
 """
 
+import numba
 import numpy as np
 
 
@@ -42,6 +43,15 @@ class PhaseAverager:
     self._sum_p += inputs
     self._count += 1
 
+  def add_scaled(self, ranges, hip_angles, hip_scale, sole_touch, touch_scale,
+                 inputs):
+    """`add(ranges, inputs)` after writing the first inputs, the hip angles times
+    `hip_scale` then the sole loads times `touch_scale` (the rest as they are), in
+    one compiled call (the per-step path)."""
+    _add_scaled(ranges, hip_angles, float(hip_scale), sole_touch, float(touch_scale),
+                inputs, self._sum_r, self._sum_p)
+    self._count += 1
+
   @property
   def count(self):
     return self._count
@@ -62,6 +72,20 @@ class PhaseAverager:
     self._sum_r[:] = state["avg_sum_r"]
     self._sum_p[:] = state["avg_sum_p"]
     self._count = int(state["avg_count"])
+
+
+@numba.njit(cache=True)
+def _add_scaled(ranges, hip_angles, hip_scale, sole_touch, touch_scale, inputs, sum_r,
+                sum_p):
+  n = hip_angles.shape[0]
+  for i in range(n):
+    inputs[i] = hip_angles[i] * hip_scale
+  for i in range(sole_touch.shape[0]):
+    inputs[n + i] = sole_touch[i] * touch_scale
+  for i in range(ranges.shape[0]):
+    sum_r[i] += ranges[i]
+  for i in range(inputs.shape[0]):
+    sum_p[i] += inputs[i]
 
 
 class ForwardModel:
@@ -153,11 +177,14 @@ class Attention:
   def add_sample(self, ranges, hip_angles, sole_touch, posture=None):
     """One control step's readings (m, rad, N) in the current phase; `posture`: the
     trunk's (height m, pitch rad) with `fim_posture`."""
+    if posture is None:
+      self.averager.add_scaled(ranges, hip_angles, self._hip_scale, sole_touch,
+                               self._touch_scale, self._inputs)
+      return
     np.multiply(hip_angles, self._hip_scale, out=self._hip_inputs)
     np.multiply(sole_touch, self._touch_scale, out=self._touch_inputs)
-    if posture is not None:
-      self._inputs[8] = posture[0] * self._posture_scale
-      self._inputs[9] = posture[1] * self._posture_scale
+    self._inputs[8] = posture[0] * self._posture_scale
+    self._inputs[9] = posture[1] * self._posture_scale
     self.averager.add(ranges, self._inputs)
 
   def end_phase(self, j, learn=True):

@@ -63,6 +63,7 @@ FIXED_HEIGHTS = (0.005, 0.015)
 HEIGHT_TRIALS = 30
 FIXED_KNEES = "height_ref=0"       # CrossingParams: no height scaling
 LAST = 50   # the block of trials "after learning"
+TRIAL_S = 22.0   # s: a one-bar trial's simulated walk, about (the queue's order only)
 HEIGHT_SOURCE = "cross_random_psl_n6"        # the learners the heights start from
 MEMORY_SOURCE = "cross_random_psl_n10000"    # the learners the memory starts from
 HIND = ("LH", "RH")
@@ -78,7 +79,10 @@ class Experiment:
 
 
 def experiments(repeats, seed, scale=1.0):
-  """The run directories' names and specs (`scale`: a fraction of every count)."""
+  """The run directories' names and specs (`scale`: a fraction of every count): the
+  fresh learners' runs, then the runs that start from them, the longest first (the
+  batch queues their repeats in this order: the short ones fill the last free
+  workers)."""
   n = lambda count: max(2, int(round(scale * count)))
   out = [Experiment(task, spec_lib.BatchSpec(
       task=task, controller="crossing", repeats=repeats, trials=n(count), seed=seed,
@@ -103,7 +107,17 @@ def experiments(repeats, seed, scale=1.0):
         trials=n(count), seed=seed, base_distance=BASE_DISTANCE,
         task_options=f"lower={lower},pause={pause:g},pause_from=1"),
         start_from=MEMORY_SOURCE))
-  return out
+  fresh = [e for e in out if e.start_from is None]
+  started = [e for e in out if e.start_from is not None]
+  return fresh + sorted(started, key=_simulated_s, reverse=True)   # a stable sort
+
+
+def _simulated_s(experiment):
+  """A repeat's simulated time, about (s): each trial walks about `TRIAL_S` besides
+  its pause."""
+  options = dict(kv.split("=") for kv in (experiment.spec.task_options or "").split(",")
+                 if "=" in kv)
+  return experiment.spec.trials * (TRIAL_S + float(options.get("pause", 0.0)))
 
 
 def height_name(height, fixed=False):
