@@ -118,3 +118,16 @@ def test_course_failures_benchmark_refuses_an_unknown_override():
   assert result.returncode != 0 and "Traceback" not in result.stderr
   assert ("--cpg_param wants name=value with a CPGParams field, got 'foo=1'"
           in result.stderr)
+
+
+def test_memory_error_benchmark_prints_the_bar_s_error_per_height():
+  script = os.path.join(_ROOT, "benchmarks", "memory_error.py")
+  result = subprocess.run([sys.executable, script, "--heights=0.01", "--trials=2"],
+                          capture_output=True, text=True, check=True)
+  row = result.stdout.strip().splitlines()[-1].split()
+  assert row[:2] == ["1", "cm"] and int(row[2]) == 2   # both trials committed a bar
+  error_mm = float(row[7])
+  assert abs(error_mm) < 10.0   # the sighting places the bar within a centimetre
+  bad = subprocess.run([sys.executable, script, "--heights=-0.01"],
+                       capture_output=True, text=True)
+  assert bad.returncode != 0 and "--heights takes bar heights in m > 0" in bad.stderr

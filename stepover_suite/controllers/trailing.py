@@ -164,6 +164,12 @@ class TrailingLegs:
     return self._due
 
   @property
+  def sighted(self):
+    """Whether the bar RF's reflex last committed came from a sighting (else it was
+    placed `reflex_gap` ahead of RF's toe)."""
+    return self._sighted
+
+  @property
   def bar_ahead(self):
     """Whether the memory holds a seen bar that RF has not yet passed."""
     return self.memory.seen_ahead

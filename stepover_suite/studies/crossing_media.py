@@ -2,8 +2,9 @@
 
 `make(output_dir, seed, initial_state, videos)` loads a trained `crossing`
 controller's state (or, without one, trains it on `cross_random_psl_n6`:
-`TRAIN_TRIALS` trials after the opening walk), then runs further `cross_random_psl_n6` trials until one is clean for
-all four legs (at most `MAX_TRIES`). Of that trial it writes, from the
+`TRAIN_TRIALS` trials after the opening walk), then runs further
+`cross_random_psl_n6` trials until one is clean for all four legs (at most
+`MAX_TRIES`). Of that trial it writes, from the
 simulator (this is analysis: the controller never sees it), each paw's lowest height
 against its toe's place relative to the bar (`four_legs_paw_trace.csv`,
 `figures/four_legs_paw_heights.png`); with `videos`, it films that trial

@@ -63,7 +63,7 @@ FIXED_HEIGHTS = (0.005, 0.015)
 HEIGHT_TRIALS = 30
 FIXED_KNEES = "height_ref=0"       # CrossingParams: no height scaling
 LAST = 50   # the block of trials "after learning"
-TRIAL_S = 22.0   # s: a one-bar trial's simulated walk, about (the queue's order only)
+TRIAL_S = 22.0   # s: a one-bar trial's walk, simulated, about (orders the queue only)
 HEIGHT_SOURCE = "cross_random_psl_n6"        # the learners the heights start from
 MEMORY_SOURCE = "cross_random_psl_n10000"    # the learners the memory starts from
 HIND = ("LH", "RH")
@@ -90,34 +90,26 @@ def experiments(repeats, seed, scale=1.0):
   out.append(Experiment("baseline_learning_cross_random_psl_n6", spec_lib.BatchSpec(
       task="cross_random_psl_n6", controller="learning", repeats=1,
       trials=n(BASELINE_TRIALS), seed=seed, base_distance=BASE_DISTANCE)))
+  started = []   # (a repeat's simulated time, about, s; the experiment)
   for h in HEIGHTS:
     runs = [(height_name(h), None)]
     if h in FIXED_HEIGHTS:
       runs.append((height_name(h, fixed=True), FIXED_KNEES))
     for name, crossing in runs:
-      out.append(Experiment(name, spec_lib.BatchSpec(
+      started.append((n(HEIGHT_TRIALS) * TRIAL_S, Experiment(name, spec_lib.BatchSpec(
           task="cross_random_psl_n6", controller="crossing", repeats=repeats,
           trials=n(HEIGHT_TRIALS), seed=seed, base_distance=BASE_DISTANCE,
           task_options=f"obstacle_height={h:g}", crossing_params=crossing),
-          start_from=HEIGHT_SOURCE))
+          start_from=HEIGHT_SOURCE)))
   for name, (lower, pause) in MEMORY_CONDITIONS.items():
-    count = LONG_PAUSE_TRIALS if pause >= LONG_PAUSE else MEMORY_TRIALS
-    out.append(Experiment(name, spec_lib.BatchSpec(
+    count = n(LONG_PAUSE_TRIALS if pause >= LONG_PAUSE else MEMORY_TRIALS)
+    started.append((count * (TRIAL_S + pause), Experiment(name, spec_lib.BatchSpec(
         task="memory_removed", controller="crossing", repeats=repeats,
-        trials=n(count), seed=seed, base_distance=BASE_DISTANCE,
+        trials=count, seed=seed, base_distance=BASE_DISTANCE,
         task_options=f"lower={lower},pause={pause:g},pause_from=1"),
-        start_from=MEMORY_SOURCE))
-  fresh = [e for e in out if e.start_from is None]
-  started = [e for e in out if e.start_from is not None]
-  return fresh + sorted(started, key=_simulated_s, reverse=True)   # a stable sort
-
-
-def _simulated_s(experiment):
-  """A repeat's simulated time, about (s): each trial walks about `TRIAL_S` besides
-  its pause."""
-  options = dict(kv.split("=") for kv in (experiment.spec.task_options or "").split(",")
-                 if "=" in kv)
-  return experiment.spec.trials * (TRIAL_S + float(options.get("pause", 0.0)))
+        start_from=MEMORY_SOURCE)))
+  started.sort(key=lambda item: -item[0])   # stable: ties keep their order
+  return out + [e for _, e in started]
 
 
 def height_name(height, fixed=False):
@@ -415,7 +407,7 @@ def main(argv):
   out = f.output_dir
   if not f.report_only:
     run_lib.run_study(experiments(f.repeats, f.seed, f.scale), out, f.workers)
-    if f.media:
+    if f.media or f.videos:   # the videos film the media's clean crossing
       from stepover_suite.studies import crossing_media   # pylint: disable=import-outside-toplevel
       crossing_media.make(out, seed=f.seed, initial_state=store.state_path(
           os.path.join(out, HEIGHT_SOURCE), 0), videos=f.videos)
