@@ -393,7 +393,8 @@ def define_flags():
   flags.DEFINE_bool("media", True, "Also the paw-height figure of one clean "
                     "crossing.")
   flags.DEFINE_bool("videos", False, "Also film that crossing and a memory trial "
-                    "(mp4s; the `video` extra and an offscreen OpenGL).")
+                    "(mp4s; the `video` extra and an offscreen OpenGL; implies "
+                    "--media).")
   flags.DEFINE_bool("report_only", False, "Only (re)write the report.")
   flags.DEFINE_float("scale", 1.0, "Fraction of every experiment's trials (a quick "
                      "look).", lower_bound=0.001, upper_bound=1.0)
