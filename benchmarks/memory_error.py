@@ -22,6 +22,7 @@ from absl import flags
 from stepover_suite import controllers
 from stepover_suite import suite
 from stepover_suite.common import constants as names
+from stepover_suite.studies import four_legs
 
 _ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 _DEFAULT_STATE = os.path.join(_ROOT, "docs", "results", "four_legs",
@@ -31,15 +32,14 @@ _TRIALS = flags.DEFINE_integer("trials", 15, "Trials per height.", lower_bound=1
 _SEED = flags.DEFINE_integer("seed", 50, "Task seed (50-59: tuning).", lower_bound=0)
 _STATE = flags.DEFINE_string("state", _DEFAULT_STATE, "A trained crossing "
                              "controller's state (.npz).")
-_BASE = 1.0355   # m: the four-leg report's start distance
 
 
 def at_commit(height, trials, seed, state):
   """Per trial whose RF reflex committed a bar: (simulator's gap, memory's gap,
   sighted, remembered height), m."""
   env = suite.load("stepover", "cross_random_psl_n6", task_kwargs={
-      "random": seed, "num_trials": trials + 1, "base_distance": _BASE,
-      "obstacle_height": height})
+      "random": seed, "num_trials": trials + 1,
+      "base_distance": four_legs.BASE_DISTANCE, "obstacle_height": height})
   ctrl = controllers.make("crossing", env)
   ctrl.reset_learning()
   ctrl.load(state)

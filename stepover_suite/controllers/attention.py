@@ -46,10 +46,10 @@ class PhaseAverager:
   def add_scaled(self, ranges, hip_angles, hip_scale, sole_touch, touch_scale,
                  inputs):
     """`add(ranges, inputs)` after writing the first inputs, the hip angles times
-    `hip_scale` then the sole loads times `touch_scale` (the rest as they are), in
-    one compiled call (the per-step path)."""
-    _add_scaled(ranges, hip_angles, float(hip_scale), sole_touch, float(touch_scale),
-                inputs, self._sum_r, self._sum_p)
+    `hip_scale` then the sole loads times `touch_scale` (floats; the rest as they
+    are), in one compiled call (the per-step path)."""
+    _add_scaled(ranges, hip_angles, hip_scale, sole_touch, touch_scale, inputs,
+                self._sum_r, self._sum_p)
     self._count += 1
 
   @property
@@ -160,9 +160,8 @@ class Attention:
     self.fim = ForwardModel(n_s, n_p, n_f, params.lms_step, params.lms_eps)
     self.novelty = Novelty(n_s, n_p, params)
     self._inputs = np.zeros(n_f)
-    self._hip_scale = params.hip_scale
-    self._touch_scale = params.touch_scale
-    self._hip_inputs, self._touch_inputs = self._inputs[:4], self._inputs[4:8]   # views
+    self._hip_scale = float(params.hip_scale)
+    self._touch_scale = float(params.touch_scale)
     self._posture_scale = params.posture_scale
 
   def reset_learning(self):
@@ -177,15 +176,11 @@ class Attention:
   def add_sample(self, ranges, hip_angles, sole_touch, posture=None):
     """One control step's readings (m, rad, N) in the current phase; `posture`: the
     trunk's (height m, pitch rad) with `fim_posture`."""
-    if posture is None:
-      self.averager.add_scaled(ranges, hip_angles, self._hip_scale, sole_touch,
-                               self._touch_scale, self._inputs)
-      return
-    np.multiply(hip_angles, self._hip_scale, out=self._hip_inputs)
-    np.multiply(sole_touch, self._touch_scale, out=self._touch_inputs)
-    self._inputs[8] = posture[0] * self._posture_scale
-    self._inputs[9] = posture[1] * self._posture_scale
-    self.averager.add(ranges, self._inputs)
+    if posture is not None:
+      self._inputs[8] = posture[0] * self._posture_scale
+      self._inputs[9] = posture[1] * self._posture_scale
+    self.averager.add_scaled(ranges, hip_angles, self._hip_scale, sole_touch,
+                             self._touch_scale, self._inputs)
 
   def end_phase(self, j, learn=True):
     """Closes phase j: returns (r, h, d, o) of column j, or None if it had no sample.

@@ -57,8 +57,7 @@ class Environment(composer.Environment):
     # The warning counters that `Physics.check_invalid_state` watches (a view).
     warnings = self._physics._warnings  # pylint: disable=protected-access
     self._raw = (model, data, model.opt, int(model.opt.disableflags), warnings)
-    self._warnings_seen = warnings.copy()
-    self._warnings_bytes = warnings.tobytes()
+    self._warnings_seen = warnings.tobytes()   # the counters as last checked
     return timestep
 
   def add_extra_hook(self, hook_name, hook_callable):
@@ -137,10 +136,9 @@ class Environment(composer.Environment):
     # `physics.check_invalid_state()`, cheaper: MuJoCo's warning counters only grow,
     # so a new warning shows as changed bytes.
     now = warnings.tobytes()
-    if now != self._warnings_bytes:
-      self._warnings_bytes = now
-      new = warnings > self._warnings_seen
-      self._warnings_seen = warnings.copy()
+    if now != self._warnings_seen:
+      new = warnings > np.frombuffer(self._warnings_seen, dtype=warnings.dtype)
+      self._warnings_seen = now
       if new.any():
         names = np.compress(new, list(mujoco.mjtWarning.__members__))
         message = engine._INVALID_PHYSICS_STATE.format(  # pylint: disable=protected-access
