@@ -41,6 +41,7 @@ from stepover_suite.common import overrides
 from stepover_suite.common import timing
 from stepover_suite.controllers import cpg as cpg_lib
 from stepover_suite.controllers import params as params_lib
+from stepover_suite.studies import reproduce
 
 _SEEDS = flags.DEFINE_list("seeds", ["50", "51"], "Seeds (50-52: tuning).")
 _TASK = flags.DEFINE_string("task", "course", "A four-leg task (course, cross_*).")
@@ -60,7 +61,8 @@ def run(seed, trials, params=None, crossing_params=None, task_name="course",
         cpg_params=None):
   """Rows per (course, bar): RF's outcome, gap at reflex and the approach's cells."""
   env = suite.load("stepover", task_name, task_kwargs={
-      "random": seed, "num_trials": trials, "base_distance": 1.0355})
+      "random": seed, "num_trials": trials,
+      "base_distance": reproduce.default_base_distance()})
   ctrl = controllers.make("crossing", env, params=params,
                           crossing_params=crossing_params, cpg_params=cpg_params)
   lead, task = ctrl.lead, env.task

@@ -3,21 +3,22 @@
 Runs, in this process and interleaved trial by trial (the machines are shared: a
 ratio measured in one run is what counts), rounds of `--trials` learning trials of the
 one-leg `random_psl_n6` (controller `learning`) and of each four-leg task (controller
-`crossing`), each task's learner going on through its schedule from round to round,
-and prints the wall time per simulated second of each and its ratio to the one-leg
-task's: the median of the rounds' ratios (the target, ≤ 1.2: robust to a burst of
-load from the machine's other users) and the ratio over all rounds (total wall time
-over total simulated time; the same within 0.01-0.02 in a quiet run).
+`crossing`), each task's learner going on through its schedule from round to round.
+It does so `--replays` times from fresh learners: the same seeds give the same
+trials, and each trial counts the wall time of its fastest pass (a burst of load from
+the machine's other users slows one pass of a trial, rarely all). It prints the wall
+time per simulated second of each task and its ratio to the one-leg task's: the
+median of the rounds' ratios (the target, ≤ 1.2) and the ratio over all rounds (total
+wall time over total simulated time).
 
-  python benchmarks/crossing_cost.py [--trials=4] [--seed=50] [--rounds=8] [--breakdown]
+  python benchmarks/crossing_cost.py [--trials=4] [--seed=50] [--rounds=8]
+      [--replays=3] [--breakdown]
 
 `--breakdown` then runs each task once more alone, timing per control step the
 controller, the task's `after_step` and the physics (the rest of `env.step`: the
 observations and dm_control's bookkeeping), and prints each four-leg task's excess
 over the one-leg task per part: where the cost is.
 """
-
-
 
 import time
 
@@ -27,14 +28,18 @@ from absl import flags
 
 from stepover_suite import controllers
 from stepover_suite import suite
+from stepover_suite.studies import reproduce
 
 _TRIALS = flags.DEFINE_integer("trials", 4, "Learning trials per task and round.")
 _SEED = flags.DEFINE_integer("seed", 50, "Task seed.")
 _ROUNDS = flags.DEFINE_integer("rounds", 8, "Interleaved rounds (the ratio is their "
                                "median: the machines are shared).")
+_REPLAYS = flags.DEFINE_integer("replays", 3, "Passes over the same trials (fresh "
+                                "learners, same seeds); each trial counts its "
+                                "fastest pass.", lower_bound=1)
 _BREAKDOWN = flags.DEFINE_bool("breakdown", False, "Also time the parts of a control "
                                 "step per task (a separate run: the timers cost).")
-_BASE = 1.0355   # m: the reproduce's start distance
+_BASE = reproduce.default_base_distance()   # m: the reproduce's start
 TASKS = (("random_psl_n6", "learning"), ("cross_random_psl_n6", "crossing"),
          ("cross_random_psl_n10000", "crossing"), ("course", "crossing"),
          ("memory_removed", "crossing"))
@@ -100,25 +105,41 @@ def breakdown(task, controller, seed, trials):
   return parts
 
 
-def main(argv):
-  del argv
-  total = _ROUNDS.value * _TRIALS.value
-  runners = {task: Runner(task, c, _SEED.value, total) for task, c in TASKS}
+def _pass(seed, rounds, trials):
+  """One pass: fresh learners for every task, their `rounds` × `trials` learning
+  trials run one trial of each task in turn; (wall s, simulated s) per task and
+  trial, in order."""
+  total = rounds * trials
+  runners = {task: Runner(task, c, seed, total) for task, c in TASKS}
   for runner in runners.values():
     runner.trial()   # the opening walks (and the kernels' compilation)
+  out = {task: [] for task, _ in TASKS}
+  for _ in range(total):   # one trial of each task in turn: load spreads evenly
+    for task, _ in TASKS:
+      out[task].append(runners[task].trial())
+  return out
+
+
+def main(argv):
+  del argv
+  rounds, trials = _ROUNDS.value, _TRIALS.value
+  passes = [_pass(_SEED.value, rounds, trials) for _ in range(_REPLAYS.value)]
+  # The same seeds give the same trials in every pass: a trial's cost is its
+  # fastest pass's wall time.
   costs = {task: [] for task, _ in TASKS}   # ms per simulated s, per round
   walls = {task: 0.0 for task, _ in TASKS}
   sims = {task: 0.0 for task, _ in TASKS}
-  for _ in range(_ROUNDS.value):
-    wall = {task: 0.0 for task, _ in TASKS}
-    sim = {task: 0.0 for task, _ in TASKS}
-    for _ in range(_TRIALS.value):   # one trial of each task in turn: load spreads evenly
-      for task, _ in TASKS:
-        w, t = runners[task].trial()
-        wall[task], sim[task] = wall[task] + w, sim[task] + t
-    for task, _ in TASKS:
-      costs[task].append(1000 * wall[task] / sim[task])
-      walls[task], sims[task] = walls[task] + wall[task], sims[task] + sim[task]
+  for task, _ in TASKS:
+    for r in range(rounds):
+      wall = sim = 0.0
+      for i in range(r * trials, (r + 1) * trials):
+        runs = [p[task][i] for p in passes]
+        if len({t for _, t in runs}) != 1:
+          raise RuntimeError(f"{task}: trial {i} differs between passes "
+                             f"({[t for _, t in runs]} simulated s).")
+        wall, sim = wall + min(w for w, _ in runs), sim + runs[0][1]
+      costs[task].append(1000 * wall / sim)
+      walls[task], sims[task] = walls[task] + wall, sims[task] + sim
   base = np.array(costs["random_psl_n6"])
   base_all = walls["random_psl_n6"] / sims["random_psl_n6"]
   print(f"{'task':26s} {'controller':10s} {'sim s':>8s} {'ms/sim s':>9s} "

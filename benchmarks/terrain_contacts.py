@@ -24,12 +24,13 @@ from stepover_suite import controllers
 from stepover_suite import suite
 from stepover_suite.common import calibration
 from stepover_suite.common import timing
+from stepover_suite.studies import reproduce
 
 _ROUGHNESS = flags.DEFINE_list("roughness", ["0.0005", "0.001", "0.002"],
                                "RMS heights, m.")
 _TRIALS = flags.DEFINE_integer("trials", 40, "Obstacle trials per roughness and way.")
 _SEED = flags.DEFINE_integer("seed", 7003, "Task seed (a tuning seed).")
-_BASE = 1.0355   # m: the terrain study's start distance
+_BASE = reproduce.default_base_distance()   # m: the reproduce's start
 
 
 def run(rms, contact, trials, seed):

@@ -24,6 +24,7 @@ from stepover_suite import controllers
 from stepover_suite import suite
 from stepover_suite.runner import spec as spec_lib
 from stepover_suite.studies import terrain as terrain_study
+from stepover_suite.studies import reproduce
 
 _TRIALS = flags.DEFINE_integer("trials", 3, "Learning trials per condition and round.")
 _SEED = flags.DEFINE_integer("seed", 50, "Task seed.")
@@ -31,7 +32,7 @@ _ROUNDS = flags.DEFINE_integer("rounds", 6, "Interleaved rounds (the ratio is th
                                "median: the machines are shared).")
 _ONLY = flags.DEFINE_list("only", None, "Only these conditions (and their flat twins); "
                           "default: all.")
-_BASE = 1.0355   # m: the reproduce's start distance
+_BASE = reproduce.default_base_distance()   # m: the reproduce's start
 
 
 

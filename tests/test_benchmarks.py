@@ -63,7 +63,8 @@ def test_odometry_benchmark_reads_the_trunk_travel_within_two_percent():
 
 @pytest.mark.slow
 def test_crossing_cost_benchmark_prints_a_ratio_per_four_leg_task():
-  out = _script("crossing_cost.py", "--trials=1", "--rounds=1", "--breakdown",
+  out = _script("crossing_cost.py", "--trials=1", "--rounds=1", "--replays=2",
+                "--breakdown",
                 timeout=600)
   for task in ("cross_random_psl_n6", "course", "memory_removed"):
     assert sum(l.startswith(task) for l in out.splitlines()) == 2   # ratio, parts

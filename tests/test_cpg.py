@@ -392,3 +392,9 @@ def test_hip_gains_scale_the_hip_command_about_its_offset_only():
   np.testing.assert_array_equal(b.u, a.u)                          # oscillators
   np.testing.assert_allclose(b.hip_angles_deg - a.params.hip_offsets_deg,
                              (a.hip_angles_deg - a.params.hip_offsets_deg) * gains)
+
+
+def test_side_gains_are_the_left_and_right_hips_gains():
+  c = cpg_lib.CPG()
+  c.set_side_gains(1.1, 0.9)
+  np.testing.assert_array_equal(c.hip_gains, [1.1, 0.9, 1.1, 0.9])   # LF RF LH RH

@@ -24,16 +24,16 @@ def test_psi_integrates_the_yaw_rate():
 def test_turned_left_the_left_legs_stride_longer_within_the_cap():
   h = heading_lib.Heading(2.0, 0.2, 0.008)
   h.psi = 0.05
-  np.testing.assert_allclose(h.hip_gains(False), [1.1, 0.9, 1.1, 0.9])
+  assert h.side_gains(False) == pytest.approx((1.1, 0.9))
   h.psi = -1.0
-  np.testing.assert_allclose(h.hip_gains(False), [0.8, 1.2, 0.8, 1.2])
+  assert h.side_gains(False) == pytest.approx((0.8, 1.2))
 
 
 def test_no_steering_while_a_bar_is_crossed():
   h = heading_lib.Heading(2.0, 0.2, 0.008)
   h.psi = 0.05
-  np.testing.assert_array_equal(h.hip_gains(True), [1.0] * 4)
-  assert h.hip_gains(True) is None   # unchanged: nothing to write
+  assert h.side_gains(True) == (1.0, 1.0)
+  assert h.side_gains(True) is None   # unchanged: nothing to write
 
 
 @pytest.mark.parametrize("gain, cap, match", [(-1.0, 0.2, "steer_gain"),

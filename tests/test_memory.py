@@ -116,6 +116,7 @@ def test_sense_is_the_odometry_then_the_sightings_in_one_call():
   one, other = (memory.Odometry(), memory.Sightings()), (memory.Odometry(),
                                                          memory.Sightings())
   ranges = np.full(10, 0.3)
+  sense = memory.sensing(*one)
   for step in range(300):
     hip, knee = rng.uniform(-0.4, 0.4, 4), rng.uniform(-0.3, 0.3, 4)
     sole = rng.uniform(0.0, 2.0, 4) * (rng.random(4) > 0.3)
@@ -123,7 +124,7 @@ def test_sense_is_the_odometry_then_the_sightings_in_one_call():
     ranges[3 + step % 5] += 0.01 if step % 7 == 0 else -0.002   # jumps: sightings
     see = step % 11 != 0   # a pause: the odometry only
     t = 0.008 * step
-    memory.sense(*one, hip, knee, sole, ranges, t, see)
+    sense(hip, knee, sole, ranges, t, see)
     other[0].update(hip, knee, sole)
     if see:
       other[1].update(ranges, other[0].x, t)

@@ -1,5 +1,7 @@
 """The quadruped entity: MJCF compiles and steps cleanly, observables are well formed."""
 
+import functools
+
 import mujoco
 import numpy as np
 import pytest
@@ -88,3 +90,31 @@ def test_a_target_beyond_the_action_spec_acts_as_its_bound():
   beyond = qpos_after(lambda spec: np.full(spec.shape, 100.0))
   at_bound = qpos_after(lambda spec: spec.maximum.copy())
   np.testing.assert_allclose(beyond, at_bound)   # MuJoCo clamps ctrl to ctrlrange
+
+
+def test_the_bound_readers_read_what_the_walkers_methods_read_as_new_arrays():
+  env = suite.load("stepover", "course", task_kwargs={"random": 0})
+  env.reset()
+  physics, walker = env.physics, env.task._walker   # pylint: disable=protected-access
+  methods = {"hip_angles": walker.hip_angles, "knee_angles": walker.knee_angles,
+             "gyro": walker.gyro,
+             **{side: functools.partial(walker.touch, side=side)
+                for side in ("sole", "fore", "back")}}
+  for _ in range(30):
+    env.step(np.zeros(12) + physics.data.ctrl)
+  v = walker.indices(physics)
+  expected = {"hip_angles": physics.data.qpos[v.hip_qpos],
+              "knee_angles": physics.data.qpos[v.knee_qpos],
+              "gyro": physics.data.sensordata[v.gyro],
+              "sole": physics.data.sensordata[v.touch_sole],
+              "fore": physics.data.sensordata[v.touch_fore],
+              "back": (physics.data.sensordata[v.touch_back]
+                       + physics.data.sensordata[v.touch_under])}
+  assert np.abs(physics.data.sensordata[v.touch_sole]).sum() > 0   # standing: loaded
+  for name, method in methods.items():
+    read = walker.reader(name, physics)
+    first = read()
+    np.testing.assert_array_equal(first, method(physics))
+    np.testing.assert_array_equal(first, expected[name])
+    first += 1.0   # a new array: the physics' own is untouched
+    np.testing.assert_array_equal(read(), method(physics))

@@ -2,6 +2,7 @@
 and its state."""
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from stepover_suite.common import constants as names
@@ -132,3 +133,41 @@ def test_the_reflex_steps_over_the_seen_bar_near_rf_and_drops_the_others():
   other.memory.remember(0.5, 0.009, time=0.0, stepped=False)   # seen far ahead
   other.commit_bar()
   assert other.memory.bars == [pytest.approx(gap)] and other.memory.stepped == [True]
+
+
+def _crossing_run(monkeypatch, compiled):
+  """A fresh learner's first cross_random_psl_n6 trial: the controller's state, its leg
+  rows, and how often the compiled quiet step answered."""
+  from stepover_suite import controllers   # pylint: disable=import-outside-toplevel
+  from stepover_suite import suite         # pylint: disable=import-outside-toplevel
+  calls = {"quiet": 0, "python": 0}
+  quiet = trailing._quiet_step
+
+  def counted(*args):
+    done = quiet(*args) if compiled else False
+    calls["quiet" if done else "python"] += 1
+    return done
+  monkeypatch.setattr(trailing, "_quiet_step", counted)
+  env = suite.load("stepover", "cross_random_psl_n6",
+                   task_kwargs={"random": 7, "num_trials": 2})
+  ctrl = controllers.make("crossing", env)
+  for _ in range(2):   # the opening walk, then a learning trial
+    if env.task.next_trial.reset_learner:
+      ctrl.reset_learning()
+    ts = env.reset()
+    ctrl.begin_trial()
+    while not ts.last():
+      ts = env.step(ctrl.step(ts))
+  return ctrl.state_dict(), ctrl.leg_records(), calls
+
+
+def test_the_compiled_quiet_step_leaves_what_the_python_loop_leaves(monkeypatch):
+  state, rows, calls = _crossing_run(monkeypatch, compiled=True)
+  py_state, py_rows, py_calls = _crossing_run(monkeypatch, compiled=False)
+  assert calls["quiet"] > 5 * calls["python"] > 0   # mostly compiled, sometimes not
+  assert py_calls["quiet"] == 0
+  assert len(rows) >= 3 and any(r["delta"] for r in rows)   # high swings, touches
+  assert pd.DataFrame(rows).equals(pd.DataFrame(py_rows))   # NaNs where they were
+  assert state.keys() == py_state.keys()
+  for key, value in state.items():
+    np.testing.assert_array_equal(value, py_state[key], err_msg=key)

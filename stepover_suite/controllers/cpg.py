@@ -311,6 +311,8 @@ class CPG:
     self._lower = np.full(3 * NUM_LEGS, -np.inf)
     self._upper = np.full(3 * NUM_LEGS, np.inf)
     self._legs = np.zeros(2 * NUM_LEGS)     # swing modifier state, hold timer per leg
+    self._swing_view = self._legs[:NUM_LEGS]
+    self._swing_view.flags.writeable = False
     self._leg_p = np.zeros(4 * NUM_LEGS)    # modified swing μ, knee factor, carry, rate
     self.gait = None
     self._set_static_params()
@@ -392,6 +394,13 @@ class CPG:
     oscillators themselves, and so the timing and the phases, are unchanged."""
     self._p[_P_AMP:_P_AMP + NUM_LEGS] = gains
 
+  def set_side_gains(self, left, right):
+    """`set_hip_gains((left, right, left, right))`: the left hips' gain and the right
+    hips'."""
+    p = self._p   # four scalar writes: cheaper than strided slices (per-step path)
+    p[_P_AMP] = p[_P_AMP + 2] = left
+    p[_P_AMP + 1] = p[_P_AMP + 3] = right
+
   @property
   def hip_gains(self):
     """The hips' output gains of `set_hip_gains` (a copy)."""
@@ -435,6 +444,12 @@ class CPG:
   def swing_state(self, leg):
     """Leg `leg`'s modifier state, an int equal to a `SwingState`."""
     return int(self._legs[leg])
+
+  @property
+  def swing_state_view(self):
+    """Every leg's `swing_state` as floats, a read-only view of the CPG's own array
+    (it changes as the CPG steps; for compiled readers on the per-step path)."""
+    return self._swing_view
 
   def swing_states(self):
     """Every leg's `swing_state`, a list of floats equal to `SwingState`s (one call:

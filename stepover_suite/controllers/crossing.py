@@ -158,10 +158,10 @@ class CrossingPolicy:
     trailing.sense(obs, not paused)
     heading.sense(obs[_GYRO])
     if self._steering:
-      gains = heading.hip_gains(cpg.reflex_state != _IDLE or trailing.due
-                                or (self._hold_in_sight and trailing.bar_ahead))
+      gains = heading.side_gains(cpg.reflex_state != _IDLE or trailing.due
+                                 or (self._hold_in_sight and trailing.bar_ahead))
       if gains is not None:
-        cpg.set_hip_gains(gains)
+        cpg.set_side_gains(*gains)
     if paused:   # stand: hold the last targets (the odometry follows any settling of
       return lead.held_action()   # the trunk)
     action = lead.step(timestep)

@@ -5,12 +5,12 @@ heading").
 Each control step `sense` adds the gyro's yaw rate (the trunk-frame z rate, rad/s;
 the trunk stays within a degree or two of level) times the control step to the
 heading ψ, 0 at the trial's start: the corridor's direction, which the robot faces
-at every reset. `hip_gains` then scales the commanded swing of each hip about its
-offset (`CPG.set_hip_gains`): the left legs by 1 + c and the right legs by 1 − c,
-c = clip(`steer_gain` · ψ, ±`steer_max`). Turned left (ψ > 0), the left legs stride
-longer and the robot turns right. It steers only between bars: while RF's reflex is
-armed or under way, or a trailing leg is still to cross a bar, every gain is 1 (those
-legs' steps are planned from their measured travels).
+at every reset. `side_gains` then gives the gains that scale the commanded swing of
+each hip about its offset (`CPG.set_side_gains`): the left legs' 1 + c and the right
+legs' 1 − c, c = clip(`steer_gain` · ψ, ±`steer_max`). Turned left (ψ > 0), the left
+legs stride longer and the robot turns right. It steers only between bars: while
+RF's reflex is armed or under way, or a trailing leg is still to cross a bar, every
+gain is 1 (those legs' steps are planned from their measured travels).
 
 State: ψ (`state_dict()` / `load_state_dict()`, saved by the controller as `.npz`).
 """
@@ -19,17 +19,9 @@ import math
 
 import numpy as np
 
-from stepover_suite.common import constants as names
-
-# +1 for the left legs, −1 for the right (LF, RF, LH, RH).
-SIDE = np.array([1.0 if leg.startswith("L") else -1.0 for leg in names.LEGS])
-# The legs alternate left, right (LF, RF, LH, RH): each side is a strided slice.
-_LEFT, _RIGHT = slice(0, None, 2), slice(1, None, 2)
-assert (SIDE[_LEFT] > 0).all() and (SIDE[_RIGHT] < 0).all()
-
 
 class Heading:
-  """ψ from the yaw rate, and the hip gains that steer it to 0."""
+  """ψ from the yaw rate, and the hips' gains that steer it to 0."""
 
   def __init__(self, gain, max_gain, control_timestep):
     """Args:
@@ -44,8 +36,7 @@ class Heading:
     self._gain, self._max = float(gain), float(max_gain)
     self._dt = float(control_timestep)
     self.psi = 0.0
-    self._gains = np.ones(len(names.LEGS))
-    self._c = None   # the c of `_gains` (None: to be written)
+    self._c = None   # the c last given (None: to be written)
 
   @property
   def steering(self):
@@ -61,9 +52,10 @@ class Heading:
     velocity, rad/s) to ψ."""
     self.psi += float(gyro[2]) * self._dt
 
-  def hip_gains(self, crossing):
-    """The four hips' gains for the next step (`crossing`: a bar is being crossed,
-    no steering): the same array, rewritten; None if they are the last call's."""
+  def side_gains(self, crossing):
+    """The left and the right hips' gains for the next step, (1 + c, 1 − c)
+    (`crossing`: a bar is being crossed, no steering: c = 0); None if they are the
+    last call's."""
     if crossing:
       c = 0.0
     else:
@@ -75,10 +67,7 @@ class Heading:
     if c == self._c:
       return None
     self._c = c
-    g = self._gains
-    g[_LEFT] = 1.0 + c
-    g[_RIGHT] = 1.0 - c
-    return g
+    return 1.0 + c, 1.0 - c
 
   def state_dict(self):
     return {"heading_psi": np.array(self.psi)}

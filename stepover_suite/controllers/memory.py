@@ -21,6 +21,7 @@ The IR array cannot see under the trunk, so the trailing legs step over from a m
 """
 
 import dataclasses
+import functools
 import math
 
 import numba
@@ -242,18 +243,18 @@ class Sightings:
 
 
 @numba.njit(cache=True)
-def _sense(hip, knee, sole, odometry, ranges, sightings, time, see):
+def _sense(odometry, sightings, hip, knee, sole, ranges, time, see):
   _odometry_step(hip, knee, sole, odometry)
   if see:
     _sightings_step(ranges, sightings, odometry[_SCALARS, _X], time)
 
 
-def sense(odometry, sightings, hip, knee, sole, ranges, time, see=True):
-  """`odometry.update(hip, knee, sole)`, then, if `see`, `sightings.update(ranges,
-  odometry.x, time)`: one compiled call (the controller's per-step path). The
-  readings are float arrays (rad, N, m); time in s."""
-  _sense(hip, knee, sole, odometry._state, ranges, sightings._buf, float(time),  # pylint: disable=protected-access
-         bool(see))
+def sensing(odometry, sightings):
+  """The per-step sensing of `odometry` and `sightings` as one compiled call:
+  `sense(hip, knee, sole, ranges, time, see)` does `odometry.update(hip, knee, sole)`,
+  then, if `see`, `sightings.update(ranges, odometry.x, time)`. The readings are float
+  arrays (rad, N, m); `time` a float, s; `see` a bool."""
+  return functools.partial(_sense, odometry._state, sightings._buf)  # pylint: disable=protected-access
 
 
 class BarMemory:

@@ -38,6 +38,7 @@ import enum
 import json
 import math
 
+import numba
 import numpy as np
 
 from stepover_suite.common import constants as names
@@ -92,6 +93,77 @@ _STEPS = {_ORDINARY: ("ordinary_travel", None), _SHORT: ("short_travel", "short_
 
 
 
+# Rows of the per-leg table that `_quiet_step` reads and writes (one array: few
+# arguments on the per-step path): each leg's decided swing, its stance flags, δ_i,
+# whether it has lifted, its high swing's placing time and whether it holds its paw.
+_T_SWING, _T_DECIDED, _T_MEASURED, _T_DELTA, _T_LIFTED, _T_PLACED, _T_HOLD = range(7)
+_TRAILING = np.array(TRAILING)
+_LANDING, _DONE, _ACTIVE, _IDLE = (cpg_lib.SWING_LANDING, cpg_lib.SWING_DONE,
+                                   cpg_lib.SWING_ACTIVE, cpg_lib.SWING_IDLE)
+
+
+@numba.njit(cache=True)
+def _observe(table, leg, state, z, sole, fore, back, u, th):
+  """δ_i (`_T_DELTA`) from leg `leg`'s touches while a bar is ahead of it (one per
+  bar): `state` its swing state, `z` and `u` its oscillator's (z > 0: swinging; u < 0:
+  the hip behind its centre), `sole`, `fore` and `back` its touches (N) and `th` the
+  touch threshold. In the air once all its touches read 0; then a fore touch in an
+  ordinary, short or long swing, or rising in a high swing, is −1 (the bar was nearer
+  than it thought); a fore touch coming down, a back touch, or a sole touch before
+  the swing's end is +1, as is a fore or back touch after the high swing's placing
+  (docs/decisions.md, "The trailing legs' learning signal")."""
+  if table[_T_DELTA, leg] != 0.0:
+    return
+  high = table[_T_SWING, leg] == _HIGH
+  swinging = z > 0.0 or state == _LANDING
+  if not swinging:
+    table[_T_LIFTED, leg] = 0.0
+  elif table[_T_LIFTED, leg] == 0.0:
+    table[_T_LIFTED, leg] = 1.0 if sole <= th and fore <= th and back <= th else 0.0
+  elif not high:
+    if fore > th:
+      table[_T_DELTA, leg] = -1.0
+  elif fore > th:
+    table[_T_DELTA, leg] = -1.0 if u < 0.0 else 1.0
+  elif back > th or (sole > th and state == _ACTIVE):
+    table[_T_DELTA, leg] = 1.0
+  if (high and np.isfinite(table[_T_PLACED, leg]) and not swinging
+      and (fore > th or back > th)):
+    table[_T_DELTA, leg] = 1.0
+
+
+@numba.njit(cache=True)
+def _quiet_step(table, states, z, u, sole, fore, back, next_bar, n_bars, ready, time,
+                th, settle):
+  """The trailing legs' step when none of them needs the planner: no swing to clear,
+  no crossing to end, no stance's first loaded step to measure, no swing to decide.
+  Then it does `_trailing`'s bookkeeping (each leg's touches while a bar is ahead of
+  it; the stance flags cleared in a swing) and returns True; else it changes nothing
+  and returns False (`_trailing` runs in Python)."""
+  for leg in _TRAILING:
+    state = states[leg]
+    if (state == _LANDING and (sole[leg] > th or table[_T_HOLD, leg] == 0.0)) or (
+        state == _DONE):
+      return False
+    high = table[_T_SWING, leg] == _HIGH
+    if high and np.isfinite(table[_T_PLACED, leg]) and (
+        time - table[_T_PLACED, leg] > settle):
+      return False
+    if z[leg] < 0.0 and sole[leg] > th:
+      if table[_T_MEASURED, leg] == 0.0:
+        return False
+      if (table[_T_DECIDED, leg] == 0.0 and state == _IDLE and not high
+          and next_bar[leg] < ready):
+        return False
+  for leg in _TRAILING:
+    if next_bar[leg] < n_bars:
+      _observe(table, leg, states[leg], z[leg], sole[leg], fore[leg], back[leg], u[leg],
+               th)
+    if not z[leg] < 0.0:
+      table[_T_DECIDED, leg] = table[_T_MEASURED, leg] = 0.0
+  return True
+
+
 def _plan_value(gap, low, high, travels, depth):
   """The best margin (m) inside [low, high] reachable from a stance at `gap` within
   `depth` more steps (negative: the nearest miss)."""
@@ -123,10 +195,20 @@ class TrailingLegs:
     self.memory = memory_lib.BarMemory(seen_tau=self.params.seen_tau,
                                        stepped_tau=self.params.stepped_tau)
     self.sightings = memory_lib.Sightings()
+    self._sense = memory_lib.sensing(self.odometry, self.sightings)
     self.window = np.array(self.params.windows, dtype=float)   # (LF RF LH RH) × (lo, hi)
     self._holds = [self.params.fore_hold if leg in _FORE else self.params.hind_hold
                    for leg in range(_NUM_LEGS)]
-    self.reset_learning()
+    # The per-leg table of `_quiet_step`; the planner reads and writes its rows.
+    self._table = np.zeros((_T_HOLD + 1, _NUM_LEGS))
+    self._table[_T_HOLD] = self._holds
+    self._swing = self._table[_T_SWING]          # Swing decided for the next swing
+    self._decided = self._table[_T_DECIDED]      # decided in this stance
+    self._measured = self._table[_T_MEASURED]    # its toe measured in this stance
+    self._leg_delta = self._table[_T_DELTA]      # δ_i at the bar being crossed
+    self._leg_lifted = self._table[_T_LIFTED]
+    self._placed_at = self._table[_T_PLACED]     # odometric time of the high swing's
+    self.reset_learning()                        # placing
 
   def reset_learning(self):
     """Forgets the measured step travels (priors again); a new trial."""
@@ -140,12 +222,8 @@ class TrailingLegs:
     self.odometry.reset()
     self.memory.forget()
     self.sightings.reset()
-    self._swing = np.zeros(n, int)          # Swing decided for the next swing
-    self._decided = np.zeros(n, bool)       # decided in this stance
-    self._measured = np.zeros(n, bool)      # its toe measured in this stance
-    self._leg_delta = np.zeros(n, int)      # δ_i at the bar being crossed
-    self._leg_lifted = np.zeros(n, bool)
-    self._placed_at = np.full(n, np.nan)    # odometric time of the high swing's placing
+    self._table[:_T_PLACED] = 0.0
+    self._placed_at[:] = np.nan
     self._time = 0.0
     self._leg_rows = []                      # per bar crossed by a trailing leg
     self._est_gap = np.full(n, np.nan)
@@ -180,8 +258,7 @@ class TrailingLegs:
     """The odometry and the sightings from this step's readings (`moving`: the robot
     walks; standing still, the sightings are not updated); the part's clock runs on
     in both."""
-    memory_lib.sense(self.odometry, self.sightings, obs[_HIPS], obs[_KNEES], obs[_SOLE],
-                     obs[_IR], self._time, moving)
+    self._sense(obs[_HIPS], obs[_KNEES], obs[_SOLE], obs[_IR], self._time, moving)
     self._time += self._dt
     if not moving and self._pause_x is None:
       self._pause_x = self.odometry.x
@@ -246,8 +323,13 @@ class TrailingLegs:
     self._due = memory.any_pending(TRAILING)
 
   def _trailing(self, obs, cpg):
-    """The trailing legs' step while `_due` (a remembered bar ahead of one of them)."""
+    """The trailing legs' step while `_due` (a remembered bar ahead of one of them):
+    compiled when no leg needs the planner (`_quiet_step`), else in Python."""
     memory = self.memory
+    if _quiet_step(self._table, cpg.swing_state_view, cpg.z, cpg.u, obs[_SOLE],
+                   obs[_FORE_TOUCH], obs[_BACK_TOUCH], memory.next_bar,
+                   len(memory.bars), memory.ready, self._time, self._th, self._settle):
+      return
     # Plain floats and lists: a few reads per leg (the per-step path).
     sole, fore, back = (obs[_SOLE].tolist(), obs[_FORE_TOUCH].tolist(),
                         obs[_BACK_TOUCH].tolist())
@@ -258,8 +340,9 @@ class TrailingLegs:
     n_bars, next_bar = len(memory.bars), memory.next_bar
     for leg in TRAILING:
       state = states[leg]
-      if next_bar[leg] < n_bars:   # a bar ahead of it
-        self._observe_leg(leg, state, z[leg], sole[leg], fore[leg], back[leg], cpg)
+      if next_bar[leg] < n_bars:   # a bar ahead of it: δ_i from its touches
+        _observe(self._table, leg, state, z[leg], sole[leg], fore[leg], back[leg],
+                 float(cpg.u[leg]), th)
       if (state == cpg_lib.SWING_LANDING and (sole[leg] > th or not holds[leg])) or (
           state == cpg_lib.SWING_DONE):   # placed, or the hold ran out
         cpg.clear_swing(leg)
@@ -356,30 +439,6 @@ class TrailingLegs:
     self._lift_x[leg] = toe
     if self._swing[leg] != _HIGH:
       self._swing[leg] = _ORDINARY   # until this stance decides otherwise
-
-  def _observe_leg(self, leg, state, z, sole, fore, back, cpg):
-    """δ_i from leg `leg`'s touches while a bar is ahead of it (one per bar); `z`: its
-    oscillator's z (> 0: swinging)."""
-    th = self._th
-    if self._leg_delta[leg]:
-      return
-    swinging = z > 0.0 or state == cpg_lib.SWING_LANDING
-    if not swinging:
-      self._leg_lifted[leg] = False
-    elif not self._leg_lifted[leg]:   # in the air once all its touches read 0
-      self._leg_lifted[leg] = sole <= th and fore <= th and back <= th
-    elif self._swing[leg] != _HIGH:
-      if fore > th:
-        self._leg_delta[leg] = -1   # an ordinary, short or long swing ran into it
-    elif fore > th:
-      # Rising (the hip behind its centre, efference copy): it started too close;
-      # coming down: too far.
-      self._leg_delta[leg] = -1 if cpg.u[leg] < 0.0 else +1
-    elif back > th or (sole > th and state == cpg_lib.SWING_ACTIVE):
-      self._leg_delta[leg] = +1   # its back, or its sole before the swing's end: on it
-    if (self._swing[leg] == _HIGH and math.isfinite(self._placed_at[leg])
-        and not swinging and (fore > th or back > th)):
-      self._leg_delta[leg] = +1
 
   def _leg_row(self, leg):
     memory = self.memory

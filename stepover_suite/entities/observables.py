@@ -11,18 +11,30 @@ class FreshGeneric(observable.Generic):
 
   `environment.Environment`'s fused step then reads it without a copy, and its
   callable is bound with `functools.partial` instead of composer's lambda (the
-  per-step path reads seven observables at every control step).
+  per-step path reads up to ten observables at every control step).
+
+  Args:
+    raw_observation_callable: as `Generic`'s, `fn(physics)`.
+    bind: optional `bind(physics)`, a zero-argument callable that returns what
+      `raw_observation_callable(physics)` returns, resolved once per episode.
+    **kwargs: as `Generic`'s.
   """
 
+  def __init__(self, raw_observation_callable, bind=None, **kwargs):
+    super().__init__(raw_observation_callable, **kwargs)
+    self._bind = bind
+
   def _callable(self, physics):
+    if self._bind is not None:
+      return self._bind(physics)
     return functools.partial(self._raw_callable, physics)
 
   def observation_callable(self, physics, random_state=None):
     """As composer's, with the corruptor called in one closure (no keyword call)."""
-    raw, corrupt = self._raw_callable, self._corruptor
+    read, corrupt = self._callable(physics), self._corruptor
     if not corrupt:
-      return functools.partial(raw, physics)
+      return read
 
     def corrupted():
-      return corrupt(raw(physics), random_state)
+      return corrupt(read(), random_state)
     return corrupted

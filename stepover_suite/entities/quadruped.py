@@ -196,13 +196,11 @@ class Quadruped(composer.Entity):
 
   def hip_angles(self, physics):
     """Hip pitch angles, rad (LF, RF, LH, RH)."""
-    v = self.indices(physics)
-    return v.qpos_view[v.hip_qpos]
+    return self.indices(physics).read["hip_angles"]()
 
   def knee_angles(self, physics):
     """Knee angles, rad (LF, RF, LH, RH)."""
-    v = self.indices(physics)
-    return v.qpos_view[v.knee_qpos]
+    return self.indices(physics).read["knee_angles"]()
 
   def touch(self, physics, side):
     """Normal force on the four paws' `side` touch sensors, N (LF, RF, LH, RH).
@@ -217,16 +215,19 @@ class Quadruped(composer.Entity):
     return reader(physics)
 
   def _sole_touch(self, physics):
-    v = self.indices(physics)
-    return v.sensordata[v.touch_sole].copy()
+    return self.indices(physics).read["sole"]()
 
   def _fore_touch(self, physics):
-    v = self.indices(physics)
-    return v.sensordata[v.touch_fore].copy()
+    return self.indices(physics).read["fore"]()
 
   def _back_touch(self, physics):
-    v = self.indices(physics)
-    return v.sensordata[v.touch_back] + v.sensordata[v.touch_under]
+    return self.indices(physics).read["back"]()
+
+  def reader(self, name, physics):
+    """The zero-argument callable that reads `name` (`hip_angles`, `knee_angles`,
+    `sole`, `fore`, `back` or `gyro`) on `physics` as its method does, without
+    resolving the indices at each call (valid until the next compile)."""
+    return self.indices(physics).read[name]
 
   def sole_load(self, physics, leg):
     """Normal force on paw `leg`'s sole touch site, N (leg: index in LF, RF, LH, RH)."""
@@ -248,8 +249,7 @@ class Quadruped(composer.Entity):
 
   def gyro(self, physics):
     """The trunk's angular velocity in its own frame, rad/s (`imu(physics, "gyro")`)."""
-    v = self.indices(physics)
-    return v.sensordata[v.gyro].copy()
+    return self.indices(physics).read["gyro"]()
 
   def world_zaxis(self, physics):
     """The world's z axis in the trunk frame."""
@@ -395,6 +395,18 @@ class _Indices:
     self.gyro = _contiguous(bind([walker._gyro]).adr, width=3)  # pylint: disable=protected-access
     self.accelerometer = _contiguous(bind([walker._accelerometer]).adr, width=3)  # pylint: disable=protected-access
     self.velocimeter = _contiguous(bind([walker._velocimeter]).adr, width=3)  # pylint: disable=protected-access
+    # The per-step readings as zero-argument callables on these views, each returning
+    # a new array (`observables.FreshGeneric`'s `bind`).
+    sensordata, qpos = self.sensordata, self.qpos_view
+    self.read = {
+        "hip_angles": _reader(qpos, self.hip_qpos),
+        "knee_angles": _reader(qpos, self.knee_qpos),
+        "sole": sensordata[self.touch_sole].copy,
+        "fore": sensordata[self.touch_fore].copy,
+        "back": functools.partial(np.add, sensordata[self.touch_back],
+                                  sensordata[self.touch_under]),
+        "gyro": sensordata[self.gyro].copy,
+    }
     # The freejoint (added by the arena) sits on the trunk or on its attachment frame.
     body = self.trunk_body
     jnt = physics.model.body_jntadr[body]
@@ -402,6 +414,16 @@ class _Indices:
       jnt = physics.model.body_jntadr[physics.model.body_parentid[body]]
     self.root_qpos = int(physics.model.jnt_qposadr[jnt]) if jnt >= 0 else None
     self.root_qvel = int(physics.model.jnt_dofadr[jnt]) if jnt >= 0 else None
+
+
+def _reader(array, index):
+  """A zero-argument callable returning `array[index]` (a new array): the copy of a
+  strided view if the indices are evenly spaced, else a `take`."""
+  index = np.asarray(index, dtype=int)
+  step = int(index[1] - index[0]) if index.size > 1 else 1
+  if step > 0 and np.array_equal(index, index[0] + step * np.arange(index.size)):
+    return array[int(index[0]):int(index[-1]) + 1:step].copy
+  return functools.partial(array.take, index)
 
 
 def _contiguous(adr, width=1):
@@ -415,25 +437,30 @@ def _contiguous(adr, width=1):
 class QuadrupedObservables(composer.Observables):
   """Observables of the quadruped (see the module docstring for units)."""
 
+  def _reading(self, key):
+    """A `FreshGeneric` of the walker's reader `key` (`Quadruped.reader`)."""
+    reader = functools.partial(self._entity.reader, key)
+    return observables_lib.FreshGeneric(lambda physics: reader(physics)(), bind=reader)
+
   @composer.observable
   def hip_angles(self):
-    return observables_lib.FreshGeneric(self._entity.hip_angles)
+    return self._reading("hip_angles")
 
   @composer.observable
   def knee_angles(self):
-    return observables_lib.FreshGeneric(self._entity.knee_angles)
+    return self._reading("knee_angles")
 
   @composer.observable
   def sole_touch(self):
-    return observables_lib.FreshGeneric(self._entity._sole_touch)  # pylint: disable=protected-access
+    return self._reading("sole")
 
   @composer.observable
   def paw_fore_touch(self):
-    return observables_lib.FreshGeneric(self._entity._fore_touch)  # pylint: disable=protected-access
+    return self._reading("fore")
 
   @composer.observable
   def paw_back_touch(self):
-    return observables_lib.FreshGeneric(self._entity._back_touch)  # pylint: disable=protected-access
+    return self._reading("back")
 
   @composer.observable
   def joints_pos(self):
@@ -445,7 +472,7 @@ class QuadrupedObservables(composer.Observables):
 
   @composer.observable
   def sensors_gyro(self):
-    return observables_lib.FreshGeneric(self._entity.gyro)
+    return self._reading("gyro")
 
   @composer.observable
   def sensors_accelerometer(self):

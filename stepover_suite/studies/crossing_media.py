@@ -25,10 +25,11 @@ from stepover_suite import controllers
 from stepover_suite.analysis import figures
 from stepover_suite import suite
 from stepover_suite.runner import video
+from stepover_suite.studies import reproduce
 
 TRAIN_TRIALS = 100
 MAX_TRIES = 30
-_BASE = 1.0355
+_BASE = reproduce.default_base_distance()   # m: the reproduce's start
 
 
 def _trial(env, ctrl, writer=None, trace=None):

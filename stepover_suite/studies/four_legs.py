@@ -42,8 +42,9 @@ from stepover_suite.runner import spec as spec_lib
 from stepover_suite.runner import store
 from stepover_suite.common import constants as names
 from stepover_suite.analysis import tables
+from stepover_suite.studies import reproduce
 
-BASE_DISTANCE = 1.0355   # m: the reproduce's start, 2 m − 13 nominal strides
+BASE_DISTANCE = reproduce.default_base_distance()   # m: the reproduce's start
 BASELINE_TRIALS = 200
 TRIALS = {"cross_random_psl_n6": 200, "cross_random_psl_n10000": 200, "course": 200}
 SEEN_PAUSES = (0, 1, 2, 5, 10)          # s: McVea & Pearson's seen-only delays

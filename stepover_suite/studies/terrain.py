@@ -39,8 +39,9 @@ from stepover_suite.common import calibration
 from stepover_suite.common import timing
 from stepover_suite.runner import batch as run_lib
 from stepover_suite.runner import spec as spec_lib
+from stepover_suite.studies import reproduce
 
-BASE_DISTANCE = 1.0355   # m: the reproduce's start, 2 m − 13 nominal strides
+BASE_DISTANCE = reproduce.default_base_distance()   # m: the reproduce's start
 # s per trial: about 4 times a trial on the plane from BASE_DISTANCE (a robot that
 # makes no headway on rough ground times out here).
 TIME_LIMIT = 60.0

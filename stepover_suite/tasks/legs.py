@@ -10,6 +10,8 @@ of the same bookkeeping was most of the four-leg tasks' excess cost
 (positions, touch sensors, contacts): nothing from a controller.
 """
 
+import functools
+
 import numba
 import numpy as np
 
@@ -72,10 +74,11 @@ def _may_touch(xpos, limbs, bar_geo, k):
 
 
 @numba.njit(cache=True)
-def _judge_step(xpos, xmat, size, sensordata, time, consts, state, g_h, g_x0, g_y0,
-                g_inv):
-  """One control step of `LegJudge` on its two flat arrays (`_C_*`, `_S_*`) and the
-  ground grid (`ground.ground_at`'s); returns `LegJudge.step`'s mask."""
+def _judge_step(xpos, xmat, size, sensordata, consts, state, g_h, g_x0, g_y0, g_inv,
+                time):
+  """One control step of `LegJudge` at `time` (s) on its two flat arrays (`_C_*`,
+  `_S_*`) and the ground grid (`ground.ground_at`'s); returns `LegJudge.step`'s
+  mask."""
   n_bars, n_limbs, paw_len = int(consts[0]), int(consts[1]), consts[2]
   geoms = consts[_C_GEOMS:_C_GEOMS + _N_LEGS].astype(np.int64)
   bar_geo = consts[_C_BARS:_C_BARS + 5 * n_bars].reshape((5, n_bars))
@@ -202,7 +205,6 @@ class LegJudge:
     self._walker = walker
     self._state = np.zeros(_S_BARS)
     self._views(0)
-    self._ground = ground_lib.FLAT_GRID
     self.swing_peaks = [[] for _ in range(_N_LEGS)]
     self._touched = np.zeros((0, _N_LEGS), dtype=np.bool_)
     self._contacts = np.zeros((0, 4), dtype=np.int64)
@@ -218,14 +220,12 @@ class LegJudge:
     `height` and `base`, m), on `ground` (the arena's `ground_grid()`): heights are
     the paws' above the ground under them."""
     views = self._walker.indices(physics)
-    self._args = (views.geom_xpos, views.geom_xmat, views.geom_size, views.sensordata)
     bar_geo = np.array([[float(b["x"]) for b in bars],
                         [float(b["x"] + b["depth"]) for b in bars],
                         [float(b["y"] - b["width"] / 2) for b in bars],
                         [float(b["y"] + b["width"] / 2) for b in bars],
                         [float(b.get("base", 0.0) + b["height"]) for b in bars]]
                        ).reshape(5, -1)
-    self._ground = ground
     model = physics.model
     limbs = [physics.bind(g).element_id for leg in range(_N_LEGS)
              for g in self._walker.leg_geoms(leg)]
@@ -243,6 +243,10 @@ class LegJudge:
     self._contacts = np.zeros((n * _N_LEGS, 4), dtype=np.int64)   # room for all pairs
     self.swing_peaks = [[] for _ in range(_N_LEGS)]
     self._data = physics.data.ptr
+    # Everything but the time bound once: the per-step call passes one argument.
+    self._judge = functools.partial(
+        _judge_step, views.geom_xpos, views.geom_xmat, views.geom_size,
+        views.sensordata, self._consts, self._state, *ground)
     self._body_xpos, self._trunk = views.xpos, int(views.trunk_body)
     self._size = n * _N_LEGS
     reach = REGION + body_schema.REACH
@@ -259,8 +263,7 @@ class LegJudge:
       # region: what the compiled step would find, without the call.
       self._flags[0] = 0.0
       return ALL_PAST_BIT if self._flags[1] == self._size else 0
-    mask = _judge_step(*self._args, self._data.time, self._consts, self._state,
-                       *self._ground)
+    mask = self._judge(self._data.time)
     if mask & (NEAR_BIT - 1):
       for leg in range(_N_LEGS):
         if mask >> leg & 1:
