@@ -62,6 +62,30 @@ def test_block_drawn_noise_is_seeded_independent_and_at_its_level():
     streams[0].draw(rngs[0])[0] = 1.0   # a read-only view: readers add, never write
 
 
+def test_the_draws_are_the_random_states_blocks_row_by_row():
+  rng, twin = np.random.RandomState(3), np.random.RandomState(3)
+  stream = noise.GaussianStream(0.002, 4, block=64)
+  drawn = np.array([stream.draw(rng) for _ in range(150)])   # into the third block
+  blocks = np.concatenate([twin.normal(0.0, 0.002, (64, 4)) for _ in range(3)])
+  np.testing.assert_array_equal(drawn, blocks[:150])
+  other = np.random.RandomState(4)   # another random state: a block of its own
+  np.testing.assert_array_equal(stream.draw(other),
+                                np.random.RandomState(4).normal(0.0, 0.002, (64, 4))[0])
+
+
+def test_a_noisy_view_is_the_corruptor_on_its_copy_in_one_call():
+  view = np.arange(12.0)[1:10:3]   # a strided view, as of qpos
+  fused, plain = (noise.GaussianStream(0.01, 3, block=8) for _ in range(2))
+  rngs = [np.random.RandomState(5), np.random.RandomState(5)]
+  read, corrupt = fused.noisy(view, rngs[0]), plain.corruptor()
+  for step in range(20):   # across blocks
+    view += 0.5   # the physics moves on
+    got = read()
+    np.testing.assert_array_equal(got, corrupt(view.copy(), rngs[1]))
+    got += 1.0   # a new array
+  assert view[0] == 1.0 + 20 * 0.5
+
+
 def _faulty_readings(faults, episodes=3, seed=0):
   env = suite.load("stepover", "random_psl_n6", task_kwargs={
       "random": seed, "noise": False, "sensor_faults": faults})

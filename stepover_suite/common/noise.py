@@ -7,6 +7,7 @@ why they are what they are: docs/decisions.md, "Noise".
 """
 
 import dataclasses
+import itertools
 import math
 
 import numpy as np
@@ -62,31 +63,53 @@ class GaussianStream:
   def __init__(self, sd, size, block=256):
     self._sd, self._size, self._block = float(sd), int(size), int(block)
     self._random_state = None
-    self._rows = None
-    self._next = self._block
+    self._next_row = None   # the rows of this random state's blocks, in turn
 
   @property
   def sd(self):
     return self._sd
 
+  def _blocks(self, random_state):
+    while True:
+      rows = random_state.normal(0.0, self._sd, (self._block, self._size))
+      rows.flags.writeable = False
+      yield rows
+
   def draw(self, random_state):
     """The next `size` draws (a read-only row of the current block)."""
-    if self._next == self._block or random_state is not self._random_state:
+    if random_state is not self._random_state:
       self._random_state = random_state
-      self._rows = random_state.normal(0.0, self._sd, (self._block, self._size))
-      self._rows.flags.writeable = False
-      self._next = 0
-    row = self._rows[self._next]
-    self._next += 1
-    return row
+      self._next_row = itertools.chain.from_iterable(
+          self._blocks(random_state)).__next__
+    return self._next_row()
 
   def corruptor(self):
     """An observable corruptor adding this stream's noise (composer's signature)."""
-    draw = self.draw
+    return AddNoise(self)
 
-    def add_noise(value, random_state):
-      return value + draw(random_state)
-    return add_noise
+  def noisy(self, view, random_state):
+    """A zero-argument callable returning `view` (an array the reading is a copy of)
+    plus the next draws from `random_state`, a new array: the corruptor applied to
+    `view.copy()` in one call (the per-step path)."""
+    add = np.add
+
+    def read():
+      if self._random_state is not random_state:
+        return add(view, self.draw(random_state))
+      return add(view, self._next_row())
+    return read
+
+
+class AddNoise:
+  """`GaussianStream.corruptor()`: `corrupt(value, random_state)` adds the stream's
+  next draws to `value`."""
+
+  def __init__(self, stream):
+    self.stream = stream
+    self._draw = stream.draw
+
+  def __call__(self, value, random_state):
+    return value + self._draw(random_state)
 
 
 class FaultyGauge:

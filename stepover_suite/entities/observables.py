@@ -4,6 +4,8 @@ import functools
 
 from dm_control.composer.observation import observable
 
+from stepover_suite.common import noise as noise_lib
+
 
 class FreshGeneric(observable.Generic):
   """A Generic observable whose callable returns a new array at every call, never a
@@ -17,12 +19,15 @@ class FreshGeneric(observable.Generic):
     raw_observation_callable: as `Generic`'s, `fn(physics)`.
     bind: optional `bind(physics)`, a zero-argument callable that returns what
       `raw_observation_callable(physics)` returns, resolved once per episode.
+    view: optional `view(physics)`, the array view (or None) whose copy is the
+      reading: with a `noise.GaussianStream`'s corruptor the noisy reading is then
+      one call (`GaussianStream.noisy`).
     **kwargs: as `Generic`'s.
   """
 
-  def __init__(self, raw_observation_callable, bind=None, **kwargs):
+  def __init__(self, raw_observation_callable, bind=None, view=None, **kwargs):
     super().__init__(raw_observation_callable, **kwargs)
-    self._bind = bind
+    self._bind, self._view = bind, view
 
   def _callable(self, physics):
     if self._bind is not None:
@@ -31,9 +36,14 @@ class FreshGeneric(observable.Generic):
 
   def observation_callable(self, physics, random_state=None):
     """As composer's, with the corruptor called in one closure (no keyword call)."""
-    read, corrupt = self._callable(physics), self._corruptor
+    corrupt = self._corruptor
     if not corrupt:
-      return read
+      return self._callable(physics)
+    if isinstance(corrupt, noise_lib.AddNoise) and self._view is not None:
+      view = self._view(physics)
+      if view is not None:
+        return corrupt.stream.noisy(view, random_state)
+    read = self._callable(physics)
 
     def corrupted():
       return corrupt(read(), random_state)

@@ -229,6 +229,11 @@ class Quadruped(composer.Entity):
     resolving the indices at each call (valid until the next compile)."""
     return self.indices(physics).read[name]
 
+  def view(self, name, physics):
+    """The view of `physics`' arrays that reading `name` copies, or None if it is
+    not one view (valid until the next compile)."""
+    return self.indices(physics).views[name]
+
   def sole_load(self, physics, leg):
     """Normal force on paw `leg`'s sole touch site, N (leg: index in LF, RF, LH, RH)."""
     v = self.indices(physics)
@@ -395,18 +400,22 @@ class _Indices:
     self.gyro = _contiguous(bind([walker._gyro]).adr, width=3)  # pylint: disable=protected-access
     self.accelerometer = _contiguous(bind([walker._accelerometer]).adr, width=3)  # pylint: disable=protected-access
     self.velocimeter = _contiguous(bind([walker._velocimeter]).adr, width=3)  # pylint: disable=protected-access
-    # The per-step readings as zero-argument callables on these views, each returning
-    # a new array (`observables.FreshGeneric`'s `bind`).
+    # The per-step readings: the views they copy (None: not one view), and each as a
+    # zero-argument callable returning a new array (`observables.FreshGeneric`'s
+    # `view` and `bind`).
     sensordata, qpos = self.sensordata, self.qpos_view
-    self.read = {
-        "hip_angles": _reader(qpos, self.hip_qpos),
-        "knee_angles": _reader(qpos, self.knee_qpos),
-        "sole": sensordata[self.touch_sole].copy,
-        "fore": sensordata[self.touch_fore].copy,
-        "back": functools.partial(np.add, sensordata[self.touch_back],
-                                  sensordata[self.touch_under]),
-        "gyro": sensordata[self.gyro].copy,
-    }
+    self.views = {"hip_angles": _view(qpos, self.hip_qpos),
+                  "knee_angles": _view(qpos, self.knee_qpos),
+                  "sole": sensordata[self.touch_sole],
+                  "fore": sensordata[self.touch_fore],
+                  "back": None,
+                  "gyro": sensordata[self.gyro]}
+    self.read = {name: view.copy for name, view in self.views.items()
+                 if view is not None}
+    for name, index in (("hip_angles", self.hip_qpos), ("knee_angles", self.knee_qpos)):
+      self.read.setdefault(name, functools.partial(qpos.take, index))
+    self.read["back"] = functools.partial(np.add, sensordata[self.touch_back],
+                                          sensordata[self.touch_under])
     # The freejoint (added by the arena) sits on the trunk or on its attachment frame.
     body = self.trunk_body
     jnt = physics.model.body_jntadr[body]
@@ -416,14 +425,14 @@ class _Indices:
     self.root_qvel = int(physics.model.jnt_dofadr[jnt]) if jnt >= 0 else None
 
 
-def _reader(array, index):
-  """A zero-argument callable returning `array[index]` (a new array): the copy of a
-  strided view if the indices are evenly spaced, else a `take`."""
+def _view(array, index):
+  """The strided view of `array` at `index` if the indices are evenly spaced (its copy
+  is `array[index]`), else None."""
   index = np.asarray(index, dtype=int)
   step = int(index[1] - index[0]) if index.size > 1 else 1
   if step > 0 and np.array_equal(index, index[0] + step * np.arange(index.size)):
-    return array[int(index[0]):int(index[-1]) + 1:step].copy
-  return functools.partial(array.take, index)
+    return array[int(index[0]):int(index[-1]) + 1:step]
+  return None
 
 
 def _contiguous(adr, width=1):
@@ -440,7 +449,8 @@ class QuadrupedObservables(composer.Observables):
   def _reading(self, key):
     """A `FreshGeneric` of the walker's reader `key` (`Quadruped.reader`)."""
     reader = functools.partial(self._entity.reader, key)
-    return observables_lib.FreshGeneric(lambda physics: reader(physics)(), bind=reader)
+    return observables_lib.FreshGeneric(lambda physics: reader(physics)(), bind=reader,
+                                        view=functools.partial(self._entity.view, key))
 
   @composer.observable
   def hip_angles(self):
