@@ -97,7 +97,6 @@ _STEPS = {_ORDINARY: ("ordinary_travel", None), _SHORT: ("short_travel", "short_
 # arguments on the per-step path): each leg's decided swing, its stance flags, δ_i,
 # whether it has lifted, its high swing's placing time and whether it holds its paw.
 _T_SWING, _T_DECIDED, _T_MEASURED, _T_DELTA, _T_LIFTED, _T_PLACED, _T_HOLD = range(7)
-_TRAILING = np.array(TRAILING)
 _LANDING, _DONE, _ACTIVE, _IDLE = (cpg_lib.SWING_LANDING, cpg_lib.SWING_DONE,
                                    cpg_lib.SWING_ACTIVE, cpg_lib.SWING_IDLE)
 
@@ -140,7 +139,7 @@ def _quiet_step(table, states, z, u, sole, fore, back, next_bar, n_bars, ready, 
   Then it does `_trailing`'s bookkeeping (each leg's touches while a bar is ahead of
   it; the stance flags cleared in a swing) and returns True; else it changes nothing
   and returns False (`_trailing` runs in Python)."""
-  for leg in _TRAILING:
+  for leg in TRAILING:
     state = states[leg]
     if (state == _LANDING and (sole[leg] > th or table[_T_HOLD, leg] == 0.0)) or (
         state == _DONE):
@@ -155,7 +154,7 @@ def _quiet_step(table, states, z, u, sole, fore, back, next_bar, n_bars, ready, 
       if (table[_T_DECIDED, leg] == 0.0 and state == _IDLE and not high
           and next_bar[leg] < ready):
         return False
-  for leg in _TRAILING:
+  for leg in TRAILING:
     if next_bar[leg] < n_bars:
       _observe(table, leg, states[leg], z[leg], sole[leg], fore[leg], back[leg], u[leg],
                th)
@@ -197,11 +196,10 @@ class TrailingLegs:
     self.sightings = memory_lib.Sightings()
     self._sense = memory_lib.sensing(self.odometry, self.sightings)
     self.window = np.array(self.params.windows, dtype=float)   # (LF RF LH RH) × (lo, hi)
-    self._holds = [self.params.fore_hold if leg in _FORE else self.params.hind_hold
-                   for leg in range(_NUM_LEGS)]
     # The per-leg table of `_quiet_step`; the planner reads and writes its rows.
     self._table = np.zeros((_T_HOLD + 1, _NUM_LEGS))
-    self._table[_T_HOLD] = self._holds
+    self._table[_T_HOLD] = [self.params.fore_hold if leg in _FORE
+                            else self.params.hind_hold for leg in range(_NUM_LEGS)]
     self._swing = self._table[_T_SWING]          # Swing decided for the next swing
     self._decided = self._table[_T_DECIDED]      # decided in this stance
     self._measured = self._table[_T_MEASURED]    # its toe measured in this stance
@@ -336,7 +334,7 @@ class TrailingLegs:
     th = self._th
     states, z = cpg.swing_states(), cpg.z.tolist()
     x, toes = self.odometry.x, self.odometry.toe.tolist()
-    swing, placed_at, holds = self._swing, self._placed_at, self._holds
+    swing, placed_at, holds = self._swing, self._placed_at, self._table[_T_HOLD]
     n_bars, next_bar = len(memory.bars), memory.next_bar
     for leg in TRAILING:
       state = states[leg]

@@ -208,20 +208,10 @@ class Quadruped(composer.Entity):
     `side` is a `constants.PawSide` or its name (`sole`, `fore` or `back`); the
     back-side sensor sums the back face and the underside sites (xml/quadruped.xml).
     """
-    reader = {"sole": self._sole_touch, "fore": self._fore_touch,
-              "back": self._back_touch}.get(getattr(side, "value", side))
-    if reader is None:
+    name = getattr(side, "value", side)
+    if name not in names.PAW_TOUCH_SIDES:
       raise ValueError(f"Unknown paw side {side!r}; allowed: {names.PAW_TOUCH_SIDES}.")
-    return reader(physics)
-
-  def _sole_touch(self, physics):
-    return self.indices(physics).read["sole"]()
-
-  def _fore_touch(self, physics):
-    return self.indices(physics).read["fore"]()
-
-  def _back_touch(self, physics):
-    return self.indices(physics).read["back"]()
+    return self.indices(physics).read[name]()
 
   def reader(self, name, physics):
     """The zero-argument callable that reads `name` (`hip_angles`, `knee_angles`,
