@@ -11,6 +11,8 @@ import pytest
 from stepover_suite.common import constants as names
 from stepover_suite import controllers
 from stepover_suite import suite
+from stepover_suite.controllers import cpg as cpg_lib
+from stepover_suite.controllers import heading as heading_lib
 from stepover_suite.controllers import params as params_lib
 from stepover_suite.controllers import trailing
 
@@ -210,3 +212,51 @@ def test_rearm_alpha_scales_the_step_of_the_approaches_after_a_rearm_only():
   assert any(s == [1.0, 0.3] for s in scales[1:])   # the later bars: 0.3 α_STM
   with pytest.raises(ValueError, match="rearm_alpha must be > 0"):
     params_lib.CrossingParams(rearm_alpha=0.0)
+
+
+def test_the_compiled_sensing_and_steering_equal_the_parts_own_methods():
+  # A trial with a pause and steering (not held while a seen bar is ahead: RF's reflex
+  # alone holds it): the controller's one compiled call leaves the arrays that the
+  # trailing legs', the heading's and the CPG's methods leave, and the clock keeps the
+  # pause's odometric travel.
+  env = suite.load("stepover", "memory_removed", task_kwargs={
+      "random": 3, "num_trials": 2, "base_distance": 0.6, "pause": 0.5,
+      "pause_from": 0})
+  cp = params_lib.CrossingParams(steer_in_sight=True)
+  ctrl = controllers.make("crossing", env, crossing_params=cp)
+  twin = trailing.TrailingLegs(cp, touch_threshold=ctrl.params.touch_threshold,
+                               settle_window=ctrl.params.settle_window,
+                               control_timestep=env.control_timestep())
+  heading = heading_lib.Heading(cp.steer_gain, cp.steer_max, env.control_timestep())
+  ctrl.reset_learning()
+  paused = steered = held = 0
+  pause_x = []   # x̂ at the pause's first step and at the first step after it
+  for _ in range(2):   # the opening walk, then a trial with the pause
+    ts = env.reset()
+    ctrl.begin_trial()
+    twin.begin_trial()
+    heading.begin_trial()
+    gains, was_moving = ctrl.cpg.hip_gains, True
+    while not ts.last():
+      obs = ts.observation
+      moving = not obs[names.OBS_PAUSE][0] > 0.5
+      paused += not moving
+      reflex = ctrl.cpg.reflex_state != cpg_lib.SWING_IDLE
+      held += reflex and not ctrl.trailing.due
+      twin.sense(obs, moving)
+      heading.sense(obs[names.OBS_GYRO])
+      side = heading.side_gains(reflex or ctrl.trailing.due)
+      if side is not None:
+        gains = np.array([side[0], side[1], side[0], side[1]])
+        steered += side[0] != 1.0
+      ts = env.step(ctrl.step(ts))
+      if moving != was_moving:
+        pause_x.append(ctrl.odometry.x)
+      was_moving = moving
+      for ours, theirs in zip(ctrl.trailing.arrays, twin.arrays):
+        np.testing.assert_array_equal(ours, theirs)
+      np.testing.assert_array_equal(ctrl.heading.array, heading.array)
+      np.testing.assert_array_equal(ctrl.cpg.hip_gains, gains)
+  assert paused > 10 and steered > 10 and held > 10
+  assert len(pause_x) == 2
+  assert ctrl.leg_records()[0]["pause_odometry_m"] == pause_x[1] - pause_x[0]

@@ -111,12 +111,12 @@ def test_bar_memory_gaps_advance_bar_by_bar():
   assert mem.bars == [] and not mem.any_pending((2, 3))
 
 
-def test_sense_is_the_odometry_then_the_sightings_in_one_call():
+def test_sense_step_is_the_odometry_then_the_sightings_in_one_call():
   rng = np.random.default_rng(4)
   one, other = (memory.Odometry(), memory.Sightings()), (memory.Odometry(),
                                                          memory.Sightings())
   ranges = np.full(10, 0.3)
-  sense = memory.sensing(*one)
+  arrays = one[0].array, one[1].array
   for step in range(300):
     hip, knee = rng.uniform(-0.4, 0.4, 4), rng.uniform(-0.3, 0.3, 4)
     sole = rng.uniform(0.0, 2.0, 4) * (rng.random(4) > 0.3)
@@ -124,10 +124,11 @@ def test_sense_is_the_odometry_then_the_sightings_in_one_call():
     ranges[3 + step % 5] += 0.01 if step % 7 == 0 else -0.002   # jumps: sightings
     see = step % 11 != 0   # a pause: the odometry only
     t = 0.008 * step
-    sense(hip, knee, sole, ranges, t, see)
+    x = memory.sense_step(*arrays, hip, knee, sole, ranges, t, see)
     other[0].update(hip, knee, sole)
     if see:
       other[1].update(ranges, other[0].x, t)
+    assert x == other[0].x
   assert one[0].x == other[0].x and one[0].x != 0.0
   np.testing.assert_array_equal(one[0].toe, other[0].toe)
   assert one[1].seen == other[1].seen and len(one[1].seen) > 5

@@ -54,6 +54,7 @@ from stepover_suite.common import gaits as gaits_lib
 
 NUM_LEGS = len(constants.LEGS)
 RF = constants.RIGHT_FORE_INDEX
+_LF, _LH, _RH = (constants.LEGS.index(n) for n in ("LF", "LH", "RH"))
 
 
 
@@ -174,6 +175,14 @@ class CPGParams:
                        f"{self.nominal_mu_from!r}.") from None
     if int(self.n_phases) != self.n_phases or self.n_phases < 1:
       raise ValueError(f"n_phases must be a positive integer, got {self.n_phases!r}.")
+
+
+@numba.njit(cache=True)
+def write_side_gains(gains, left, right):
+  """`CPG.set_side_gains` on `CPG.hip_gain_view` (`gains`): the left hips' gain
+  `left`, the right hips' `right`."""
+  gains[_LF] = gains[_LH] = left
+  gains[RF] = gains[_RH] = right
 
 
 @numba.njit(cache=True)
@@ -313,6 +322,7 @@ class CPG:
     self._legs = np.zeros(2 * NUM_LEGS)     # swing modifier state, hold timer per leg
     self._swing_view = self._legs[:NUM_LEGS]
     self._swing_view.flags.writeable = False
+    self._gain_view = self._p[_P_AMP:_P_AMP + NUM_LEGS]
     self._leg_p = np.zeros(4 * NUM_LEGS)    # modified swing μ, knee factor, carry, rate
     self.gait = None
     self._set_static_params()
@@ -397,9 +407,13 @@ class CPG:
   def set_side_gains(self, left, right):
     """`set_hip_gains((left, right, left, right))`: the left hips' gain and the right
     hips'."""
-    p = self._p   # four scalar writes: cheaper than strided slices (per-step path)
-    p[_P_AMP] = p[_P_AMP + 2] = left
-    p[_P_AMP + 1] = p[_P_AMP + 3] = right
+    write_side_gains(self._gain_view, left, right)
+
+  @property
+  def hip_gain_view(self):
+    """The hips' output gains, a writable view of the CPG's own parameters (for
+    compiled writers on the per-step path: `write_side_gains`)."""
+    return self._gain_view
 
   @property
   def hip_gains(self):

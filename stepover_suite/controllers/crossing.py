@@ -16,11 +16,19 @@ bars (`course`) the reflex is re-armed for the next bar once the cue falls (with
 `CrossingParams.rearm_when_across`, once the trailing legs have crossed too: the
 learner stays gated until then), and the learner's δ is reset: one δ per bar.
 
+Each control step the parts' sensing (the trailing legs' odometry and sightings, the
+heading) and the hips' gains are one compiled call (`_sense_and_steer`) over the
+parts' own state arrays.
+
 State: `state_dict()` is the three parts' (each under its own keys), the re-arming
 flags and the set-aside W of `CrossingParams.rearm_weights`; `save`/`load` write and
 read it as `.npz`.
 """
 
+import functools
+import math
+
+import numba
 import numpy as np
 
 from stepover_suite.common import constants as names
@@ -33,7 +41,25 @@ from stepover_suite.controllers import trailing as trailing_lib
 REQUIRED_OBSERVATIONS = learning.REQUIRED_OBSERVATIONS + (
     names.OBS_PAUSE, names.OBS_KNEE_ANGLES, names.OBS_GYRO)
 _PAUSE, _CUE, _GYRO = names.OBS_PAUSE, names.OBS_STEPOVER_CUE, names.OBS_GYRO
-_IDLE = cpg_lib.SWING_IDLE
+_HIPS, _KNEES, _SOLE, _IR = (names.OBS_HIP_ANGLES, names.OBS_KNEE_ANGLES,
+                             names.OBS_SOLE_TOUCH, names.OBS_IR_RANGES)
+_IDLE, _RF = cpg_lib.SWING_IDLE, cpg_lib.RF
+
+
+@numba.njit(cache=True)
+def _sense_and_steer(odometry, sightings, clock, heading, swing_states, hip_gains,
+                     hips, knees, sole, ranges, gyro, pause, crossing):
+  """The step's sensing and steering on the parts' arrays: the trailing legs' sensing
+  (`trailing.sense_step`, moving unless `pause[0]` > 0.5), the heading
+  (`heading.steer`, no steering while RF's reflex is armed or under way or
+  `crossing`) and, if they changed, the hips' gains (`cpg.write_side_gains`).
+  Returns whether the robot walks."""
+  moving = not pause[0] > 0.5
+  trailing_lib.sense_step(odometry, sightings, clock, hips, knees, sole, ranges, moving)
+  c = heading_lib.steer(heading, gyro, crossing or swing_states[_RF] != _IDLE)
+  if not math.isnan(c):
+    cpg_lib.write_side_gains(hip_gains, 1.0 + c, 1.0 - c)
+  return moving
 
 
 class CrossingPolicy:
@@ -66,7 +92,10 @@ class CrossingPolicy:
     cp = self.trailing.params
     self.heading = heading_lib.Heading(cp.steer_gain, cp.steer_max, control_timestep)
     self._hold_in_sight = not cp.steer_in_sight
-    self._steering = self.heading.steering
+    cpg = self.lead.cpg
+    self._sense = functools.partial(_sense_and_steer, *self.trailing.arrays,
+                                    self.heading.array, cpg.swing_state_view,
+                                    cpg.hip_gain_view)
     self._cue_was = False
     self._rearm_due = False   # the cue fell: re-arm once the reflex is done
     # With `rearm_weights`: the W of the other approach context (the first bar's
@@ -152,18 +181,13 @@ class CrossingPolicy:
   def step(self, timestep):
     """The 12 joint targets (rad) for the next control step."""
     obs = timestep.observation
-    paused = obs[_PAUSE][0] > 0.5
-    trailing, heading, lead = self.trailing, self.heading, self.lead
+    trailing, lead = self.trailing, self.lead
+    if not self._sense(obs[_HIPS], obs[_KNEES], obs[_SOLE], obs[_IR], obs[_GYRO],
+                       obs[_PAUSE], trailing.due
+                       or (self._hold_in_sight and trailing.bar_ahead)):
+      # Stand: hold the last targets (the odometry follows any settling of the trunk).
+      return lead.held_action()
     cpg = lead.cpg
-    trailing.sense(obs, not paused)
-    heading.sense(obs[_GYRO])
-    if self._steering:
-      gains = heading.side_gains(cpg.reflex_state != _IDLE or trailing.due
-                                 or (self._hold_in_sight and trailing.bar_ahead))
-      if gains is not None:
-        cpg.set_side_gains(*gains)
-    if paused:   # stand: hold the last targets (the odometry follows any settling of
-      return lead.held_action()   # the trunk)
     action = lead.step(timestep)
     trailing.step(obs, cpg, lead.last_events)
     cue = obs[_CUE][0] > 0.5

@@ -21,7 +21,6 @@ The IR array cannot see under the trunk, so the trailing legs step over from a m
 """
 
 import dataclasses
-import functools
 import math
 
 import numba
@@ -87,6 +86,11 @@ class Odometry:
     """One control step: hip and knee readings (rad), sole loads (N)."""
     _odometry_step(np.asarray(hip, dtype=float), np.asarray(knee, dtype=float),
                    np.asarray(sole, dtype=float), self._state)
+
+  @property
+  def array(self):
+    """The state array `sense_step` works on (the part's own: for composed kernels)."""
+    return self._state
 
   def toe_world(self, leg):
     """Toe `leg`'s x in the odometric frame, m."""
@@ -201,6 +205,11 @@ class Sightings:
     n = int(self._meta[_COUNT])
     return [(float(t), float(x), int(b), float(h)) for t, x, b, h in self._seen[:n]]
 
+  @property
+  def array(self):
+    """The flat array `sense_step` works on (the part's own: for composed kernels)."""
+    return self._buf
+
   def update(self, ranges, x, time):
     """One control step: the IR readings (m), the odometric trunk x (m), time (s)."""
     _sightings_step(ranges, self._buf, float(x), float(time))
@@ -243,18 +252,15 @@ class Sightings:
 
 
 @numba.njit(cache=True)
-def _sense(odometry, sightings, hip, knee, sole, ranges, time, see):
+def sense_step(odometry, sightings, hip, knee, sole, ranges, time, see):
+  """The per-step sensing on `Odometry.array` and `Sightings.array`, one compiled
+  call: `Odometry.update(hip, knee, sole)`, then, if `see`, `Sightings.update(ranges,
+  x̂, time)`; returns x̂ (m). The readings are float arrays (rad, N, m); `time` s."""
   _odometry_step(hip, knee, sole, odometry)
+  x = odometry[_SCALARS, _X]
   if see:
-    _sightings_step(ranges, sightings, odometry[_SCALARS, _X], time)
-
-
-def sensing(odometry, sightings):
-  """The per-step sensing of `odometry` and `sightings` as one compiled call:
-  `sense(hip, knee, sole, ranges, time, see)` does `odometry.update(hip, knee, sole)`,
-  then, if `see`, `sightings.update(ranges, odometry.x, time)`. The readings are float
-  arrays (rad, N, m); `time` a float, s; `see` a bool."""
-  return functools.partial(_sense, odometry._state, sightings._buf)  # pylint: disable=protected-access
+    _sightings_step(ranges, sightings, x, time)
+  return x
 
 
 class BarMemory:

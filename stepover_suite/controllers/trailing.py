@@ -35,6 +35,7 @@ the controller).
 
 import dataclasses
 import enum
+import functools
 import json
 import math
 
@@ -99,6 +100,27 @@ _STEPS = {_ORDINARY: ("ordinary_travel", None), _SHORT: ("short_travel", "short_
 _T_SWING, _T_DECIDED, _T_MEASURED, _T_DELTA, _T_LIFTED, _T_PLACED, _T_HOLD = range(7)
 _LANDING, _DONE, _ACTIVE, _IDLE = (cpg_lib.SWING_LANDING, cpg_lib.SWING_DONE,
                                    cpg_lib.SWING_ACTIVE, cpg_lib.SWING_IDLE)
+
+
+# `TrailingLegs`' clock: the part's time (s), the control step (s), the odometric x
+# where the current pause began (m; NaN: walking) and the odometry's travel in the
+# last pause (m).
+_TIME, _DT, _PAUSE_X, _PAUSE_TRAVEL = range(4)
+
+
+@numba.njit(cache=True)
+def sense_step(odometry, sightings, clock, hip, knee, sole, ranges, moving):
+  """`TrailingLegs.sense` on its arrays (`TrailingLegs.arrays`): the odometry, and
+  while `moving` the sightings (`memory.sense_step`); the clock runs on, and a pause's
+  odometric travel is kept when the robot walks again."""
+  x = memory_lib.sense_step(odometry, sightings, hip, knee, sole, ranges, clock[_TIME],
+                            moving)
+  clock[_TIME] += clock[_DT]
+  if not moving and math.isnan(clock[_PAUSE_X]):
+    clock[_PAUSE_X] = x
+  elif moving and not math.isnan(clock[_PAUSE_X]):
+    clock[_PAUSE_TRAVEL] = x - clock[_PAUSE_X]
+    clock[_PAUSE_X] = math.nan
 
 
 @numba.njit(cache=True)
@@ -189,12 +211,12 @@ class TrailingLegs:
     self.params = params or params_lib.CrossingParams()
     self._th = float(touch_threshold)
     self._settle = float(settle_window)
-    self._dt = float(control_timestep)
     self.odometry = memory_lib.Odometry(touch_threshold=touch_threshold)
     self.memory = memory_lib.BarMemory(seen_tau=self.params.seen_tau,
                                        stepped_tau=self.params.stepped_tau)
     self.sightings = memory_lib.Sightings()
-    self._sense = memory_lib.sensing(self.odometry, self.sightings)
+    self._clock = np.array([0.0, control_timestep, math.nan, math.nan], dtype=float)
+    self._sense = functools.partial(sense_step, *self.arrays)
     self.window = np.array(self.params.windows, dtype=float)   # (LF RF LH RH) × (lo, hi)
     # The per-leg table of `_quiet_step`; the planner reads and writes its rows.
     self._table = np.zeros((_T_HOLD + 1, _NUM_LEGS))
@@ -222,7 +244,7 @@ class TrailingLegs:
     self.sightings.reset()
     self._table[:_T_PLACED] = 0.0
     self._placed_at[:] = np.nan
-    self._time = 0.0
+    self._clock[_TIME] = 0.0
     self._leg_rows = []                      # per bar crossed by a trailing leg
     self._est_gap = np.full(n, np.nan)
     self._sighted = False
@@ -231,8 +253,18 @@ class TrailingLegs:
     self._due = False                        # memory.any_pending(TRAILING), kept
     self._knee = np.full(n, np.nan)          # the high swing's knee factor
     self._strength = np.full(n, np.nan)      # the bar's strength at its choice
-    self._pause_x = None                     # odometric x when a pause began
-    self._pause_travel = float("nan")        # the odometry's travel in the last pause
+    self._clock[_PAUSE_X] = self._clock[_PAUSE_TRAVEL] = math.nan
+
+  @property
+  def arrays(self):
+    """(odometry, sightings, clock): the state arrays `sense_step` works on (the
+    part's own: for composed kernels)."""
+    return self.odometry.array, self.sightings.array, self._clock
+
+  @property
+  def _time(self):
+    """The part's clock, s."""
+    return float(self._clock[_TIME])
 
   @property
   def due(self):
@@ -255,14 +287,8 @@ class TrailingLegs:
   def sense(self, obs, moving):
     """The odometry and the sightings from this step's readings (`moving`: the robot
     walks; standing still, the sightings are not updated); the part's clock runs on
-    in both."""
-    self._sense(obs[_HIPS], obs[_KNEES], obs[_SOLE], obs[_IR], self._time, moving)
-    self._time += self._dt
-    if not moving and self._pause_x is None:
-      self._pause_x = self.odometry.x
-    elif moving and self._pause_x is not None:
-      self._pause_travel = self.odometry.x - self._pause_x
-      self._pause_x = None
+    in both (`sense_step`)."""
+    self._sense(obs[_HIPS], obs[_KNEES], obs[_SOLE], obs[_IR], moving)
 
   def step(self, obs, cpg, events):
     """One walking control step after the CPG's, from its `events` (`cpg.EVENT_*`
@@ -326,7 +352,8 @@ class TrailingLegs:
     memory = self.memory
     if _quiet_step(self._table, cpg.swing_state_view, cpg.z, cpg.u, obs[_SOLE],
                    obs[_FORE_TOUCH], obs[_BACK_TOUCH], memory.next_bar,
-                   len(memory.bars), memory.ready, self._time, self._th, self._settle):
+                   len(memory.bars), memory.ready, self._clock[_TIME], self._th,
+                   self._settle):
       return
     # Plain floats and lists: a few reads per leg (the per-step path).
     sole, fore, back = (obs[_SOLE].tolist(), obs[_FORE_TOUCH].tolist(),
@@ -452,7 +479,7 @@ class TrailingLegs:
                 memory_stepped=memory.stepped[k],
                 memory_strength=float(self._strength[leg]),
                 knee_factor=float(self._knee[leg]),
-                pause_odometry_m=self._pause_travel).as_row()}
+                pause_odometry_m=float(self._clock[_PAUSE_TRAVEL])).as_row()}
 
   def _end_crossing(self, leg):
     self._leg_rows.append(self._leg_row(leg))
@@ -484,9 +511,9 @@ class TrailingLegs:
     state.update(self.sightings.state_dict())
     for name in _LEG_STATE:
       state[f"trailing_{name}"] = getattr(self, f"_{name}").astype(float)
-    state["trailing_time"] = np.array(self._time)
-    state["trailing_pause"] = np.array(np.nan if self._pause_x is None else self._pause_x)
-    state["trailing_pause_travel"] = np.array(self._pause_travel)
+    state["trailing_time"] = np.array(self._clock[_TIME])
+    state["trailing_pause"] = np.array(self._clock[_PAUSE_X])
+    state["trailing_pause_travel"] = np.array(self._clock[_PAUSE_TRAVEL])
     state["trailing_travel"] = np.stack([self._travel[_ORDINARY], self._travel[_SHORT],
                                          self._travel[_LONG]])
     return state
@@ -522,10 +549,10 @@ class TrailingLegs:
       value = np.asarray(state[f"trailing_{name}"], dtype=float)
       getattr(self, f"_{name}")[:] = value > 0.5 if kind is bool else (
           value.astype(int) if kind is int else value)
-    self._time = float(state["trailing_time"])
     pause = float(state["trailing_pause"])
-    self._pause_x = pause if math.isfinite(pause) else None
-    self._pause_travel = float(state["trailing_pause_travel"])
+    self._clock[[_TIME, _PAUSE_X, _PAUSE_TRAVEL]] = (
+        float(state["trailing_time"]), pause if math.isfinite(pause) else math.nan,
+        float(state["trailing_pause_travel"]))
     travel = np.asarray(state["trailing_travel"], dtype=float)
     for row, kind in enumerate((_ORDINARY, _SHORT, _LONG)):
       self._travel[kind][:] = travel[row]
