@@ -33,13 +33,16 @@ _STANDING, _HAS_AIR, _AIR_T, _AIR_TOE, _TOUCHDOWN = (
 _PEAK, _OVER_NOW = paws.STATE_SIZE, paws.STATE_SIZE + 1
 _PAW_COLUMNS = paws.STATE_SIZE + 2
 _N_LEGS = 4
-# The compiled step's two flat arrays (few arguments: each costs on the per-step path):
-# its constants [n_bars, n_limbs, paw length, paw geoms (4), sole addresses (4), bar
-# geometry (5 × n_bars: near x, far x, low y, high y, top), limbs (n_limbs × 2: geom,
-# reach)] and its state [tracking active, n_past, paws (4 × 7), bars (5 × n_bars × 4)].
-_C_GEOMS, _C_SOLES, _C_BARS = 3, 3 + _N_LEGS, 3 + 2 * _N_LEGS
+# The compiled step's three flat arrays (few arguments: each costs on the per-step
+# path): its constants [n_bars, n_limbs, paw length, the ground grid's x0, y0 and
+# 1 / cell (`ground.ground_at`), bar geometry (5 × n_bars: near x, far x, low y,
+# high y, top), limbs (n_limbs × 2: geom, reach)], its ids [paw geoms (4), sole
+# addresses (4)] and its state [tracking active, n_past, paws (4 × 7), the step's
+# scratch (4 toes, 4 lowest corners, 4 ground heights), bars (5 × n_bars × 4)].
+_C_GROUND, _C_BARS = 3, 6
 _S_PAWS = 2
-_S_BARS = _S_PAWS + _N_LEGS * _PAW_COLUMNS
+_S_SCRATCH = _S_PAWS + _N_LEGS * _PAW_COLUMNS
+_S_BARS = _S_SCRATCH + 3 * _N_LEGS
 # Planes of the per-bar-and-leg state (`LegJudge.bars`).
 _OVER, _LOW, _HIGH, _GAP, _PAST = range(5)
 _LIFTOFF, _TOUCHDOWN_EVENT = int(paws.PawEvent.LIFTOFF), int(paws.PawEvent.TOUCHDOWN)
@@ -74,25 +77,25 @@ def _may_touch(xpos, limbs, bar_geo, k):
 
 
 @numba.njit(cache=True)
-def _judge_step(xpos, xmat, size, sensordata, consts, state, g_h, g_x0, g_y0, g_inv,
-                time):
-  """One control step of `LegJudge` at `time` (s) on its two flat arrays (`_C_*`,
-  `_S_*`) and the ground grid (`ground.ground_at`'s); returns `LegJudge.step`'s
-  mask."""
+def _judge_step(xpos, xmat, size, sensordata, consts, ids, state, g_h, time):
+  """One control step of `LegJudge` at `time` (s) on its three flat arrays (`_C_*`,
+  the ids, `_S_*`) and the ground grid's heights `g_h` (`ground.ground_at`'s);
+  returns `LegJudge.step`'s mask."""
   n_bars, n_limbs, paw_len = int(consts[0]), int(consts[1]), consts[2]
-  geoms = consts[_C_GEOMS:_C_GEOMS + _N_LEGS].astype(np.int64)
+  g_x0, g_y0, g_inv = consts[_C_GROUND], consts[_C_GROUND + 1], consts[_C_GROUND + 2]
+  geoms, soles = ids[:_N_LEGS], ids[_N_LEGS:]
   bar_geo = consts[_C_BARS:_C_BARS + 5 * n_bars].reshape((5, n_bars))
   limbs = consts[_C_BARS + 5 * n_bars:_C_BARS + 5 * n_bars + 2 * n_limbs].reshape(
       (n_limbs, 2))
   flags = state[:_S_PAWS]
-  paws = state[_S_PAWS:_S_BARS].reshape((_N_LEGS, _PAW_COLUMNS))
+  paws = state[_S_PAWS:_S_SCRATCH].reshape((_N_LEGS, _PAW_COLUMNS))
   bars = state[_S_BARS:].reshape((5, n_bars, _N_LEGS))
   all_past = flags[1] == n_bars * _N_LEGS
-  geometry = np.empty((2, _N_LEGS))
-  _paw_geometry(xpos, xmat, size, geoms, geometry)
-  toes, heights = geometry[0], geometry[1]
+  scratch = state[_S_SCRATCH:_S_BARS].reshape((3, _N_LEGS))
+  _paw_geometry(xpos, xmat, size, geoms, scratch)   # rows 0 and 1
+  toes, heights, under = scratch[0], scratch[1], scratch[2]   # under: the ground, m
+  under[:] = 0.0
   rough = g_h.shape[1] > 2
-  under = np.zeros(_N_LEGS)   # the ground under each paw, m
   if rough:
     for leg in range(_N_LEGS):
       g = geoms[leg]
@@ -128,7 +131,7 @@ def _judge_step(xpos, xmat, size, sensordata, consts, state, g_h, g_x0, g_y0, g_
         break
   for leg in range(n_legs):
     paw = paws[leg]
-    loaded = sensordata[int(consts[_C_SOLES + leg])] > _TOUCH
+    loaded = sensordata[soles[leg]] > _TOUCH
     event = _paw_event(paw, loaded, heights[leg], toes[leg], time)
     if event == _LIFTOFF:
       paw[_PEAK], paw[_OVER_NOW] = 0.0, 0.0
@@ -157,7 +160,7 @@ def _judge_step(xpos, xmat, size, sensordata, consts, state, g_h, g_x0, g_y0, g_
           bars[_LOW, k, leg] = min(bars[_LOW, k, leg], low)
           bars[_HIGH, k, leg] = max(bars[_HIGH, k, leg], low)
       if (heel > far and bars[_PAST, k, leg] == 0.0
-          and sensordata[int(consts[_C_SOLES + leg])] > _TOUCH):
+          and sensordata[soles[leg]] > _TOUCH):
         bars[_PAST, k, leg] = 1.0
         flags[1] += 1.0
   if flags[1] == n_bars * _N_LEGS:
@@ -212,7 +215,7 @@ class LegJudge:
   def _views(self, n_bars):
     state = self._state
     self._flags = state[:_S_PAWS]   # tracking active, n_past
-    self.paws = state[_S_PAWS:_S_BARS].reshape(_N_LEGS, _PAW_COLUMNS)
+    self.paws = state[_S_PAWS:_S_SCRATCH].reshape(_N_LEGS, _PAW_COLUMNS)
     self.bars = state[_S_BARS:].reshape(5, n_bars, _N_LEGS)
 
   def begin(self, physics, bars, ground=ground_lib.FLAT_GRID):
@@ -233,9 +236,11 @@ class LegJudge:
     margin = float(np.max(model.geom_margin)) if model.ngeom else 0.0
     reach = [[g, model.geom_rbound[g] + model.geom_margin[g] + margin] for g in limbs]
     n = len(bars)
+    grid, x0, y0, inv_cell = ground
     self._consts = np.concatenate([
-        [n, len(limbs), self._walker.paw_length(physics, 0)], views.paw_geoms,
-        views.sole_adr, bar_geo.ravel(), np.ravel(reach)]).astype(float)
+        [n, len(limbs), self._walker.paw_length(physics, 0), x0, y0, inv_cell],
+        bar_geo.ravel(), np.ravel(reach)]).astype(float)
+    self._ids = np.concatenate([views.paw_geoms, views.sole_adr]).astype(np.int64)
     self._state = np.zeros(_S_BARS + 5 * n * _N_LEGS)
     self._views(n)
     self.bars[_LOW], self.bars[_HIGH], self.bars[_GAP] = np.inf, -np.inf, np.nan
@@ -246,7 +251,7 @@ class LegJudge:
     # Everything but the time bound once: the per-step call passes one argument.
     self._judge = functools.partial(
         _judge_step, views.geom_xpos, views.geom_xmat, views.geom_size,
-        views.sensordata, self._consts, self._state, *ground)
+        views.sensordata, self._consts, self._ids, self._state, grid)
     self._body_xpos, self._trunk = views.xpos, int(views.trunk_body)
     self._size = n * _N_LEGS
     reach = REGION + body_schema.REACH
