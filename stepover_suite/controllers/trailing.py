@@ -154,8 +154,8 @@ def _observe(table, leg, state, z, sole, fore, back, u, th):
 
 
 @numba.njit(cache=True)
-def _quiet_step(table, states, z, u, sole, fore, back, next_bar, n_bars, ready, time,
-                th, settle):
+def _quiet_step(table, states, z, u, next_bar, th, settle, sole, fore, back, n_bars,
+                ready, time):
   """The trailing legs' step when none of them needs the planner: no swing to clear,
   no crossing to end, no stance's first loaded step to measure, no swing to decide.
   Then it does `_trailing`'s bookkeeping (each leg's touches while a bar is ahead of
@@ -217,6 +217,7 @@ class TrailingLegs:
     self.sightings = memory_lib.Sightings()
     self._clock = np.array([0.0, control_timestep, math.nan, math.nan], dtype=float)
     self._sense = functools.partial(sense_step, *self.arrays)
+    self._quiet = self._quiet_cpg = None   # `_quiet_step` bound to the CPG last given
     self.window = np.array(self.params.windows, dtype=float)   # (LF RF LH RH) × (lo, hi)
     # The per-leg table of `_quiet_step`; the planner reads and writes its rows.
     self._table = np.zeros((_T_HOLD + 1, _NUM_LEGS))
@@ -350,10 +351,13 @@ class TrailingLegs:
     """The trailing legs' step while `_due` (a remembered bar ahead of one of them):
     compiled when no leg needs the planner (`_quiet_step`), else in Python."""
     memory = self.memory
-    if _quiet_step(self._table, cpg.swing_state_view, cpg.z, cpg.u, obs[_SOLE],
-                   obs[_FORE_TOUCH], obs[_BACK_TOUCH], memory.next_bar,
-                   len(memory.bars), memory.ready, self._clock[_TIME], self._th,
-                   self._settle):
+    if cpg is not self._quiet_cpg:
+      self._quiet_cpg = cpg
+      self._quiet = functools.partial(_quiet_step, self._table, cpg.swing_state_view,
+                                      cpg.z, cpg.u, memory.next_bar, self._th,
+                                      self._settle)
+    if self._quiet(obs[_SOLE], obs[_FORE_TOUCH], obs[_BACK_TOUCH], len(memory.bars),
+                   memory.ready, self._clock[_TIME]):
       return
     # Plain floats and lists: a few reads per leg (the per-step path).
     sole, fore, back = (obs[_SOLE].tolist(), obs[_FORE_TOUCH].tolist(),

@@ -29,6 +29,13 @@ class FreshGeneric(observable.Generic):
     super().__init__(raw_observation_callable, **kwargs)
     self._bind, self._view = bind, view
 
+  @classmethod
+  def copy_of(cls, array, **kwargs):
+    """A reading that is a copy of `array`, a buffer of the task's that it writes in
+    place (not the physics'): its bound callable is `array.copy` itself."""
+    return cls(lambda physics: array.copy(), bind=lambda physics: array.copy,
+               **kwargs)
+
   def _callable(self, physics):
     if self._bind is not None:
       return self._bind(physics)

@@ -178,7 +178,7 @@ class StepOverTask(composer.Task):
   def _build_task_observables(self):
     obs = collections.OrderedDict([
         (names.OBS_STEPOVER_CUE,
-         observables_lib.FreshGeneric(lambda physics: self._cue.copy())),
+         observables_lib.FreshGeneric.copy_of(self._cue)),
         (names.OBS_GAIT,
          observables_lib.FreshGeneric(lambda physics: self._gait_obs.copy())),
     ])

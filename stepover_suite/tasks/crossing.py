@@ -118,7 +118,7 @@ class Crossing(stepover_lib.StepOver):
     self._lowers = lower != Lower.NEVER   # a plain bool for the per-step check
     self._pause_obs = np.zeros(1)
     self._legs = legs_lib.LegJudge(walker)
-    reading = observables_lib.FreshGeneric(lambda physics: self._pause_obs.copy())
+    reading = observables_lib.FreshGeneric.copy_of(self._pause_obs)
     reading.enabled = True
     self._task_observables[names.OBS_PAUSE] = reading
     # The knees' proprioception, with the hip readings' noise (the trailing legs'
