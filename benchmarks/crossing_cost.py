@@ -12,16 +12,24 @@ median of the rounds' ratios (the target, ≤ 1.2) and the ratio over all rounds
 wall time over total simulated time).
 
   python benchmarks/crossing_cost.py [--trials=4] [--seed=50] [--rounds=8]
-      [--replays=3] [--breakdown]
+      [--replays=3] [--breakdown] [--physics]
 
 `--breakdown` then runs each task once more alone, timing per control step the
 controller, the task's `after_step` and the physics (the rest of `env.step`: the
 observations and dm_control's bookkeeping), and prints each four-leg task's excess
 over the one-leg task per part: where the cost is.
+
+`--physics` times the physics apart from everything else: it records MuJoCo's state
+every few control steps of each task's trials, then replays the environment's
+physics step (its substeps, as `Environment` runs them) from every state, the tasks
+in turn, and prints each task's µs per control step (the fastest of the replays) and
+its excess over the one-leg task's: the share of the cost that the model and the
+robot's motion set, not the Python.
 """
 
 import time
 
+import mujoco
 import numpy as np
 from absl import app
 from absl import flags
@@ -39,6 +47,11 @@ _REPLAYS = flags.DEFINE_integer("replays", 3, "Passes over the same trials (fres
                                 "fastest pass.", lower_bound=1)
 _BREAKDOWN = flags.DEFINE_bool("breakdown", False, "Also time the parts of a control "
                                 "step per task (a separate run: the timers cost).")
+_PHYSICS = flags.DEFINE_bool("physics", False, "Also time each task's physics step "
+                             "alone, replayed from states recorded in its trials.")
+_EVERY = 5          # control steps between recorded states (--physics)
+_PHYSICS_PASSES = 7
+_STATE = mujoco.mjtState.mjSTATE_INTEGRATION   # everything mj_step reads
 _BASE = reproduce.default_base_distance()   # m: the reproduce's start
 TASKS = (("random_psl_n6", "learning"), ("cross_random_psl_n6", "crossing"),
          ("cross_random_psl_n10000", "crossing"), ("course", "crossing"),
@@ -105,6 +118,45 @@ def breakdown(task, controller, seed, trials):
   return parts
 
 
+def recorded_states(task, controller, seed, trials):
+  """The environment and MuJoCo's state (`_STATE`) every `_EVERY` control steps of
+  `trials` learning trials after the opening walk."""
+  runner = Runner(task, controller, seed, trials + 1)
+  runner.trial()
+  env, ctrl = runner.env, runner.ctrl
+  model, data = env.physics.model.ptr, env.physics.data.ptr
+  size, states = mujoco.mj_stateSize(model, _STATE), []
+  for _ in range(trials):
+    ts = env.reset()
+    ctrl.begin_trial()
+    step = 0
+    while not ts.last():
+      if step % _EVERY == 0:
+        state = np.empty(size)
+        mujoco.mj_getState(model, data, state, _STATE)
+        states.append(state)
+      ts = env.step(ctrl.step(ts))
+      step += 1
+  return env, states
+
+
+def physics_costs(seed, trials):
+  """µs per control step of each task's physics step alone: the fastest of
+  `_PHYSICS_PASSES` replays from its recorded states, the tasks in turn."""
+  recorded = {task: recorded_states(task, c, seed, trials) for task, c in TASKS}
+  best = {task: np.inf for task, _ in TASKS}
+  for _ in range(_PHYSICS_PASSES):
+    for task, (env, states) in recorded.items():
+      model, data = env.physics.model.ptr, env.physics.data.ptr
+      step_physics = env._step_physics  # pylint: disable=protected-access
+      start = time.perf_counter()
+      for state in states:
+        mujoco.mj_setState(model, data, state, _STATE)
+        step_physics()
+      best[task] = min(best[task], (time.perf_counter() - start) / len(states))
+  return {task: 1e6 * t for task, t in best.items()}
+
+
 def _pass(seed, rounds, trials):
   """One pass: fresh learners for every task, their `rounds` × `trials` learning
   trials run one trial of each task in turn; (wall s, simulated s) per task and
@@ -167,6 +219,12 @@ def main(argv):
       total, base_total = sum(p.values()), sum(base_parts.values())
       print(f"{task:26s} " + " ".join(f"{c:>20s}" for c in cells)
             + f" {total:6.1f} ({total / base_total:4.2f}x)")
+  if _PHYSICS.value:
+    costs = physics_costs(_SEED.value, _TRIALS.value)
+    print("\nthe physics step alone, µs per control step (replayed from recorded "
+          "states; +: over random_psl_n6)")
+    for task, cost in costs.items():
+      print(f"{task:26s} {cost:7.2f} ({cost - costs['random_psl_n6']:+5.2f})")
 
 
 if __name__ == "__main__":

@@ -64,12 +64,16 @@ def test_odometry_benchmark_reads_the_trunk_travel_within_two_percent():
 @pytest.mark.slow
 def test_crossing_cost_benchmark_prints_a_ratio_per_four_leg_task():
   out = _script("crossing_cost.py", "--trials=1", "--rounds=1", "--replays=2",
-                "--breakdown",
+                "--breakdown", "--physics",
                 timeout=600)
   for task in ("cross_random_psl_n6", "course", "memory_removed"):
-    assert sum(l.startswith(task) for l in out.splitlines()) == 2   # ratio, parts
+    # The ratio, the parts and the physics replayed.
+    assert sum(l.startswith(task) for l in out.splitlines()) == 3
   assert "worst four-leg ratio" in out
-  assert "task.after_step" in out and "physics" in out
+  assert "task.after_step" in out and "the physics step alone" in out
+  physics = [float(l.split()[1]) for l in out.split("the physics step alone")[1]
+             .splitlines()[1:] if l.split()]
+  assert len(physics) == 5 and all(5.0 < p < 500.0 for p in physics)   # µs per step
 
 
 def test_course_failures_benchmark_reports_every_bar():
