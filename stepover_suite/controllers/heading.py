@@ -92,10 +92,6 @@ class Heading:
   def psi(self, value):
     self._state[_PSI] = value
 
-  @property
-  def steering(self):
-    return bool(self._state[_GAIN] > 0.0)
-
   def begin_trial(self):
     """ψ = 0: the robot faces the corridor at every reset."""
     self._state[_PSI] = 0.0
