@@ -1,4 +1,4 @@
-r"""Where the memory puts the bar when RF's reflex begins, at each bar height.
+r"""Where the memory puts the bar when RF's reflex begins, and when a hind leg nears it.
 
 From a trained `crossing` controller's state (by default the committed four-leg
 report's first `cross_random_psl_n6` learner), runs `--trials` trials of
@@ -6,8 +6,17 @@ report's first `cross_random_psl_n6` learner), runs `--trials` trials of
 reflex commits the bar to the memory, compares the memory's gap (the remembered near
 face minus RF's odometric toe) with the simulator's (`task.gap`). Prints per height
 the medians of both, the error's median and quartiles, the share of bars committed
-from a sighting, and the remembered height. The hind legs' error at their high
-swings is in the report's `legs.parquet` (`memory_gap_m` against `gap_at_swing_m`).
+from a sighting, and the remembered height.
+
+A second table, at the first control step on which a hind toe is within
+`HIND_NEAR` of the bar (the simulator's): the memory's error in that leg's gap and
+its parts, medians and quartiles, mm. The odometry's drift is its travel since the
+commit minus the trunk's; the toe's error is the error in the toe's x relative to the
+trunk, from the leg's readings in the trunk frame, against the simulator's along the
+floor's x. Then the trunk's yaw (the simulator's), the heading keeper's ψ, and the
+share of these steps on which a fore paw's front touches the bar. The hind legs' error
+at their high swings is in the report's `legs.parquet` (`memory_gap_m` against
+`gap_at_swing_m`).
 
   python benchmarks/memory_error.py [--heights=0.01,0.015] [--trials=15] [--seed=50] \
       [--state=PATH]
@@ -24,6 +33,11 @@ from stepover_suite import suite
 from stepover_suite.common import constants as names
 from stepover_suite.studies import four_legs
 
+HIND_NEAR = 0.06   # m: a hind toe this near the bar's near face (the second table)
+_FORE_NEAR = 0.03  # m: a fore toe this near the bar's near face touches it (front)
+_HIND = (names.LEGS.index("LH"), names.LEGS.index("RH"))
+_FORE = (names.LEGS.index("LF"), names.RIGHT_FORE_INDEX)
+
 _ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 _DEFAULT_STATE = os.path.join(_ROOT, "docs", "results", "four_legs",
                               "cross_random_psl_n6", "states", "repeat_00000.npz")
@@ -34,9 +48,11 @@ _STATE = flags.DEFINE_string("state", _DEFAULT_STATE, "A trained crossing "
                              "controller's state (.npz).")
 
 
-def at_commit(height, trials, seed, state):
-  """Per trial whose RF reflex committed a bar: (simulator's gap, memory's gap,
-  sighted, remembered height), m."""
+def run(height, trials, seed, state):
+  """Per trial: the row at RF's commit (simulator's gap, memory's gap, sighted,
+  remembered height, m) and the row at the hind approach (the memory's error in the
+  hind toe's gap, the odometry's drift, the toe's error, m; the trunk's yaw, ψ, rad;
+  a fore paw's front on the bar), each NaN if it did not happen."""
   env = suite.load("stepover", "cross_random_psl_n6", task_kwargs={
       "random": seed, "num_trials": trials + 1,
       "base_distance": four_legs.BASE_DISTANCE, "obstacle_height": height})
@@ -44,20 +60,47 @@ def at_commit(height, trials, seed, state):
   ctrl.reset_learning()
   ctrl.load(state)
   env.reset()   # the schedule's opening walk: skipped, the learner is trained
-  rows = []
+  walker, odometry, memory = env.task.walker, ctrl.odometry, ctrl.memory
+  commits, hinds = [], []
   for _ in range(trials):
     ts = env.reset()
     ctrl.begin_trial()
-    committed = False
-    while not ts.last():
+    physics = env.physics
+    bar = float(env.task.arena.obstacles[0]["x"])
+    commit = hind = None
+    while not ts.last() and hind is None:
       ts = env.step(ctrl.step(ts))
-      memory = ctrl.memory
-      if not committed and memory.stepped and memory.stepped[0]:
-        committed = True
-        toe = ctrl.odometry.toe_world(names.RIGHT_FORE_INDEX)
-        rows.append((env.task.gap(env.physics), memory.bars[0] - toe,
-                     ctrl.trailing.sighted, memory.heights[0]))
-  return np.array(rows, dtype=float).reshape(-1, 4)
+      if commit is None and memory.stepped and memory.stepped[0]:
+        toe = odometry.toe_world(names.RIGHT_FORE_INDEX)
+        commit = (env.task.gap(physics), memory.bars[0] - toe, ctrl.trailing.sighted,
+                  memory.heights[0])
+        start = (odometry.x, float(walker.trunk_position(physics)[0]))
+      if commit is None:
+        continue
+      for leg in _HIND:
+        toe_x = walker.toe_x(physics, leg)
+        if bar - toe_x < HIND_NEAR:
+          trunk_x = float(walker.trunk_position(physics)[0])
+          gap = memory.bars[0] - odometry.toe_world(leg)
+          drift = (odometry.x - start[0]) - (trunk_x - start[1])
+          toe_error = (odometry.toe_world(leg) - odometry.x) - (toe_x - trunk_x)
+          xmat = physics.bind(walker.root_body).xmat
+          yaw = float(np.arctan2(xmat[3], xmat[0]))
+          fore = ts.observation[names.OBS_PAW_FORE_TOUCH]
+          blocked = any(fore[f] > 0 and abs(walker.toe_x(physics, f) - bar) < _FORE_NEAR
+                        for f in _FORE)
+          hind = (gap - (bar - toe_x), drift, toe_error, yaw, ctrl.heading.psi, blocked)
+          break
+    nan = float("nan")
+    commits.append(commit or (nan,) * 4)
+    hinds.append(hind or (nan,) * 6)
+  return np.array(commits, dtype=float), np.array(hinds, dtype=float)
+
+
+def _median_quartiles(values):
+  v = values[np.isfinite(values)]
+  return (f"{np.median(v):6.1f} ({np.percentile(v, 25):.1f} to "
+          f"{np.percentile(v, 75):.1f})")
 
 
 def main(argv):
@@ -69,10 +112,12 @@ def main(argv):
                          f"{','.join(_HEIGHTS.value)!r}.") from None
   if not all(h > 0 for h in heights):
     raise app.UsageError(f"--heights takes bar heights in m > 0, got {heights}.")
+  results = {h: run(h, _TRIALS.value, _SEED.value, _STATE.value) for h in heights}
+  print("At RF's commit:")
   print("height   n   simulator's gap   memory's gap   error (quartiles)        "
         "sighted   remembered height")
-  for h in heights:
-    r = at_commit(h, _TRIALS.value, _SEED.value, _STATE.value)
+  for h, (r, _) in results.items():
+    r = r[np.isfinite(r[:, 0])]
     if not len(r):
       print(f"{100 * h:5.2g} cm   0   (no reflex committed a bar)")
       continue
@@ -81,6 +126,18 @@ def main(argv):
           f"   {1000 * np.median(r[:, 1]):9.1f} mm   {np.median(err):5.1f} mm "
           f"({np.percentile(err, 25):.1f} to {np.percentile(err, 75):.1f})"
           f"   {100 * r[:, 2].mean():5.0f}%   {1000 * np.nanmedian(r[:, 3]):8.1f} mm")
+  print(f"\nAt the first hind toe within {100 * HIND_NEAR:g} cm of the bar (mm; deg):")
+  print("height   n   memory's error          odometry's drift        toe's error"
+        "             trunk's yaw             heading's psi          fore paw at the bar")
+  for h, (_, r) in results.items():
+    r = r[np.isfinite(r[:, 0])]
+    if not len(r):
+      print(f"{100 * h:5.2g} cm   0   (no hind toe neared a committed bar)")
+      continue
+    cells = [_median_quartiles(1000 * r[:, k]) for k in range(3)]
+    cells += [_median_quartiles(np.degrees(r[:, k])) for k in (3, 4)]
+    print(f"{100 * h:5.2g} cm {len(r):3d}   " + "   ".join(f"{c:21s}" for c in cells)
+          + f"   {100 * r[:, 5].mean():4.0f}%")
 
 
 if __name__ == "__main__":

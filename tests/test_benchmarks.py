@@ -129,10 +129,16 @@ def test_memory_error_benchmark_prints_the_bar_s_error_per_height():
   script = os.path.join(_ROOT, "benchmarks", "memory_error.py")
   result = subprocess.run([sys.executable, script, "--heights=0.01", "--trials=2"],
                           capture_output=True, text=True, check=True)
-  row = result.stdout.strip().splitlines()[-1].split()
-  assert row[:2] == ["1", "cm"] and int(row[2]) == 2   # both trials committed a bar
-  error_mm = float(row[7])
-  assert abs(error_mm) < 10.0   # the sighting places the bar within a centimetre
+  lines = result.stdout.strip().splitlines()
+  at_commit, at_hind = (lines[i + 2].split() for i, line in enumerate(lines)
+                        if line.startswith("At "))
+  assert at_commit[:2] == ["1", "cm"] and int(at_commit[2]) == 2   # both committed
+  assert abs(float(at_commit[7])) < 10.0   # the sighting places the bar within 1 cm
+  # Both trials' hind legs neared the bar, and the heading keeper's psi follows the
+  # trunk's yaw (medians) within a degree.
+  assert at_hind[:2] == ["1", "cm"] and int(at_hind[2]) == 2
+  yaw, psi = float(at_hind[15]), float(at_hind[19])
+  assert abs(yaw - psi) < 1.0 and at_hind[-1].endswith("%")
   bad = subprocess.run([sys.executable, script, "--heights=-0.01"],
                        capture_output=True, text=True)
   assert bad.returncode != 0 and "--heights takes bar heights in m > 0" in bad.stderr
