@@ -35,8 +35,8 @@ from stepover_suite.studies import four_legs
 
 HIND_NEAR = 0.06   # m: a hind toe this near the bar's near face (the second table)
 _FORE_NEAR = 0.03  # m: a fore toe this near the bar's near face touches it (front)
-_HIND = (names.LEGS.index("LH"), names.LEGS.index("RH"))
-_FORE = (names.LEGS.index("LF"), names.RIGHT_FORE_INDEX)
+_FORE = tuple(names.LEGS.index(leg) for leg in names.FORE_LEGS)
+_HIND = tuple(k for k in range(len(names.LEGS)) if k not in _FORE)
 
 _ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 _DEFAULT_STATE = os.path.join(_ROOT, "docs", "results", "four_legs",
