@@ -19,7 +19,10 @@ at their high swings is in the report's `legs.parquet` (`memory_gap_m` against
 `gap_at_swing_m`).
 
   python benchmarks/memory_error.py [--heights=0.01,0.015] [--trials=15] [--seed=50] \
-      [--state=PATH]
+      [--state=PATH] [--crossing_params=heading_frame=true]
+
+`--crossing_params` (`CrossingParams` overrides, name=value,...) runs the state's
+learner under other trailing-leg parameters (its arrays taken as they are).
 """
 
 import os
@@ -31,6 +34,9 @@ from absl import flags
 from stepover_suite import controllers
 from stepover_suite import suite
 from stepover_suite.common import constants as names
+from stepover_suite.common import overrides
+from stepover_suite.controllers import learning
+from stepover_suite.controllers import params as params_lib
 from stepover_suite.studies import four_legs
 
 HIND_NEAR = 0.06   # m: a hind toe this near the bar's near face (the second table)
@@ -46,9 +52,11 @@ _TRIALS = flags.DEFINE_integer("trials", 15, "Trials per height.", lower_bound=1
 _SEED = flags.DEFINE_integer("seed", 50, "Task seed (50-59: tuning).", lower_bound=0)
 _STATE = flags.DEFINE_string("state", _DEFAULT_STATE, "A trained crossing "
                              "controller's state (.npz).")
+_CROSSING = flags.DEFINE_list("crossing_params", [], "CrossingParams overrides, "
+                              "name=value (default: the state's own).")
 
 
-def run(height, trials, seed, state):
+def run(height, trials, seed, state, crossing_params=None):
   """Per trial: the row at RF's commit (simulator's gap, memory's gap, sighted,
   remembered height, m) and the row at the hind approach (the memory's error in the
   hind toe's gap, the odometry's drift, the toe's error, m; the trunk's yaw, ψ, rad;
@@ -56,9 +64,10 @@ def run(height, trials, seed, state):
   env = suite.load("stepover", "cross_random_psl_n6", task_kwargs={
       "random": seed, "num_trials": trials + 1,
       "base_distance": four_legs.BASE_DISTANCE, "obstacle_height": height})
-  ctrl = controllers.make("crossing", env)
+  ctrl = controllers.make("crossing", env, crossing_params=crossing_params)
   ctrl.reset_learning()
-  ctrl.load(state)
+  ctrl.load_state_dict(learning.read_state(state), state,
+                       check_crossing_params=crossing_params is None)
   env.reset()   # the schedule's opening walk: skipped, the learner is trained
   walker, odometry, memory = env.task.walker, ctrl.odometry, ctrl.memory
   commits, hinds = [], []
@@ -112,7 +121,14 @@ def main(argv):
                          f"{','.join(_HEIGHTS.value)!r}.") from None
   if not all(h > 0 for h in heights):
     raise app.UsageError(f"--heights takes bar heights in m > 0, got {heights}.")
-  results = {h: run(h, _TRIALS.value, _SEED.value, _STATE.value) for h in heights}
+  try:
+    crossing = (overrides.dataclass_from_text(params_lib.CrossingParams,
+                                              _CROSSING.value, "--crossing_params")
+                if _CROSSING.value else None)
+  except ValueError as e:
+    raise app.UsageError(str(e)) from None
+  results = {h: run(h, _TRIALS.value, _SEED.value, _STATE.value, crossing)
+             for h in heights}
   print("At RF's commit:")
   print("height   n   simulator's gap   memory's gap   error (quartiles)        "
         "sighted   remembered height")

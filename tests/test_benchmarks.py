@@ -142,3 +142,6 @@ def test_memory_error_benchmark_prints_the_bar_s_error_per_height():
   bad = subprocess.run([sys.executable, script, "--heights=-0.01"],
                        capture_output=True, text=True)
   assert bad.returncode != 0 and "--heights takes bar heights in m > 0" in bad.stderr
+  bad = subprocess.run([sys.executable, script, "--crossing_params=heading=1"],
+                       capture_output=True, text=True)
+  assert bad.returncode != 0 and "heading" in bad.stderr.strip().splitlines()[-1]

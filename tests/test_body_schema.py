@@ -42,6 +42,15 @@ def test_the_beams_hit_where_the_schema_says():
   np.testing.assert_allclose(pitch, body_schema.IR_PITCH, atol=2e-4)
   mount = env.task.walker.mjcf_model.find("site", names.IR_MOUNT_SITE)
   assert mount.pos[0] == pytest.approx(body_schema.IR_MOUNT_X)
+  assert mount.pos[1] == pytest.approx(body_schema.IR_MOUNT_Y)
+
+
+def test_the_hips_lie_across_the_trunk_where_the_schema_says():
+  walker = suite.walk(random=0).task.walker
+  for leg, name in enumerate(names.LEGS):
+    hip = walker.mjcf_model.find("body", f"{name}_hip")
+    assert tuple(hip.pos[:2]) == pytest.approx(
+        (body_schema.HIP_X[leg], body_schema.HIP_Y[leg]))
 
 
 def test_no_toe_is_farther_than_reach_from_the_trunk_in_any_posture():

@@ -214,15 +214,16 @@ def test_rearm_alpha_scales_the_step_of_the_approaches_after_a_rearm_only():
     params_lib.CrossingParams(rearm_alpha=0.0)
 
 
-def test_the_compiled_sensing_and_steering_equal_the_parts_own_methods():
+@pytest.mark.parametrize("heading_frame", [False, True])
+def test_the_compiled_sensing_and_steering_equal_the_parts_own_methods(heading_frame):
   # A trial with a pause and steering (not held while a seen bar is ahead: RF's reflex
   # alone holds it): the controller's one compiled call leaves the arrays that the
-  # trailing legs', the heading's and the CPG's methods leave, and the clock keeps the
-  # pause's odometric travel.
+  # trailing legs', the heading's and the CPG's methods leave (the odometry given
+  # this step's ψ), and the clock keeps the pause's odometric travel.
   env = suite.load("stepover", "memory_removed", task_kwargs={
       "random": 3, "num_trials": 2, "base_distance": 0.6, "pause": 0.5,
       "pause_from": 0})
-  cp = params_lib.CrossingParams(steer_in_sight=True)
+  cp = params_lib.CrossingParams(steer_in_sight=True, heading_frame=heading_frame)
   ctrl = controllers.make("crossing", env, crossing_params=cp)
   twin = trailing.TrailingLegs(cp, touch_threshold=ctrl.params.touch_threshold,
                                settle_window=ctrl.params.settle_window,
@@ -243,8 +244,8 @@ def test_the_compiled_sensing_and_steering_equal_the_parts_own_methods():
       paused += not moving
       reflex = ctrl.cpg.reflex_state != cpg_lib.SWING_IDLE
       held += reflex and not ctrl.trailing.due
-      twin.sense(obs, moving)
       heading.sense(obs[names.OBS_GYRO])
+      twin.sense(obs, moving, heading.psi)
       side = heading.side_gains(reflex or ctrl.trailing.due)
       if side is not None:
         gains = np.array([side[0], side[1], side[0], side[1]])

@@ -1,5 +1,7 @@
 """The trailing legs' memory: odometry from the paws, IR sightings, remembered bars."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -111,27 +113,61 @@ def test_bar_memory_gaps_advance_bar_by_bar():
   assert mem.bars == [] and not mem.any_pending((2, 3))
 
 
-def test_sense_step_is_the_odometry_then_the_sightings_in_one_call():
+@pytest.mark.parametrize("heading_frame", [False, True])
+def test_sense_step_is_the_odometry_then_the_sightings_in_one_call(heading_frame):
   rng = np.random.default_rng(4)
-  one, other = (memory.Odometry(), memory.Sightings()), (memory.Odometry(),
-                                                         memory.Sightings())
+  one, other = ((memory.Odometry(heading_frame=heading_frame), memory.Sightings()),
+                (memory.Odometry(heading_frame=heading_frame), memory.Sightings()))
   ranges = np.full(10, 0.3)
   arrays = one[0].array, one[1].array
   for step in range(300):
     hip, knee = rng.uniform(-0.4, 0.4, 4), rng.uniform(-0.3, 0.3, 4)
     sole = rng.uniform(0.0, 2.0, 4) * (rng.random(4) > 0.3)
+    psi = 0.5 * math.sin(0.02 * step)   # rad: the heading swings ±29°
     ranges = ranges.copy()
     ranges[3 + step % 5] += 0.01 if step % 7 == 0 else -0.002   # jumps: sightings
     see = step % 11 != 0   # a pause: the odometry only
     t = 0.008 * step
-    x = memory.sense_step(*arrays, hip, knee, sole, ranges, t, see)
-    other[0].update(hip, knee, sole)
-    if see:
-      other[1].update(ranges, other[0].x, t)
+    x = memory.sense_step(*arrays, hip, knee, sole, ranges, t, see, psi)
+    other[0].update(hip, knee, sole, psi)
+    c, s = (math.cos(psi), math.sin(psi)) if heading_frame else (1.0, 0.0)
+    if see:   # the bracket's place across the trunk, and the beams' heading
+      other[1].update(ranges, other[0].x - body_schema.IR_MOUNT_Y * s, t, c)
     assert x == other[0].x
   assert one[0].x == other[0].x and one[0].x != 0.0
   np.testing.assert_array_equal(one[0].toe, other[0].toe)
   assert one[1].seen == other[1].seen and len(one[1].seen) > 5
+
+
+def test_the_heading_frame_turns_the_travel_and_the_toes_by_psi():
+  # One stance step: the paws' backward motion of 1 cm along the trunk, with the
+  # trunk turned 30° to the right of the first heading.
+  psi = -math.pi / 6
+  trunk, turned = memory.Odometry(gain=1.0), memory.Odometry(gain=1.0,
+                                                              heading_frame=True)
+  hip, sole = np.zeros(4), np.ones(4)
+  for odometry in (trunk, turned):
+    odometry.update(hip, np.zeros(4), sole, psi)
+  start = body_schema.paw_x(hip, np.zeros(4))[1]
+  knee = np.zeros(4)
+  # The hip angle that moves each sole 1 cm back (R(a) turns the thigh and shank).
+  hip = np.full(4, -0.1)
+  moved = float(np.mean(body_schema.paw_x(hip, knee)[1] - start))
+  for odometry in (trunk, turned):
+    odometry.update(hip, knee, sole, psi)
+  assert trunk.x == pytest.approx(-moved)
+  assert turned.x == pytest.approx(-moved * math.cos(psi))
+  assert trunk.frame == (1.0, 0.0)
+  assert turned.frame == pytest.approx((math.cos(psi), math.sin(psi)))
+  toe = body_schema.paw_x(hip, knee)[0]
+  for leg in range(4):
+    assert trunk.toe_world(leg) == pytest.approx(trunk.x + toe[leg])
+    assert turned.toe_world(leg) == pytest.approx(
+        turned.x + toe[leg] * math.cos(psi) - body_schema.HIP_Y[leg] * math.sin(psi))
+  # Turned right, the left hind toe lies farther ahead along the first heading than
+  # the right hind toe.
+  assert turned.toe_world(2) - turned.toe_world(3) == pytest.approx(
+      -2 * 0.075 * math.sin(psi))
 
 
 def test_sightings_state_round_trips():

@@ -18,6 +18,8 @@ import numpy as np
 from stepover_suite.common import constants
 
 HIP_X = np.array([0.08, 0.08, -0.08, -0.08])   # m: hips along the trunk, LF RF LH RH
+HIP_Y = np.array([0.075, -0.075, 0.075, -0.075])   # m: hips across it (left +); the
+                                                   # legs swing in the x-z plane
 THIGH = 0.08                                    # m: hip to knee
 SHANK = np.array([[0.06128, -0.05142]] * 2 + [[-0.06128, -0.05142]] * 2)   # m (x, z)
 PAW_TILT = np.array([0.43633, 0.43633, -0.43633, -0.43633])   # rad: paw about −y
@@ -38,6 +40,7 @@ ODOMETRY_GAIN = 1.0 / 0.984
 # The IR array (xml/ir_array.xml on the trunk's `ir_mount` site): the bracket's x in the
 # trunk frame, its standing height, and each beam's floor hit ahead of it, m.
 IR_MOUNT_X = 0.1
+IR_MOUNT_Y = -0.075
 IR_MOUNT_HEIGHT = 0.175
 IR_HIT_DISTANCES = np.linspace(0.08, 0.30, constants.NUM_IR_SENSORS)
 IR_PITCH = np.arctan2(IR_MOUNT_HEIGHT, IR_HIT_DISTANCES)   # rad below horizontal

@@ -49,14 +49,15 @@ _IDLE, _RF = cpg_lib.SWING_IDLE, cpg_lib.RF
 @numba.njit(cache=True)
 def _sense_and_steer(odometry, sightings, clock, heading, swing_states, hip_gains,
                      hips, knees, sole, ranges, gyro, pause, crossing):
-  """The step's sensing and steering on the parts' arrays: the trailing legs' sensing
-  (`trailing.sense_step`, moving unless `pause[0]` > 0.5), the heading
+  """The step's sensing and steering on the parts' arrays: the heading
   (`heading.steer`, no steering while RF's reflex is armed or under way or
-  `crossing`) and, if they changed, the hips' gains (`cpg.write_side_gains`).
-  Returns whether the robot walks."""
+  `crossing`), the trailing legs' sensing (`trailing.sense_step` with that ψ, moving
+  unless `pause[0]` > 0.5) and, if they changed, the hips' gains
+  (`cpg.write_side_gains`). Returns whether the robot walks."""
   moving = not pause[0] > 0.5
-  trailing_lib.sense_step(odometry, sightings, clock, hips, knees, sole, ranges, moving)
   c = heading_lib.steer(heading, gyro, crossing or swing_states[_RF] != _IDLE)
+  trailing_lib.sense_step(odometry, sightings, clock, hips, knees, sole, ranges, moving,
+                          heading_lib.psi_of(heading))
   if not math.isnan(c):
     cpg_lib.write_side_gains(hip_gains, 1.0 + c, 1.0 - c)
   return moving

@@ -53,6 +53,12 @@ def sense_step(state, gyro):
 
 
 @numba.njit(cache=True)
+def psi_of(state):
+  """ψ (rad) from the heading keeper's state array (`Heading.array`)."""
+  return state[_PSI]
+
+
+@numba.njit(cache=True)
 def steer(state, gyro, crossing):
   """One control step: `sense_step(state, gyro)`; then, if steering (gain > 0),
   `side_c(state, crossing)`; NaN when there is nothing to write."""

@@ -35,17 +35,24 @@ _paw_x_into = body_schema.paw_x_into
 
 
 # Rows of `Odometry`'s state array (each NUM_LEGS wide).
-_TOE, _SOLE_X, _NEW_SOLE, _STANCE, _SCALARS = range(5)
+_TOE, _SOLE_X, _NEW_SOLE, _STANCE, _SCALARS, _FRAME = range(6)
 _X, _FRESH, _GAIN, _TH = range(4)   # in the row _SCALARS
+_COS, _SIN, _HEADING = range(3)     # in the row _FRAME: the frame's cos ψ and sin ψ,
+                                    # and whether it turns with ψ
+_HIP_Y = body_schema.HIP_Y
+_MOUNT_Y = body_schema.IR_MOUNT_Y
 
 
 @numba.njit(cache=True)
-def _odometry_step(hip, knee, sole, state):
+def _odometry_step(hip, knee, sole, state, psi):
   """One control step of `Odometry` on its state array: each paw's place
   (`body_schema.paw_x_into`), and x̂ moved back by the stance paws' mean backward
-  motion since the last step (none if no paw stood in both, or the first step)."""
+  motion since the last step (none if no paw stood in both, or the first step), times
+  cos ψ (ψ the heading, rad) in the heading's frame."""
   _paw_x_into(hip, knee, state[_TOE], state[_NEW_SOLE])
-  scalars = state[_SCALARS]
+  scalars, frame = state[_SCALARS], state[_FRAME]
+  if frame[_HEADING] != 0.0:
+    frame[_COS], frame[_SIN] = math.cos(psi), math.sin(psi)
   fresh = scalars[_FRESH] != 0.0
   total, count = 0.0, 0
   for i in range(4):
@@ -56,20 +63,29 @@ def _odometry_step(hip, knee, sole, state):
     state[_SOLE_X, i] = state[_NEW_SOLE, i]
     state[_STANCE, i] = 1.0 if now else 0.0
   moved = total / count if count else 0.0
-  scalars[_X] -= scalars[_GAIN] * moved
+  scalars[_X] -= scalars[_GAIN] * moved * frame[_COS]
   scalars[_FRESH] = 0.0
 
 
 class Odometry:
-  """Trunk travel x̂ (m) from the stance paws, and each toe's place in that frame."""
+  """Trunk travel x̂ (m) from the stance paws, and each toe's place in that frame.
 
-  def __init__(self, gain=body_schema.ODOMETRY_GAIN, touch_threshold=0.05):
+  In the trunk's frame (the default) the travel and the toes' places are along the
+  trunk's axis; with `heading_frame` along the trial's first heading: the trunk's
+  travel times cos ψ, a toe's place relative to the trunk rotated by ψ (its hip's
+  `body_schema.HIP_Y` across the trunk), ψ the heading passed to `update`.
+  """
+
+  def __init__(self, gain=body_schema.ODOMETRY_GAIN, touch_threshold=0.05,
+               heading_frame=False):
     self.gain = float(gain)
-    self._state = np.zeros((5, NUM_LEGS))
+    self._state = np.zeros((6, NUM_LEGS))
     self._state[_SCALARS, _GAIN] = self.gain
     self._state[_SCALARS, _TH] = float(touch_threshold)
+    self._state[_FRAME, _HEADING] = float(bool(heading_frame))
     self.toe = self._state[_TOE]   # toe x in the trunk frame, m (a view)
     self._scalars = self._state[_SCALARS]
+    self._frame = self._state[_FRAME]
     self.reset()
 
   @property
@@ -81,20 +97,30 @@ class Odometry:
     self._state[:_SCALARS] = 0.0
     self._state[_SCALARS, _X] = 0.0
     self._state[_SCALARS, _FRESH] = 1.0
+    self._frame[_COS], self._frame[_SIN] = 1.0, 0.0
 
-  def update(self, hip, knee, sole):
-    """One control step: hip and knee readings (rad), sole loads (N)."""
+  def update(self, hip, knee, sole, psi=0.0):
+    """One control step: hip and knee readings (rad), sole loads (N), heading ψ (rad;
+    read only in the heading's frame)."""
     _odometry_step(np.asarray(hip, dtype=float), np.asarray(knee, dtype=float),
-                   np.asarray(sole, dtype=float), self._state)
+                   np.asarray(sole, dtype=float), self._state, float(psi))
 
   @property
   def array(self):
     """The state array `sense_step` works on (the part's own: for composed kernels)."""
     return self._state
 
+  @property
+  def frame(self):
+    """(cos ψ, sin ψ) of the trunk's heading in the odometric frame at the last
+    update ((1, 0) in the trunk's frame)."""
+    return float(self._frame[_COS]), float(self._frame[_SIN])
+
   def toe_world(self, leg):
     """Toe `leg`'s x in the odometric frame, m."""
-    return float(self._scalars[_X] + self.toe[leg])
+    frame = self._frame
+    return float(self._scalars[_X] + self.toe[leg] * frame[_COS]
+                 - _HIP_Y[leg] * frame[_SIN])
 
   def state_dict(self):
     st = self._state
@@ -128,8 +154,9 @@ _COLUMNS = 4   # a sighting's: time, near face, beam, height
 
 
 @numba.njit(cache=True)
-def _sightings_step(ranges, buf, x, time):
-  """One control step of `Sightings` on its flat array."""
+def _sightings_step(ranges, buf, x, cos, time):
+  """One control step of `Sightings` on its flat array: `x` the odometric x of the
+  beams' bracket (m), `cos` the cosine of the beams' heading in that frame."""
   meta = buf[:_META]
   beams, most = int(meta[_BEAMS]), int(meta[_MOST])
   table = buf[_META:_META + 5 * beams].reshape((5, beams))
@@ -142,7 +169,8 @@ def _sightings_step(ranges, buf, x, time):
       rise = now - table[_LAST, k]
       if meta[_JUMP] <= rise <= meta[_MAX_JUMP]:
         far = table[_AHEAD, k] - rise * table[_SIN, k] / table[_TAN, k]
-        seen[n, 0], seen[n, 1], seen[n, 2] = time, x + far - meta[_DEPTH], table[_BEAM, k]
+        seen[n, 0], seen[n, 2] = time, table[_BEAM, k]
+        seen[n, 1] = x + far * cos - meta[_DEPTH]
         seen[n, 3] = rise * table[_SIN, k]
         n += 1
     table[_LAST, k] = now
@@ -210,9 +238,11 @@ class Sightings:
     """The flat array `sense_step` works on (the part's own: for composed kernels)."""
     return self._buf
 
-  def update(self, ranges, x, time):
-    """One control step: the IR readings (m), the odometric trunk x (m), time (s)."""
-    _sightings_step(ranges, self._buf, float(x), float(time))
+  def update(self, ranges, x, time, cos=1.0):
+    """One control step: the IR readings (m), the odometric x of the bracket's
+    origin across the trunk (m; the trunk's in its own frame), time (s), and the
+    cosine of the beams' heading in the odometric frame."""
+    _sightings_step(ranges, self._buf, float(x), float(cos), float(time))
 
   def bar_between(self, low, high, min_beams=2, spread=0.015):
     """The near face (m) of a bar seen between `low` and `high` by at least
@@ -252,14 +282,17 @@ class Sightings:
 
 
 @numba.njit(cache=True)
-def sense_step(odometry, sightings, hip, knee, sole, ranges, time, see):
+def sense_step(odometry, sightings, hip, knee, sole, ranges, time, see, psi):
   """The per-step sensing on `Odometry.array` and `Sightings.array`, one compiled
-  call: `Odometry.update(hip, knee, sole)`, then, if `see`, `Sightings.update(ranges,
-  x̂, time)`; returns x̂ (m). The readings are float arrays (rad, N, m); `time` s."""
-  _odometry_step(hip, knee, sole, odometry)
+  call: `Odometry.update(hip, knee, sole, psi)`, then, if `see`,
+  `Sightings.update(ranges, x, time, cos ψ)` with x the bracket's across the trunk
+  in the odometric frame; returns x̂ (m). The readings are float arrays (rad, N, m);
+  `time` s; `psi` the heading, rad."""
+  _odometry_step(hip, knee, sole, odometry, psi)
   x = odometry[_SCALARS, _X]
   if see:
-    _sightings_step(ranges, sightings, x, time)
+    frame = odometry[_FRAME]
+    _sightings_step(ranges, sightings, x - _MOUNT_Y * frame[_SIN], frame[_COS], time)
   return x
 
 

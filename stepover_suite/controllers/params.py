@@ -258,6 +258,10 @@ class CrossingParams:
       swing from the bar's first sighting to RF's reflex, the strides the learner
       plans; docs/decisions.md, "The course: the approach unsteered once the bar
       is seen"; chosen on tuning seeds 50-52).
+    heading_frame: the odometry carries the trunk's travel and places the toes and
+      the IR sightings in the heading's frame, rotated by the heading keeper's ψ
+      (False, the default: in the trunk's; docs/decisions.md, "The 1.5 cm bar: the
+      hind legs fail behind the fore legs").
 
   The touch threshold and the settle window after a high swing are the learner's
   (`LearningParams.touch_threshold`, `settle_window`).
@@ -295,6 +299,7 @@ class CrossingParams:
   steer_gain: float = 1.0
   steer_max: float = 0.2
   steer_in_sight: bool = False
+  heading_frame: bool = False
 
   def __post_init__(self):
     for f in dataclasses.fields(self):

@@ -42,6 +42,7 @@ import math
 import numba
 import numpy as np
 
+from stepover_suite.common import body_schema
 from stepover_suite.common import constants as names
 from stepover_suite.common import records
 from stepover_suite.common import timing
@@ -58,6 +59,7 @@ TRAILING = tuple(names.LEGS.index(n) for n in ("LF", "LH", "RH"))
 _STRIDE, _REFLEX_START = cpg_lib.EVENT_STRIDE, cpg_lib.EVENT_REFLEX_START
 _FORE = {names.LEGS.index(n) for n in names.FORE_LEGS}
 _NUM_LEGS = cpg_lib.NUM_LEGS
+_HIP_Y = body_schema.HIP_Y.tolist()   # m: the toes across the trunk (Python floats)
 # Per-leg planning state saved by `state_dict` (key: dtype kind).
 _LEG_STATE = {"swing": int, "decided": bool, "measured": bool, "leg_delta": int,
               "leg_lifted": bool, "placed_at": float, "est_gap": float,
@@ -109,12 +111,12 @@ _TIME, _DT, _PAUSE_X, _PAUSE_TRAVEL = range(4)
 
 
 @numba.njit(cache=True)
-def sense_step(odometry, sightings, clock, hip, knee, sole, ranges, moving):
+def sense_step(odometry, sightings, clock, hip, knee, sole, ranges, moving, psi):
   """`TrailingLegs.sense` on its arrays (`TrailingLegs.arrays`): the odometry, and
-  while `moving` the sightings (`memory.sense_step`); the clock runs on, and a pause's
-  odometric travel is kept when the robot walks again."""
+  while `moving` the sightings (`memory.sense_step`, ψ `psi` rad); the clock runs on,
+  and a pause's odometric travel is kept when the robot walks again."""
   x = memory_lib.sense_step(odometry, sightings, hip, knee, sole, ranges, clock[_TIME],
-                            moving)
+                            moving, psi)
   clock[_TIME] += clock[_DT]
   if not moving and math.isnan(clock[_PAUSE_X]):
     clock[_PAUSE_X] = x
@@ -211,7 +213,8 @@ class TrailingLegs:
     self.params = params or params_lib.CrossingParams()
     self._th = float(touch_threshold)
     self._settle = float(settle_window)
-    self.odometry = memory_lib.Odometry(touch_threshold=touch_threshold)
+    self.odometry = memory_lib.Odometry(touch_threshold=touch_threshold,
+                                        heading_frame=self.params.heading_frame)
     self.memory = memory_lib.BarMemory(seen_tau=self.params.seen_tau,
                                        stepped_tau=self.params.stepped_tau)
     self.sightings = memory_lib.Sightings()
@@ -285,11 +288,12 @@ class TrailingLegs:
 
   # -- Per step ----------------------------------------------------------------------
 
-  def sense(self, obs, moving):
+  def sense(self, obs, moving, psi=0.0):
     """The odometry and the sightings from this step's readings (`moving`: the robot
-    walks; standing still, the sightings are not updated); the part's clock runs on
-    in both (`sense_step`)."""
-    self._sense(obs[_HIPS], obs[_KNEES], obs[_SOLE], obs[_IR], moving)
+    walks; standing still, the sightings are not updated; `psi` the heading, rad, read
+    with `CrossingParams.heading_frame`); the part's clock runs on in both
+    (`sense_step`)."""
+    self._sense(obs[_HIPS], obs[_KNEES], obs[_SOLE], obs[_IR], moving, float(psi))
 
   def step(self, obs, cpg, events):
     """One walking control step after the CPG's, from its `events` (`cpg.EVENT_*`
@@ -365,6 +369,7 @@ class TrailingLegs:
     th = self._th
     states, z = cpg.swing_states(), cpg.z.tolist()
     x, toes = self.odometry.x, self.odometry.toe.tolist()
+    cos, sin = self.odometry.frame
     swing, placed_at, holds = self._swing, self._placed_at, self._table[_T_HOLD]
     n_bars, next_bar = len(memory.bars), memory.next_bar
     for leg in TRAILING:
@@ -387,7 +392,7 @@ class TrailingLegs:
         continue
       if sole[leg] <= th:
         continue
-      toe = x + toes[leg]   # odometry.toe_world(leg)
+      toe = x + toes[leg] * cos - _HIP_Y[leg] * sin   # odometry.toe_world(leg)
       if not self._measured[leg]:
         # The stance's first loaded step: the same posture every stance, so that the
         # toe's odometric place is comparable between stances.
