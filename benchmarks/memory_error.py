@@ -77,8 +77,10 @@ def run(height, trials, seed, state, crossing_params=None):
     physics = env.physics
     bar = float(env.task.arena.obstacles[0]["x"])
     commit = hind = None
-    while not ts.last() and hind is None:
+    while not ts.last():   # each trial to its end: the learner's as in a run
       ts = env.step(ctrl.step(ts))
+      if hind is not None:
+        continue
       if commit is None and memory.stepped and memory.stepped[0]:
         toe = odometry.toe_world(names.RIGHT_FORE_INDEX)
         commit = (env.task.gap(physics), memory.bars[0] - toe, ctrl.trailing.sighted,
