@@ -14,9 +14,14 @@ its parts, medians and quartiles, mm. The odometry's drift is its travel since t
 commit minus the trunk's; the toe's error is the error in the toe's x relative to the
 trunk, from the leg's readings in the trunk frame, against the simulator's along the
 floor's x. Then the trunk's yaw (the simulator's), the heading keeper's ψ, and the
-share of these steps on which a fore paw's front touches the bar. The hind legs' error
-at their high swings is in the report's `legs.parquet` (`memory_gap_m` against
-`gap_at_swing_m`).
+share of these steps on which a fore paw's front touches the bar.
+
+A third table, per trailing leg (LF, LH, RH), at the first loaded step of its last
+stance that begins within `STANCE_NEAR` of the bar (where the planner measures its
+gap): the memory's error in that gap, and its parts: the bar's (the remembered near
+face against the simulator's, in the odometry's frame now) and the toe's (as above).
+The report's `legs.parquet` has the gap the planner used for the high swing
+(`memory_gap_m`) and the simulator's where the paw left the floor (`gap_at_swing_m`).
 
   python benchmarks/memory_error.py [--heights=0.01,0.015] [--trials=15] [--seed=50] \
       [--state=PATH] [--crossing_params=heading_frame=true]
@@ -37,9 +42,11 @@ from stepover_suite.common import constants as names
 from stepover_suite.common import overrides
 from stepover_suite.controllers import learning
 from stepover_suite.controllers import params as params_lib
+from stepover_suite.controllers import trailing as trailing_lib
 from stepover_suite.studies import four_legs
 
 HIND_NEAR = 0.06   # m: a hind toe this near the bar's near face (the second table)
+STANCE_NEAR = 0.12  # m: a stance that begins this near the bar (the third table)
 _FORE_NEAR = 0.03  # m: a fore toe this near the bar's near face touches it (front)
 _FORE = tuple(names.LEGS.index(leg) for leg in names.FORE_LEGS)
 _HIND = tuple(k for k in range(len(names.LEGS)) if k not in _FORE)
@@ -58,9 +65,11 @@ _CROSSING = flags.DEFINE_list("crossing_params", [], "CrossingParams overrides, 
 
 def run(height, trials, seed, state, crossing_params=None):
   """Per trial: the row at RF's commit (simulator's gap, memory's gap, sighted,
-  remembered height, m) and the row at the hind approach (the memory's error in the
+  remembered height, m), the row at the hind approach (the memory's error in the
   hind toe's gap, the odometry's drift, the toe's error, m; the trunk's yaw, ψ, rad;
-  a fore paw's front on the bar), each NaN if it did not happen."""
+  a fore paw's front on the bar) and per trailing leg the row at its last stance
+  near the bar (the memory's error in its gap, the bar's, the toe's, m), each NaN if
+  it did not happen."""
   env = suite.load("stepover", "cross_random_psl_n6", task_kwargs={
       "random": seed, "num_trials": trials + 1,
       "base_distance": four_legs.BASE_DISTANCE, "obstacle_height": height})
@@ -70,15 +79,29 @@ def run(height, trials, seed, state, crossing_params=None):
                        check_crossing_params=crossing_params is None)
   env.reset()   # the schedule's opening walk: skipped, the learner is trained
   walker, odometry, memory = env.task.walker, ctrl.odometry, ctrl.memory
-  commits, hinds = [], []
+  trailing = ctrl.trailing
+  commits, hinds, stances = [], [], []
   for _ in range(trials):
     ts = env.reset()
     ctrl.begin_trial()
     physics = env.physics
     bar = float(env.task.arena.obstacles[0]["x"])
     commit = hind = None
+    measured = {leg: False for leg in trailing_lib.TRAILING}
+    last = {}
     while not ts.last():   # each trial to its end: the learner's as in a run
       ts = env.step(ctrl.step(ts))
+      if commit is not None:
+        for leg in trailing_lib.TRAILING:
+          now = trailing.measured(leg)
+          true_gap = bar - walker.toe_x(physics, leg)
+          if now and not measured[leg] and 0 < true_gap < STANCE_NEAR:
+            trunk_x = float(walker.trunk_position(physics)[0])
+            toe = odometry.toe_world(leg)
+            last[leg] = (memory.bars[0] - toe - true_gap,
+                         memory.bars[0] - (bar + odometry.x - trunk_x),
+                         (toe - odometry.x) - (walker.toe_x(physics, leg) - trunk_x))
+          measured[leg] = now
       if hind is not None:
         continue
       if commit is None and memory.stepped and memory.stepped[0]:
@@ -105,7 +128,9 @@ def run(height, trials, seed, state, crossing_params=None):
     nan = float("nan")
     commits.append(commit or (nan,) * 4)
     hinds.append(hind or (nan,) * 6)
-  return np.array(commits, dtype=float), np.array(hinds, dtype=float)
+    stances.append([last.get(leg, (nan,) * 3) for leg in trailing_lib.TRAILING])
+  return (np.array(commits, dtype=float), np.array(hinds, dtype=float),
+          np.array(stances, dtype=float).reshape(-1, len(trailing_lib.TRAILING), 3))
 
 
 def _median_quartiles(values):
@@ -134,11 +159,7 @@ def main(argv):
   print("At RF's commit:")
   print("height   n   simulator's gap   memory's gap   error (quartiles)        "
         "sighted   remembered height")
-  for h, (r, _) in results.items():
-    r = r[np.isfinite(r[:, 0])]
-    if not len(r):
-      print(f"{100 * h:5.2g} cm   0   (no reflex committed a bar)")
-      continue
+  for h, r in _happened(results, 0, "no reflex committed a bar"):
     err = 1000 * (r[:, 1] - r[:, 0])
     print(f"{100 * h:5.2g} cm {len(r):3d}   {1000 * np.median(r[:, 0]):8.1f} mm"
           f"   {1000 * np.median(r[:, 1]):9.1f} mm   {np.median(err):5.1f} mm "
@@ -147,15 +168,33 @@ def main(argv):
   print(f"\nAt the first hind toe within {100 * HIND_NEAR:g} cm of the bar (mm; deg):")
   print("height   n   memory's error          odometry's drift        toe's error"
         "             trunk's yaw             heading's psi          fore paw at the bar")
-  for h, (_, r) in results.items():
-    r = r[np.isfinite(r[:, 0])]
-    if not len(r):
-      print(f"{100 * h:5.2g} cm   0   (no hind toe neared a committed bar)")
-      continue
+  for h, r in _happened(results, 1, "no hind toe neared a committed bar"):
     cells = [_median_quartiles(1000 * r[:, k]) for k in range(3)]
     cells += [_median_quartiles(np.degrees(r[:, k])) for k in (3, 4)]
     print(f"{100 * h:5.2g} cm {len(r):3d}   " + "   ".join(f"{c:21s}" for c in cells)
           + f"   {100 * r[:, 5].mean():4.0f}%")
+  print(f"\nAt each trailing leg's last stance within {100 * STANCE_NEAR:g} cm of the bar, "
+        "its first loaded step (mm):")
+  print("height   leg   n   memory's error          bar's error             toe's error")
+  for h, (_, _, r) in results.items():
+    for k, leg in enumerate(trailing_lib.TRAILING):
+      rows = r[:, k][np.isfinite(r[:, k, 0])]
+      if len(rows):
+        cells = [_median_quartiles(1000 * rows[:, c]) for c in range(3)]
+        print(f"{100 * h:5.2g} cm  {names.LEGS[leg]}  {len(rows):3d}   "
+              + "   ".join(f"{c:21s}" for c in cells))
+
+
+def _happened(results, table, none):
+  """(height, the rows of `run`'s table `table` whose event happened) per height; for
+  a height with none, prints a row saying `none`."""
+  for h, tables in results.items():
+    r = tables[table]
+    r = r[np.isfinite(r[:, 0])]
+    if len(r):
+      yield h, r
+    else:
+      print(f"{100 * h:5.2g} cm   0   ({none})")
 
 
 if __name__ == "__main__":

@@ -270,6 +270,11 @@ class TrailingLegs:
     """The part's clock, s."""
     return float(self._clock[_TIME])
 
+  def measured(self, leg):
+    """Whether leg `leg`'s stance has had its first loaded step (where the planner
+    measures its toe's place and its gap)."""
+    return bool(self._measured[leg])
+
   @property
   def due(self):
     """Whether a remembered bar that guides the legs lies ahead of a trailing leg."""
