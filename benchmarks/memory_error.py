@@ -94,13 +94,14 @@ def run(height, trials, seed, state, crossing_params=None):
       if commit is not None:
         for leg in trailing_lib.TRAILING:
           now = trailing.measured(leg)
-          true_gap = bar - walker.toe_x(physics, leg)
-          if now and not measured[leg] and 0 < true_gap < STANCE_NEAR:
-            trunk_x = float(walker.trunk_position(physics)[0])
-            toe = odometry.toe_world(leg)
-            last[leg] = (memory.bars[0] - toe - true_gap,
-                         memory.bars[0] - (bar + odometry.x - trunk_x),
-                         (toe - odometry.x) - (walker.toe_x(physics, leg) - trunk_x))
+          if now and not measured[leg]:   # the stance's first loaded step
+            toe_x = walker.toe_x(physics, leg)
+            if 0 < bar - toe_x < STANCE_NEAR:
+              trunk_x = float(walker.trunk_position(physics)[0])
+              toe = odometry.toe_world(leg)
+              last[leg] = (memory.bars[0] - toe - (bar - toe_x),
+                           memory.bars[0] - (bar + odometry.x - trunk_x),
+                           (toe - odometry.x) - (toe_x - trunk_x))
           measured[leg] = now
       if hind is not None:
         continue
@@ -118,8 +119,7 @@ def run(height, trials, seed, state, crossing_params=None):
           gap = memory.bars[0] - odometry.toe_world(leg)
           drift = (odometry.x - start[0]) - (trunk_x - start[1])
           toe_error = (odometry.toe_world(leg) - odometry.x) - (toe_x - trunk_x)
-          xmat = physics.bind(walker.root_body).xmat
-          yaw = float(np.arctan2(xmat[3], xmat[0]))
+          yaw = walker.trunk_yaw(physics)
           fore = ts.observation[names.OBS_PAW_FORE_TOUCH]
           blocked = any(fore[f] > 0 and abs(walker.toe_x(physics, f) - bar) < _FORE_NEAR
                         for f in _FORE)

@@ -118,3 +118,14 @@ def test_the_bound_readers_read_what_the_walkers_methods_read_as_new_arrays():
     np.testing.assert_array_equal(first, expected[name])
     first += 1.0   # a new array: the physics' own is untouched
     np.testing.assert_array_equal(read(), method(physics))
+
+
+def test_the_trunk_yaw_is_the_heading_the_pose_was_given():
+  env = suite.walk(random=0)
+  env.reset()
+  physics, walker = env.physics, env.task.walker
+  for yaw in (-0.5, 0.0, 0.3, 2.0):   # rad, left positive
+    walker.set_pose(physics, position=[0.0, 0.0, 0.5],
+                    quaternion=[np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)])
+    physics.forward()
+    assert walker.trunk_yaw(physics) == pytest.approx(yaw)

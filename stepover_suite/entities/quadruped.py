@@ -297,6 +297,13 @@ class Quadruped(composer.Entity):
     v = self.indices(physics)
     return v.xpos[v.trunk_body].copy()
 
+  def trunk_yaw(self, physics):
+    """The trunk's heading: its x axis' angle about the world's z from the world's x,
+    rad (left, counter-clockwise seen from above, positive)."""
+    v = self.indices(physics)
+    m = v.xmat[v.trunk_body]
+    return float(np.arctan2(m[3], m[0]))
+
   def trunk_zaxis(self, physics):
     """The trunk's z axis in world coordinates (a unit vector; z > 0 when upright)."""
     v = self.indices(physics)
