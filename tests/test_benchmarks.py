@@ -130,8 +130,9 @@ def test_memory_error_benchmark_prints_the_bar_s_error_per_height():
   result = subprocess.run([sys.executable, script, "--heights=0.01", "--trials=2"],
                           capture_output=True, text=True, check=True)
   lines = result.stdout.strip().splitlines()
-  at_commit, at_hind, at_stance = (lines[i + 2].split() for i, line in enumerate(lines)
-                                   if line.startswith("At "))
+  starts = [i + 2 for i, line in enumerate(lines) if line.startswith("At ")]
+  at_commit, at_hind = lines[starts[0]].split(), lines[starts[1]].split()
+  at_stance = [lines[starts[2] + k].split() for k in range(3)]
   assert at_commit[:2] == ["1", "cm"] and int(at_commit[2]) == 2   # both committed
   assert abs(float(at_commit[7])) < 10.0   # the sighting places the bar within 1 cm
   # Both trials' hind legs neared the bar, and the heading keeper's psi follows the
@@ -139,11 +140,11 @@ def test_memory_error_benchmark_prints_the_bar_s_error_per_height():
   assert at_hind[:2] == ["1", "cm"] and int(at_hind[2]) == 2
   yaw, psi = float(at_hind[15]), float(at_hind[19])
   assert abs(yaw - psi) < 1.0 and at_hind[-1].endswith("%")
-  # Each trailing leg's last stance: the memory's error is the bar's part minus the
-  # toe's (medians of at most two trials: their means).
-  assert at_stance[:3] == ["1", "cm", "LF"] and 1 <= int(at_stance[3]) <= 2
-  memory, bar, toe = float(at_stance[4]), float(at_stance[8]), float(at_stance[12])
-  assert abs(memory - (bar - toe)) < 0.15
+  # Where each trailing leg's planner measures its gap over the 1 cm bar, the memory
+  # places the bar within 1 cm (the windows are 2.8-7.5 cm wide).
+  for row, leg in zip(at_stance, ("LF", "LH", "RH")):
+    assert row[:3] == ["1", "cm", leg] and 1 <= int(row[3]) <= 2
+    assert abs(float(row[4])) < 10.0
   bad = subprocess.run([sys.executable, script, "--heights=-0.01"],
                        capture_output=True, text=True)
   assert bad.returncode != 0 and "--heights takes bar heights in m > 0" in bad.stderr
