@@ -15,6 +15,11 @@ course, prints over the last `--last` courses:
 - the trunk's yaw (deg, from its quaternion) when RF's reflex swing began at bar k,
   and the most |yaw| and |y| (m) of the course;
 - and the δ that RF's sole landings on the bar raised, per bar;
+- per trailing leg (LF, LH, RH), its bars lost where RF crossed clean and where RF
+  did not, and at the bars RF crossed clean its clean share against the gap its
+  planner used for its high swing (the legs table's `memory_gap_m`, 1 cm bins) and
+  the simulator's gap at the swing that first took its paw over the bar (that high
+  swing, or an ordinary one begun before it);
 - then, over every bar, RF's outcome against its gap at the reflex (bins around the
   clean window; "no reflex": RF met the bar without one), against the far cells
   of its approach and against the approach's length (RF's toe to the bar when the
@@ -114,9 +119,9 @@ def run(seed, trials, params=None, crossing_params=None, task_name="course",
       ts = env.step(ctrl.step(ts))
       if lead.signal.delta and not before and rf_bar is not None:
         deltas[rf_bar] = lead.signal.delta   # raised in bar rf_bar's reflex
-      q = env.physics.data.qpos
-      yaw = math.degrees(2.0 * math.atan2(q[6], q[3]))
-      most_yaw, most_y = max(most_yaw, abs(yaw)), max(most_y, abs(float(q[1])))
+      yaw = math.degrees(walker.trunk_yaw(env.physics))
+      most_yaw = max(most_yaw, abs(yaw))
+      most_y = max(most_y, abs(float(env.physics.data.qpos[1])))
       if lead.last_events & cpg_lib.EVENT_REFLEX_START and rf_bar is not None:
         yaws[rf_bar] = yaw
       if rf_bar is not None:
@@ -133,6 +138,8 @@ def run(seed, trials, params=None, crossing_params=None, task_name="course",
     all_clean = {k: all(r["outcome"] == "clean" for r in legs if r["bar"] == k)
                  for k in {r["bar"] for r in legs}}
     leg_clean = {(r["bar"], r["leg"]): r["outcome"] == "clean" for r in legs}
+    planned = {(r["bar"], r["leg"]): r["memory_gap_m"] for r in ctrl.leg_records()}
+    leg_row = {(r["bar"], r["leg"]): r for r in legs}
     for r in legs:
       if r["leg"] != names.RIGHT_FORE:
         continue
@@ -143,6 +150,12 @@ def run(seed, trials, params=None, crossing_params=None, task_name="course",
                    "all_four_clean": all_clean[k],
                    **{f"{leg}_clean": leg_clean.get((k, leg), False)
                       for leg in _OTHERS},
+                   **{f"{leg}_contact": leg_row[(k, leg)]["contact"]
+                      for leg in _OTHERS if (k, leg) in leg_row},
+                   **{f"{leg}_planned_gap_m": planned.get((k, leg), math.nan)
+                      for leg in _OTHERS},
+                   **{f"{leg}_gap_m": leg_row[(k, leg)]["gap_at_swing_m"]
+                      for leg in _OTHERS if (k, leg) in leg_row},
                    "mu_median": float(np.median(mus[k])) if mus[k] else float("nan"),
                    "yaw_at_reflex_deg": yaws.get(k, float("nan")),
                    "course_most_yaw_deg": most_yaw, "course_most_y_m": most_y,
@@ -152,6 +165,7 @@ def run(seed, trials, params=None, crossing_params=None, task_name="course",
 
 
 _FAR_EDGES = (0, 1, 6, 21, 51, math.inf)   # far cells: 0, 1-5, 6-20, 21-50, > 50
+_PLANNED_EDGES = (-math.inf,) + tuple(k / 100 for k in range(0, 11)) + (math.inf,)   # m
 _APPROACH_EDGES = (-math.inf, 0.3, 0.4, 0.5, 0.6, 0.8, math.inf)   # m
 
 
@@ -250,6 +264,27 @@ def main(argv):
   print("RF's sole landings: δ per bar (−1 / 0 / +1):", {
       int(k): tuple(int((b["delta"] == d).sum()) for d in (-1, 0, 1))
       for k, b in sole.groupby("bar")})
+  trailing_legs(last)
+
+
+def trailing_legs(last):
+  """Prints where the trailing legs lose their bars: with RF clean there or not, and
+  at RF's clean bars against the gap each leg's planner used for its high swing."""
+  rf_clean = last["outcome"] == "clean"
+  print("trailing leg | bars lost where RF was clean (of them, by contact) | bars "
+        "lost where RF was not")
+  for leg in _OTHERS:
+    lost = ~last[f"{leg}_clean"]
+    print(f"{leg} | {100 * lost[rf_clean].mean():.1f}% of {int(rf_clean.sum())} "
+          f"{last.loc[lost & rf_clean, f'{leg}_contact'].value_counts().to_dict()} | "
+          f"{100 * lost[~rf_clean].mean():.1f}% of {int((~rf_clean).sum())}")
+  print("at bars RF crossed clean: trailing leg | planned gap at its high swing (cm) "
+        "| its high swings | clean | the simulator's gap at the swing that first took its paw over the bar (median, cm)")
+  clean_bars = last[rf_clean]
+  for leg in _OTHERS:
+    for edges, b in by_bins(clean_bars, f"{leg}_planned_gap_m", _PLANNED_EDGES):
+      print(f"{leg} | {edges} | {len(b)} | {100 * b[f'{leg}_clean'].mean():.0f}% | "
+            f"{100 * b[f'{leg}_gap_m'].median():.1f}")
 
 
 if __name__ == "__main__":

@@ -89,10 +89,24 @@ def test_course_failures_benchmark_reports_every_bar():
   # approaches.
   far_table = next(k for k, l in enumerate(lines) if l.startswith("far cells in"))
   length_table = next(k for k, l in enumerate(lines) if l.startswith("RF's toe to the"))
+  sole = next(k for k, l in enumerate(lines) if l.startswith("RF's sole landings"))
   for table in (lines[gap_table + 1:far_table], lines[far_table + 1:length_table],
-                lines[length_table + 1:]):
+                lines[length_table + 1:sole]):
     shares = [float(l.split(" | ")[1].rstrip("%")) for l in table if " | " in l]
     assert shares and sum(shares) == pytest.approx(100, abs=len(shares))
+  # The trailing legs: each leg's losses split by RF's outcome at the bar (the five
+  # bars between them), and its high swings at RF's clean bars, binned by the gap its
+  # planner used: no more than those bars.
+  losses = next(k for k, l in enumerate(lines) if l.startswith("trailing leg | bars lost"))
+  split = [l.split(" | ") for l in lines[losses + 1:losses + 4]]
+  assert [r[0] for r in split] == ["LF", "LH", "RH"]
+  clean_bars = {int(r[1].split(" of ")[1].split()[0]) for r in split}
+  lost_bars = {int(r[2].split(" of ")[1]) for r in split}
+  assert len(clean_bars) == len(lost_bars) == 1
+  assert clean_bars.pop() + lost_bars.pop() == 5
+  swings = [l.split(" | ") for l in lines[losses + 5:]]
+  for leg in ("LF", "LH", "RH"):
+    assert sum(int(r[2]) for r in swings if r[0] == leg) <= 5
 
 
 def test_seen_decay_benchmark_refuses_a_bad_time_constant(tmp_path):
