@@ -49,6 +49,37 @@ def test_the_judges_paws_lift_off_and_touch_down_as_paw_trackers_do():
   assert compared > 100 and events >= 8   # several strides of all four paws compared
 
 
+def test_the_judge_tracks_the_stride_paw_as_its_own_paw_tracker_would():
+  # A four-leg task's strides come from LF's lift-offs, which its paw judge tracks in
+  # its compiled step: a separate PawTracker of LF, on rough ground (the heights from
+  # the ground under the paw), gives the same events, at the same times and places;
+  # and the toes the judge leaves are Quadruped.toe_x's.
+  env, ctrl = _crossing(task="cross_random_psl_n6", terrain={"roughness_m": 0.002})
+  ts = env.reset()
+  ctrl.begin_trial()
+  task, physics, walker = env.task, env.physics, env.task.walker
+  tracker = paws.PawTracker(walker, names.LEFT_FORE_INDEX, task.arena)
+  tracker.reset(physics, standing=None)
+  original, events = task._stride_event, []
+
+  def stride_event():
+    event = original()
+    events.append((event, tracker.update()))
+    assert (task._lf.standing, task._lf.air_start) == (tracker.standing,
+                                                      tracker.air_start)
+    assert [task._legs.toe(leg) for leg in range(4)] == [
+        walker.toe_x(physics, leg) for leg in range(4)]
+    return event
+  task._stride_event = stride_event
+  while not ts.last():
+    ts = env.step(ctrl.step(ts))
+  assert all(a == b for a, b in events)
+  lift_offs = sum(a == paws.PawEvent.LIFTOFF for a, _ in events)
+  # Each lift-off closes a stride (the first opens one, unless LF left the floor at
+  # the reset).
+  assert lift_offs >= 8 and len(task.stride_records()) in (lift_offs - 1, lift_offs)
+
+
 def _outline_low_by_sampling(physics, geom, x0, x1, n=20001):
   """The box's x-z outline's lowest z over [x0, x1], from points along its edges."""
   xpos, xmat = physics.data.geom_xpos[geom], physics.data.geom_xmat[geom].reshape(3, 3)
@@ -100,8 +131,8 @@ def test_every_contact_of_a_limb_with_a_bar_comes_when_the_judge_says_to_look():
   seen, unflagged = 0, 0
   original = judge.step
 
-  def step():
-    mask = original()
+  def step(*args, **kwargs):
+    mask = original(*args, **kwargs)
     step.mask = mask
     return mask
   judge.step = step

@@ -108,6 +108,9 @@ class StepOverTask(composer.Task):
     self._task_observables = self._build_task_observables()
     self._fallen = False
     self._lf = paws.PawTracker(walker, names.LEFT_FORE_INDEX, arena)
+    # The LF paw's `paws.PawEvent` each control step (a task whose paw judge tracks
+    # LF binds its own).
+    self._stride_event = self._lf.update
     self._strides = []
 
   # -- Composition -------------------------------------------------------------------
@@ -261,7 +264,7 @@ class StepOverTask(composer.Task):
     if (self._xpos[trunk, 2] < FALL_HEIGHT
         or self._xmat[trunk, 8] < FALL_MIN_UPRIGHT):
       self._fallen = True
-    if self._lf.update() == paws.PawEvent.LIFTOFF:
+    if self._stride_event() == paws.PawEvent.LIFTOFF:
       if self._strides:
         self._close_stride(physics, self._lf.air_start)
       self._open_stride(physics, self._lf.air_start)

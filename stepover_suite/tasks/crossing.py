@@ -56,6 +56,7 @@ STALL_TIME = 20.0         # s without the trunk passing its farthest x by
 STALL_ADVANCE = 0.02      # m: a trial is stuck (a stride carries it ≈ 7 cm)
 _STRIDES_AFTER = 2        # LF lift-offs after all paws are past: one whole stride
 _NEAR_BIT, _ALL_PAST_BIT = legs_lib.NEAR_BIT, legs_lib.ALL_PAST_BIT
+_RF = names.RIGHT_FORE_INDEX
 PRUNE_PAD = 0.05          # m: beyond the robot's reach, before a bar stops colliding
 
 
@@ -118,6 +119,7 @@ class Crossing(stepover_lib.StepOver):
     self._lowers = lower != Lower.NEVER   # a plain bool for the per-step check
     self._pause_obs = np.zeros(1)
     self._legs = legs_lib.LegJudge(walker)
+    self._stride_event = self._judge_paws   # the judge tracks LF's strides too
     reading = observables_lib.FreshGeneric.copy_of(self._pause_obs)
     reading.enabled = True
     self._task_observables[names.OBS_PAUSE] = reading
@@ -179,7 +181,8 @@ class Crossing(stepover_lib.StepOver):
     self._bars = bars if trial.has_obstacle else []
     self._rf_bar = 0 if self._bars else None   # the bar RF's cue is about
     self._leg_contact = np.full((len(self._bars), len(names.LEGS)), None, dtype=object)
-    self._legs.begin(physics, self._bars, self._arena.ground_grid())
+    self._legs.begin(physics, self._bars, self._arena.ground_grid(), stride=self._lf)
+    self._judged = 0   # `LegJudge.step`'s mask this control step
     self._all_past_liftoffs = None
     self._lowered_at = None
     self._pause_obs[:] = 0.0
@@ -199,6 +202,18 @@ class Crossing(stepover_lib.StepOver):
 
   # -- Per step ----------------------------------------------------------------------
 
+  def _judge_paws(self):
+    """The paw judge's step (`LegJudge.step`, which also tracks the stride paw, LF):
+    the bars judged unless the trial has no bar phase or has fallen (then
+    `_obstacle_step` does not run); returns the stride paw's event (the task's
+    `_stride_event`)."""
+    self._judged = mask = self._legs.step(
+        judging=self._phase is not None and not self._fallen)
+    return mask >> legs_lib.STRIDE_SHIFT & 3
+
+  def _toe_now(self, physics):
+    return self._legs.toe(_RF)
+
   def _obstacle_step(self, physics):
     """A control step of a crossing (`StepOver`'s hook, after its fall and walk
     checks): the pause, every paw's judging, RF's reflex at each bar in turn, the
@@ -213,7 +228,7 @@ class Crossing(stepover_lib.StepOver):
       self._farthest, self._farthest_at = x, self._sim_time
     elif self._sim_time - self._farthest_at > STALL_TIME:
       self._stuck = True
-    judged = self._legs.step()
+    judged = self._judged   # `_stride_event` judged the paws this step
     if judged:
       if judged & _NEAR_BIT and self._mjdata.ncon:
         self._check_bar_contacts(physics)
@@ -261,7 +276,7 @@ class Crossing(stepover_lib.StepOver):
     if (self._phase == TrialPhase.SETTLE
         and self._sim_time - self._touchdown_time >= self._settle - 1e-9):
       if self._rf_bar == 0:
-        self._reflex_step = self._toe_x(physics) - self._reflex_toe
+        self._reflex_step = self._toe_now(physics) - self._reflex_toe
       self._next_rf_bar(physics)
 
   def _next_rf_bar(self, physics):
@@ -297,7 +312,7 @@ class Crossing(stepover_lib.StepOver):
              and legs.is_past(0, names.RIGHT_FORE_INDEX))
     else:
       due = (self._phase == TrialPhase.APPROACH and self._rf_bar == 0
-             and bar["x"] - self._toe_x(physics) <= BEFORE_FORE_GAP)
+             and bar["x"] - self._toe_now(physics) <= BEFORE_FORE_GAP)
     if due:
       self._bars[0] = self._arena.lower_obstacle(physics, 0)
       self._lowered_at = self._sim_time

@@ -3,11 +3,13 @@
 `LegJudge` keeps, per bar and leg, whether the paw has been over the bar, its lowest
 and highest corner over it, the gap at the swing that brought it over, and whether it
 stands past the bar; per leg, the paw's lift-offs and touchdowns (the rule of
-`paws.paw_event`, for four paws at once) and the current swing's peak height.
-`Crossing.after_step` calls `LegJudge.step` once per control step: the Python version
-of the same bookkeeping was most of the four-leg tasks' excess cost
-(docs/decisions.md, "The per-step path"). Everything is read from physics arrays
-(positions, touch sensors, contacts): nothing from a controller.
+`paws.paw_event`, for four paws at once) and the current swing's peak height. The same
+call also tracks the task's stride paw (LF, `paws.PawTracker`: the strides table) by
+that rule, every step, and leaves the four toes' x for the task's reflex checks.
+`Crossing` calls `LegJudge.step` once per control step: the Python version of the same
+bookkeeping was most of the four-leg tasks' excess cost (docs/decisions.md, "The
+per-step path"). Everything is read from physics arrays (positions, touch sensors,
+contacts): nothing from a controller.
 """
 
 import functools
@@ -25,6 +27,12 @@ NEAR = 0.08        # m: a paw this close to a bar may touch it (or its shank)
 NEAR_BIT = 16      # in `LegJudge.step`'s result: a paw near a bar and a limb within
                    # reach of it (its contacts are worth checking)
 ALL_PAST_BIT = 32  # in `LegJudge.step`'s result: every paw past every bar
+STRIDE_SHIFT = 6   # in `LegJudge.step`'s result, bits 6-7: the stride paw's
+                   # `paws.PawEvent` this step
+STRIDE_AIR_BIT = 256   # in `LegJudge.step`'s result: the stride paw left the floor now
+# `LegJudge.step`'s modes: the stride paw only (the bars not judged: no trial phase,
+# or a fall); the paws far from every bar; the whole judging.
+STRIDE_ONLY, FAR, JUDGE = 0, 1, 2
 
 # Columns of the per-leg state (`LegJudge.paws`): the lift-off rule's (`paws`), then
 # the current swing's peak height and whether the paw is over a bar now.
@@ -77,20 +85,17 @@ def _may_touch(xpos, limbs, bar_geo, k):
 
 
 @numba.njit(cache=True)
-def _judge_step(xpos, xmat, size, sensordata, consts, ids, state, g_h, time):
-  """One control step of `LegJudge` at `time` (s) on its three flat arrays (`_C_*`,
-  the ids, `_S_*`) and the ground grid's heights `g_h` (`ground.ground_at`'s);
-  returns `LegJudge.step`'s mask."""
+def _judge_step(xpos, xmat, size, sensordata, consts, ids, state, g_h, stride, time,
+                mode):
+  """One control step of `LegJudge` at `time` (s) in `mode` (`STRIDE_ONLY`, `FAR`,
+  `JUDGE`) on its three flat arrays (`_C_*`, the ids, `_S_*`), the ground grid's
+  heights `g_h` (`ground.ground_at`'s) and the stride paw's state row `stride`
+  (`paws.PawTracker.state`, updated by `paws.paw_event`); returns
+  `LegJudge.step`'s mask."""
   n_bars, n_limbs, paw_len = int(consts[0]), int(consts[1]), consts[2]
   g_x0, g_y0, g_inv = consts[_C_GROUND], consts[_C_GROUND + 1], consts[_C_GROUND + 2]
-  geoms, soles = ids[:_N_LEGS], ids[_N_LEGS:]
-  bar_geo = consts[_C_BARS:_C_BARS + 5 * n_bars].reshape((5, n_bars))
-  limbs = consts[_C_BARS + 5 * n_bars:_C_BARS + 5 * n_bars + 2 * n_limbs].reshape(
-      (n_limbs, 2))
+  geoms, soles = ids[:_N_LEGS], ids[_N_LEGS:2 * _N_LEGS]
   flags = state[:_S_PAWS]
-  paws = state[_S_PAWS:_S_SCRATCH].reshape((_N_LEGS, _PAW_COLUMNS))
-  bars = state[_S_BARS:].reshape((5, n_bars, _N_LEGS))
-  all_past = flags[1] == n_bars * _N_LEGS
   scratch = state[_S_SCRATCH:_S_BARS].reshape((3, _N_LEGS))
   _paw_geometry(xpos, xmat, size, geoms, scratch)   # rows 0 and 1
   toes, heights, under = scratch[0], scratch[1], scratch[2]   # under: the ground, m
@@ -101,6 +106,25 @@ def _judge_step(xpos, xmat, size, sensordata, consts, ids, state, g_h, time):
       g = geoms[leg]
       under[leg] = _ground_at(g_h, g_x0, g_y0, g_inv, xpos[g, 0], xpos[g, 1])
       heights[leg] -= under[leg]
+  # The stride paw (`paws.PawTracker.update`'s rule and readings).
+  sp = ids[2 * _N_LEGS]
+  had_air = stride[_HAS_AIR]
+  mask = _paw_event(stride, sensordata[soles[sp]] > _TOUCH, heights[sp], toes[sp],
+                    time) << STRIDE_SHIFT
+  if stride[_HAS_AIR] != 0.0 and had_air == 0.0:
+    mask |= STRIDE_AIR_BIT
+  if mode == STRIDE_ONLY:
+    return mask
+  all_past = flags[1] == n_bars * _N_LEGS
+  if mode == FAR:
+    # Every toe (within body_schema.REACH of the trunk) is outside every bar's region.
+    flags[0] = 0.0
+    return mask | ALL_PAST_BIT if all_past else mask
+  bar_geo = consts[_C_BARS:_C_BARS + 5 * n_bars].reshape((5, n_bars))
+  limbs = consts[_C_BARS + 5 * n_bars:_C_BARS + 5 * n_bars + 2 * n_limbs].reshape(
+      (n_limbs, 2))
+  paws = state[_S_PAWS:_S_SCRATCH].reshape((_N_LEGS, _PAW_COLUMNS))
+  bars = state[_S_BARS:].reshape((5, n_bars, _N_LEGS))
   lo, hi = toes.min(), toes.max()
   active = False
   for k in range(n_bars):
@@ -111,7 +135,7 @@ def _judge_step(xpos, xmat, size, sensordata, consts, ids, state, g_h, time):
   # Far from every bar nothing is recorded: the paws start afresh on entering.
   if not active:
     flags[0] = 0.0
-    return ALL_PAST_BIT if all_past else 0
+    return mask | ALL_PAST_BIT if all_past else mask
   n_legs = _N_LEGS
   if flags[0] == 0.0:
     flags[0] = 1.0
@@ -120,7 +144,6 @@ def _judge_step(xpos, xmat, size, sensordata, consts, ids, state, g_h, time):
       _reset_paw(paw, heights[leg] <= _AIR, time, toes[leg])
       paw[_PEAK] = 0.0
       paw[_OVER_NOW] = 1.0   # a swing under way when entering is not counted
-  mask = 0
   near = False
   for k in range(n_bars):
     x = bar_geo[0, k]
@@ -218,10 +241,12 @@ class LegJudge:
     self.paws = state[_S_PAWS:_S_SCRATCH].reshape(_N_LEGS, _PAW_COLUMNS)
     self.bars = state[_S_BARS:].reshape(5, n_bars, _N_LEGS)
 
-  def begin(self, physics, bars, ground=ground_lib.FLAT_GRID):
+  def begin(self, physics, bars, ground=ground_lib.FLAT_GRID, stride=None):
     """A new trial on `physics` over `bars` (dicts with `x`, `depth`, `y`, `width`,
     `height` and `base`, m), on `ground` (the arena's `ground_grid()`): heights are
-    the paws' above the ground under them."""
+    the paws' above the ground under them. `stride`: a `paws.PawTracker` whose paw
+    each `step` also tracks (its state row updated by the same rule, in the same
+    call; None: a throwaway one of LF)."""
     views = self._walker.indices(physics)
     bar_geo = np.array([[float(b["x"]) for b in bars],
                         [float(b["x"] + b["depth"]) for b in bars],
@@ -240,7 +265,12 @@ class LegJudge:
     self._consts = np.concatenate([
         [n, len(limbs), self._walker.paw_length(physics, 0), x0, y0, inv_cell],
         bar_geo.ravel(), np.ravel(reach)]).astype(float)
-    self._ids = np.concatenate([views.paw_geoms, views.sole_adr]).astype(np.int64)
+    self._stride = stride
+    stride_leg = stride.leg if stride is not None else 0
+    stride_row = (stride.state if stride is not None
+                  else np.array([1.0, 0.0, 0.0, 0.0, -np.inf]))
+    self._ids = np.concatenate([views.paw_geoms, views.sole_adr,
+                                [stride_leg]]).astype(np.int64)
     self._state = np.zeros(_S_BARS + 5 * n * _N_LEGS)
     self._views(n)
     self.bars[_LOW], self.bars[_HIGH], self.bars[_GAP] = np.inf, -np.inf, np.nan
@@ -251,29 +281,38 @@ class LegJudge:
     # Everything but the time bound once: the per-step call passes one argument.
     self._judge = functools.partial(
         _judge_step, views.geom_xpos, views.geom_xmat, views.geom_size,
-        views.sensordata, self._consts, self._ids, self._state, grid)
+        views.sensordata, self._consts, self._ids, self._state, grid, stride_row)
     self._body_xpos, self._trunk = views.xpos, int(views.trunk_body)
     self._size = n * _N_LEGS
     reach = REGION + body_schema.REACH
     self._before = min(bar_geo[0], default=np.inf) - reach
     self._after = max(bar_geo[0], default=-np.inf) + reach
 
-  def step(self):
-    """One control step: returns a mask, `NEAR_BIT` set if a paw is near a bar (its
-    contacts are then worth checking, `new_bar_contacts`), `ALL_PAST_BIT` if every
-    paw is past every bar."""
+  def step(self, judging=True):
+    """One control step: the stride paw's event, and (if `judging`) the paws over
+    the bars. Returns a mask: `NEAR_BIT` set if a paw is near a bar (its contacts are
+    then worth checking, `new_bar_contacts`), `ALL_PAST_BIT` if every paw is past
+    every bar, the stride paw's `paws.PawEvent` in bits `STRIDE_SHIFT` on (the
+    `PawTracker` given to `begin` notes where the trunk was when it left the floor)."""
     trunk_x = self._body_xpos[self._trunk, 0]
-    if trunk_x < self._before or trunk_x > self._after:
-      # Every toe (within body_schema.REACH of the trunk) is outside every bar's
-      # region: what the compiled step would find, without the call.
-      self._flags[0] = 0.0
-      return ALL_PAST_BIT if self._flags[1] == self._size else 0
-    mask = self._judge(self._data.time)
+    if not judging:
+      mode = STRIDE_ONLY
+    elif trunk_x < self._before or trunk_x > self._after:
+      mode = FAR   # every toe is outside every bar's region: nothing to judge
+    else:
+      mode = JUDGE
+    mask = self._judge(self._data.time, mode)
+    if mask & STRIDE_AIR_BIT and self._stride is not None:
+      self._stride.left_floor_at(trunk_x)
     if mask & (NEAR_BIT - 1):
       for leg in range(_N_LEGS):
         if mask >> leg & 1:
           self.swing_peaks[leg].append(float(self.paws[leg, _PEAK]))
     return mask
+
+  def toe(self, leg):
+    """Paw `leg`'s toe x at the last `step`, m (`Quadruped.toe_x` then)."""
+    return float(self._state[_S_SCRATCH + leg])
 
   def new_bar_contacts(self, contact, geom_bar, geom_leg):
     """(contact row, bar, leg, geom) of each contact now of a leg with a bar it had not

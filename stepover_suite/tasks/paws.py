@@ -100,6 +100,20 @@ class PawTracker:
     self._sole = self._trunk = None
 
   @property
+  def leg(self):
+    return self._leg
+
+  @property
+  def state(self):
+    """The paw's state row (`paw_event`'s): a compiled judge that tracks the paw by
+    the same rule updates it in place (`legs.LegJudge`), then calls `left_floor_at`."""
+    return self._paw
+
+  def left_floor_at(self, trunk_x):
+    """The paw left the floor now, the trunk at x = `trunk_x` (m): `air_start`'s."""
+    self._air_trunk = float(trunk_x)
+
+  @property
   def standing(self):
     return bool(self._paw[STANDING])
 

@@ -232,6 +232,10 @@ class StepOver(base.StepOverTask):
   def _toe_x(self, physics):
     return self._walker.toe_x(physics, names.RIGHT_FORE_INDEX)
 
+  # RF's toe x in this control step's `after_step`, m (a task that has already read it
+  # this step returns that).
+  _toe_now = _toe_x
+
   def _oracle_reading(self, physics):
     box = self._arena.obstacle_box()
     if box is None:
@@ -286,7 +290,7 @@ class StepOver(base.StepOverTask):
 
   def _step_reflex(self, physics):
     """RF's contacts with the obstacle, its reflex swing, and the cue."""
-    gap = self.gap(physics)
+    gap = self._obstacle_x - self._toe_now(physics)   # self.gap(physics)
     # Contacts first: a paw that lands on the obstacle touched it from the air.
     if gap < 0.05 or self._phase in (TrialPhase.REFLEX, TrialPhase.SETTLE):
       self._check_contact(physics)
@@ -296,7 +300,7 @@ class StepOver(base.StepOverTask):
       self._phase = TrialPhase.CUED
       self._cue[0] = 1.0
       self._standing_gap = gap
-      self._standing_toe = self._toe_x(physics)
+      self._standing_toe = self._toe_now(physics)
       self._rf.reset(physics, standing=True)
 
   def _track_reflex_paw(self, physics):
@@ -309,8 +313,8 @@ class StepOver(base.StepOverTask):
         self._gap_at_reflex = self._standing_gap
         self._reflex_toe = self._standing_toe
       elif self._rf_sole(physics) > paws.TOUCH_THRESHOLD:
-        self._standing_gap = self.gap(physics)
-        self._standing_toe = self._toe_x(physics)
+        self._standing_toe = self._toe_now(physics)
+        self._standing_gap = self._obstacle_x - self._standing_toe
     elif self._phase == TrialPhase.REFLEX:
       if self._rf.update() == paws.PawEvent.TOUCHDOWN:
         self._phase = TrialPhase.SETTLE
