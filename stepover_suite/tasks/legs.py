@@ -278,7 +278,7 @@ class LegJudge:
     self._contacts = np.zeros((n * _N_LEGS, 4), dtype=np.int64)   # room for all pairs
     self.swing_peaks = [[] for _ in range(_N_LEGS)]
     self._data = physics.data.ptr
-    # Everything but the time bound once: the per-step call passes one argument.
+    # Everything but the time and the mode bound once: the per-step call passes two.
     self._judge = functools.partial(
         _judge_step, views.geom_xpos, views.geom_xmat, views.geom_size,
         views.sensordata, self._consts, self._ids, self._state, grid, stride_row)
