@@ -42,6 +42,27 @@ def test_the_experiments_cover_every_task_and_memory_condition():
              if not n.startswith("baseline"))
 
 
+def test_the_course_by_bar_splits_the_trailing_legs_losses_by_rf_s_outcome(tmp_path):
+  # Four courses of one bar: RF clean in three, of which a trailing leg touched the
+  # bar in one; RF touched it in the fourth, where LH did too.
+  import pandas as pd  # pylint: disable=g-import-not-at-top
+  run = tmp_path / "course"
+  run.mkdir()
+  pd.DataFrame({"repeat": 0, "trial": range(1, 5), "obstacle_height_m": 0.01,
+                "outcome": "collision"}).to_parquet(run / "trials.parquet")
+  touched = {(2, "LF"), (4, "RF"), (4, "LH")}
+  pd.DataFrame([{"repeat": 0, "trial": t, "bar": 0, "leg": leg,
+                 "outcome": "collision" if (t, leg) in touched else "clean",
+                 "contact": "sole" if (t, leg) in touched else "none"}
+                for t in range(1, 5) for leg in ("LF", "RF", "LH", "RH")]
+               ).to_parquet(run / "legs.parquet")
+  row = four_legs.course_by_bar(str(run)).iloc[0]
+  assert row.all_four == 0.5 and row.RF == 0.75 and row.LF == 0.75
+  assert row.trailing_lost_rf_clean == pytest.approx(1 / 3)
+  assert row.trailing_lost_rf_lost == 1.0
+  assert row.rf_contacts == {"sole": 1}
+
+
 @pytest.mark.slow
 def test_a_tiny_run_writes_the_report_and_figures(tmp_path):
   out = str(tmp_path / "fl")

@@ -80,6 +80,11 @@ def markdown_table(header, rows):
   return lines + ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
 
 
+def percent(share):
+  """A share in [0, 1] as a whole percentage, '–' if it is not finite (no cases)."""
+  return "–" if not np.isfinite(share) else f"{100 * share:.0f}%"
+
+
 # -- Statistics -----------------------------------------------------------------------
 
 

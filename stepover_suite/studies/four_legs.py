@@ -157,18 +157,26 @@ def _last_block(run_dir, last):
 
 def course_by_bar(run_dir, last=LAST):
   """Per bar of the course, over the last `last` courses of every repeat: the share
-  with all four legs clean, each leg's clean share, and where the leading leg first
-  touched the bar when it did (counts by contact)."""
+  with all four legs clean, each leg's clean share, where the leading leg first
+  touched the bar when it did (counts by contact), and the share of the courses in
+  which a trailing leg touched it, among those where RF crossed it clean
+  (`trailing_lost_rf_clean`) and those where it did not (`trailing_lost_rf_lost`;
+  NaN: none)."""
   _, legs = _last_block(run_dir, last)
   rows = []
   for bar, b in legs.groupby("bar"):
-    clean = b.groupby(["repeat", "trial"])["outcome"].apply(
-        lambda o: bool((o == "clean").all()))
+    per_course = b.assign(clean=b["outcome"] == "clean").pivot_table(
+        index=["repeat", "trial"], columns="leg", values="clean", aggfunc="all")
+    rf_clean = per_course[names.RIGHT_FORE]
+    trailing_lost = ~per_course[[leg for leg in names.LEGS
+                                 if leg != names.RIGHT_FORE]].all(axis=1)
     rf = b[(b["leg"] == names.RIGHT_FORE) & (b["outcome"] != "clean")]
-    rows.append({"bar": int(bar), "all_four": float(clean.mean()),
+    rows.append({"bar": int(bar), "all_four": float(per_course.all(axis=1).mean()),
                  **{leg: float((b.loc[b["leg"] == leg, "outcome"] == "clean").mean())
                     for leg in names.LEGS},
-                 "rf_contacts": rf["contact"].value_counts().to_dict()})
+                 "rf_contacts": rf["contact"].value_counts().to_dict(),
+                 "trailing_lost_rf_clean": float(trailing_lost[rf_clean].mean()),
+                 "trailing_lost_rf_lost": float(trailing_lost[~rf_clean].mean())})
   return pd.DataFrame(rows)
 
 
@@ -301,13 +309,18 @@ def report(output_dir):
   if tables.is_run_dir(course_dir):
     lines += ["## The course, bar by bar", "",
               f"The last {LAST} courses of every repeat: per bar, the share of "
-              "courses with all four legs clean there, each leg's clean share, and "
-              "where the leading leg (RF) first touched the bar when it did.", ""]
+              "courses with all four legs clean there, each leg's clean share, "
+              "where the leading leg (RF) first touched the bar when it did, and "
+              "the share of the courses in which a trailing leg (LF, LH, RH) "
+              "touched the bar, where RF crossed it clean and where it did not.", ""]
     lines += tables.markdown_table(
-        ["bar", "all four clean", *names.LEGS, "RF's touches"],
+        ["bar", "all four clean", *names.LEGS, "RF's touches",
+         "a trailing leg touched it: RF clean", "RF not"],
         [[r.bar + 1, f"{100 * r.all_four:.0f}%",
           *(f"{100 * getattr(r, leg):.0f}%" for leg in names.LEGS),
-          ", ".join(f"{k} {v}" for k, v in r.rf_contacts.items()) or "–"]
+          ", ".join(f"{k} {v}" for k, v in r.rf_contacts.items()) or "–",
+          tables.percent(r.trailing_lost_rf_clean),
+          tables.percent(r.trailing_lost_rf_lost)]
          for r in course_by_bar(course_dir).itertuples()])
     lines.append("")
   if curves:

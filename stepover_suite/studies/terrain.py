@@ -254,10 +254,6 @@ def below_baseline(table, controller="learning"):
   return float(worse.index.min()) if len(worse) else None
 
 
-def _pct(v):
-  return "–" if not np.isfinite(v) else f"{100 * v:.0f}%"
-
-
 def _range(row, col, fmt):
   if col not in row or not np.isfinite(row[col]):
     return "–"
