@@ -279,7 +279,8 @@ def trailing_legs(last):
           f"{last.loc[lost & rf_clean, f'{leg}_contact'].value_counts().to_dict()} | "
           f"{100 * lost[~rf_clean].mean():.1f}% of {int((~rf_clean).sum())}")
   print("at bars RF crossed clean: trailing leg | planned gap at its high swing (cm) "
-        "| its high swings | clean | the simulator's gap at the swing that first took its paw over the bar (median, cm)")
+        "| its high swings | clean | the simulator's gap at the swing that first "
+        "took its paw over the bar (median, cm)")
   clean_bars = last[rf_clean]
   for leg in _OTHERS:
     for edges, b in by_bins(clean_bars, f"{leg}_planned_gap_m", _PLANNED_EDGES):

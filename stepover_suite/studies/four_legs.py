@@ -159,9 +159,9 @@ def course_by_bar(run_dir, last=LAST):
   """Per bar of the course, over the last `last` courses of every repeat: the share
   with all four legs clean, each leg's clean share, where the leading leg first
   touched the bar when it did (counts by contact), and the share of the courses in
-  which a trailing leg touched it, among those where RF crossed it clean
-  (`trailing_lost_rf_clean`) and those where it did not (`trailing_lost_rf_lost`;
-  NaN: none)."""
+  which a trailing leg did not cross it clean (touched it or never passed it), among
+  those where RF crossed it clean (`trailing_lost_rf_clean`) and those where it did
+  not (`trailing_lost_rf_lost`; NaN: none)."""
   _, legs = _last_block(run_dir, last)
   rows = []
   for bar, b in legs.groupby("bar"):
@@ -311,11 +311,12 @@ def report(output_dir):
               f"The last {LAST} courses of every repeat: per bar, the share of "
               "courses with all four legs clean there, each leg's clean share, "
               "where the leading leg (RF) first touched the bar when it did, and "
-              "the share of the courses in which a trailing leg (LF, LH, RH) "
-              "touched the bar, where RF crossed it clean and where it did not.", ""]
+              "the share of the courses in which a trailing leg (LF, LH, RH) did "
+              "not cross it clean, where RF crossed it clean and where it did not.",
+              ""]
     lines += tables.markdown_table(
         ["bar", "all four clean", *names.LEGS, "RF's touches",
-         "a trailing leg touched it: RF clean", "RF not"],
+         "a trailing leg not clean: RF clean", "RF not"],
         [[r.bar + 1, f"{100 * r.all_four:.0f}%",
           *(f"{100 * getattr(r, leg):.0f}%" for leg in names.LEGS),
           ", ".join(f"{k} {v}" for k, v in r.rf_contacts.items()) or "–",
