@@ -12,7 +12,7 @@ course, prints over the last `--last` courses:
   leg was in a modified swing, and the rest;
 - the learning signals δ raised in RF's reflex at bar k;
 - the median hip μ of the CPG over bar k's approach (100: the nominal stride);
-- the trunk's yaw (deg, from its quaternion) when RF's reflex swing began at bar k,
+- the trunk's yaw (deg, `Quadruped.trunk_yaw`) when RF's reflex swing began at bar k,
   and the most |yaw| and |y| (m) of the course;
 - and the δ that RF's sole landings on the bar raised, per bar;
 - per trailing leg (LF, LH, RH), its bars lost where RF crossed clean and where RF
