@@ -137,9 +137,8 @@ def run(seed, trials, params=None, crossing_params=None, task_name="course",
     legs = task.leg_records()
     all_clean = {k: all(r["outcome"] == "clean" for r in legs if r["bar"] == k)
                  for k in {r["bar"] for r in legs}}
-    leg_clean = {(r["bar"], r["leg"]): r["outcome"] == "clean" for r in legs}
-    planned = {(r["bar"], r["leg"]): r["memory_gap_m"] for r in ctrl.leg_records()}
     leg_row = {(r["bar"], r["leg"]): r for r in legs}
+    planned = {(r["bar"], r["leg"]): r["memory_gap_m"] for r in ctrl.leg_records()}
     for r in legs:
       if r["leg"] != names.RIGHT_FORE:
         continue
@@ -148,8 +147,8 @@ def run(seed, trials, params=None, crossing_params=None, task_name="course",
                    "contact": r["contact"], "gap_at_swing_m": r["gap_at_swing_m"],
                    "delta": deltas.get(k, 0), "approach_m": approach.get(k, math.nan),
                    "all_four_clean": all_clean[k],
-                   **{f"{leg}_clean": leg_clean.get((k, leg), False)
-                      for leg in _OTHERS},
+                   **{f"{leg}_clean": leg_row[(k, leg)]["outcome"] == "clean"
+                      for leg in _OTHERS if (k, leg) in leg_row},
                    **{f"{leg}_contact": leg_row[(k, leg)]["contact"]
                       for leg in _OTHERS if (k, leg) in leg_row},
                    **{f"{leg}_planned_gap_m": planned.get((k, leg), math.nan)

@@ -98,10 +98,9 @@ def run(height, trials, seed, state, crossing_params=None):
             toe_x = walker.toe_x(physics, leg)
             if 0 < bar - toe_x < STANCE_NEAR:
               trunk_x = float(walker.trunk_position(physics)[0])
-              toe = odometry.toe_world(leg)
-              last[leg] = (memory.bars[0] - toe - (bar - toe_x),
-                           memory.bars[0] - (bar + odometry.x - trunk_x),
-                           (toe - odometry.x) - (toe_x - trunk_x))
+              toe_error = _toe_error(odometry, leg, toe_x, trunk_x)
+              last[leg] = (memory.bars[0] - odometry.toe_world(leg) - (bar - toe_x),
+                           memory.bars[0] - (bar + odometry.x - trunk_x), toe_error)
           measured[leg] = now
       if hind is not None:
         continue
@@ -118,7 +117,7 @@ def run(height, trials, seed, state, crossing_params=None):
           trunk_x = float(walker.trunk_position(physics)[0])
           gap = memory.bars[0] - odometry.toe_world(leg)
           drift = (odometry.x - start[0]) - (trunk_x - start[1])
-          toe_error = (odometry.toe_world(leg) - odometry.x) - (toe_x - trunk_x)
+          toe_error = _toe_error(odometry, leg, toe_x, trunk_x)
           yaw = walker.trunk_yaw(physics)
           fore = ts.observation[names.OBS_PAW_FORE_TOUCH]
           blocked = any(fore[f] > 0 and abs(walker.toe_x(physics, f) - bar) < _FORE_NEAR
@@ -131,6 +130,12 @@ def run(height, trials, seed, state, crossing_params=None):
     stances.append([last.get(leg, (nan,) * 3) for leg in trailing_lib.TRAILING])
   return (np.array(commits, dtype=float), np.array(hinds, dtype=float),
           np.array(stances, dtype=float).reshape(-1, len(trailing_lib.TRAILING), 3))
+
+
+def _toe_error(odometry, leg, toe_x, trunk_x):
+  """The error in toe `leg`'s x relative to the trunk: the odometry's (its frame)
+  against the simulator's toe and trunk x `toe_x`, `trunk_x` (m)."""
+  return (odometry.toe_world(leg) - odometry.x) - (toe_x - trunk_x)
 
 
 def _median_quartiles(values):

@@ -181,7 +181,7 @@ class Crossing(stepover_lib.StepOver):
     self._bars = bars if trial.has_obstacle else []
     self._rf_bar = 0 if self._bars else None   # the bar RF's cue is about
     self._leg_contact = np.full((len(self._bars), len(names.LEGS)), None, dtype=object)
-    self._legs.begin(physics, self._bars, self._arena.ground_grid(), stride=self._lf)
+    self._legs.begin(physics, self._bars, self._arena.ground_grid(), self._lf)
     self._judged = 0   # `LegJudge.step`'s mask this control step
     self._all_past_liftoffs = None
     self._lowered_at = None

@@ -241,12 +241,12 @@ class LegJudge:
     self.paws = state[_S_PAWS:_S_SCRATCH].reshape(_N_LEGS, _PAW_COLUMNS)
     self.bars = state[_S_BARS:].reshape(5, n_bars, _N_LEGS)
 
-  def begin(self, physics, bars, ground=ground_lib.FLAT_GRID, stride=None):
+  def begin(self, physics, bars, ground, stride):
     """A new trial on `physics` over `bars` (dicts with `x`, `depth`, `y`, `width`,
     `height` and `base`, m), on `ground` (the arena's `ground_grid()`): heights are
-    the paws' above the ground under them. `stride`: a `paws.PawTracker` whose paw
-    each `step` also tracks (its state row updated by the same rule, in the same
-    call; None: a throwaway one of LF)."""
+    the paws' above the ground under them. `stride`: the task's stride
+    `paws.PawTracker`, whose paw each `step` also tracks (its state row updated by
+    the same rule, in the same call)."""
     views = self._walker.indices(physics)
     bar_geo = np.array([[float(b["x"]) for b in bars],
                         [float(b["x"] + b["depth"]) for b in bars],
@@ -266,11 +266,8 @@ class LegJudge:
         [n, len(limbs), self._walker.paw_length(physics, 0), x0, y0, inv_cell],
         bar_geo.ravel(), np.ravel(reach)]).astype(float)
     self._stride = stride
-    stride_leg = stride.leg if stride is not None else 0
-    stride_row = (stride.state if stride is not None
-                  else np.array([1.0, 0.0, 0.0, 0.0, -np.inf]))
     self._ids = np.concatenate([views.paw_geoms, views.sole_adr,
-                                [stride_leg]]).astype(np.int64)
+                                [stride.leg]]).astype(np.int64)
     self._state = np.zeros(_S_BARS + 5 * n * _N_LEGS)
     self._views(n)
     self.bars[_LOW], self.bars[_HIGH], self.bars[_GAP] = np.inf, -np.inf, np.nan
@@ -281,7 +278,7 @@ class LegJudge:
     # Everything but the time and the mode bound once: the per-step call passes two.
     self._judge = functools.partial(
         _judge_step, views.geom_xpos, views.geom_xmat, views.geom_size,
-        views.sensordata, self._consts, self._ids, self._state, grid, stride_row)
+        views.sensordata, self._consts, self._ids, self._state, grid, stride.state)
     self._body_xpos, self._trunk = views.xpos, int(views.trunk_body)
     self._size = n * _N_LEGS
     reach = REGION + body_schema.REACH
@@ -302,7 +299,7 @@ class LegJudge:
     else:
       mode = JUDGE
     mask = self._judge(self._data.time, mode)
-    if mask & STRIDE_AIR_BIT and self._stride is not None:
+    if mask & STRIDE_AIR_BIT:
       self._stride.left_floor_at(trunk_x)
     if mask & (NEAR_BIT - 1):
       for leg in range(_N_LEGS):
