@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from stepover_suite.common import body_schema
+from stepover_suite.common import constants
 from stepover_suite import controllers
 from stepover_suite import suite
 from stepover_suite.controllers import memory
@@ -218,6 +219,24 @@ def test_a_seen_bar_guides_the_legs_only_once_rf_passed_it_and_fades():
   other.load_state_dict(state)
   assert (other.bars, other.heights, other.since, other.stepped, other.ready) == (
       mem.bars, mem.heights, mem.since, mem.stepped, mem.ready)
+
+
+def test_a_seen_bar_guides_an_early_leg_from_its_sighting_and_the_others_later():
+  lf, rf, lh = (constants.LEGS.index(n) for n in ("LF", "RF", "LH"))
+  mem = memory.BarMemory(seen_tau=2.0, early=(lf,))
+  mem.remember(0.5, 0.01, time=1.0, stepped=False)
+  assert mem.gap(lf, 0.3) == pytest.approx(0.2) and mem.pending(lf)
+  assert mem.gap(lh, 0.3) is None and not mem.pending(lh)
+  assert mem.any_pending((lf,)) and not mem.any_pending((lh,))
+  mem.crossed(lf)   # LF crosses the seen bar; then RF's reflex replaces it
+  mem.truncate(0)
+  assert mem.bars == [] and mem.next_bar[lf] == 0 and not mem.any_pending((lf,))
+  mem.remember(0.6, 0.01, time=2.0, stepped=True)
+  assert mem.gap(lf, 0.3) == pytest.approx(0.3) and mem.gap(lh, 0.3) == pytest.approx(0.3)
+  assert mem.next_bar[rf] == 0 and mem.limit.tolist() == [1, 1, 1, 1]
+  plain = memory.BarMemory(seen_tau=2.0)   # no early leg: LF waits like the others
+  plain.remember(0.5, 0.01, time=1.0, stepped=False)
+  assert plain.gap(lf, 0.3) is None and plain.limit.tolist() == [0, 0, 0, 0]
 
 
 def test_a_stepped_bar_fades_with_its_own_time_constant():

@@ -122,6 +122,21 @@ def test_a_forgotten_bar_gives_an_ordinary_step():
   assert not cpg.armed and ctrl.memory.next_bar[rh] == 1
 
 
+def test_with_fore_plans_seen_lf_steps_high_over_a_seen_bar_before_rfs_reflex():
+  ctrl = trailing.TrailingLegs(params_lib.CrossingParams(seen_tau=1.0,
+                                                         fore_plans_seen=True))
+  lf, lh = names.LEGS.index("LF"), names.LEGS.index("LH")
+  ctrl.memory.remember(0.3, 0.0088, time=-1.0, stepped=False)   # seen 1 τ ago
+  assert ctrl.memory.gap(lf, 0.27) == pytest.approx(0.03)
+  assert ctrl.memory.gap(lh, 0.27) is None and not ctrl.crossing
+  cpg = _CPG()
+  assert ctrl._decide(lf, 0.03, cpg) == trailing.Swing.HIGH   # pylint: disable=protected-access
+  assert cpg.armed[lf] == pytest.approx((625.0, 3.0))   # RF's approach: full strength
+  plain = trailing.TrailingLegs(params_lib.CrossingParams(seen_tau=1.0))
+  plain.memory.remember(0.3, 0.0088, time=-1.0, stepped=False)
+  assert plain.memory.gap(lf, 0.27) is None   # the default: LF waits for RF
+
+
 def test_the_reflex_steps_over_the_seen_bar_near_rf_and_drops_the_others():
   ctrl = trailing.TrailingLegs()
   gap = ctrl.params.reflex_gap   # no sighting: the bar is this far ahead of RF's toe

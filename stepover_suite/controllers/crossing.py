@@ -195,7 +195,7 @@ class CrossingPolicy:
     if self._cue_was and not cue:
       self._rearm_due = True
     if (self._rearm_due and cpg.reflex_state == cpg_lib.SWING_DONE
-        and not (trailing.params.rearm_when_across and trailing.due)):
+        and not (trailing.params.rearm_when_across and trailing.crossing)):
       lead.rearm_reflex(trailing.params.rearm_quiet_strides,   # the next bar
                         trailing.params.rearm_alpha)
       self._use_context(rearmed=True)

@@ -17,7 +17,8 @@ The IR array cannot see under the trunk, so the trailing legs step over from a m
   the time since it was last seen, `CrossingParams.seen_tau`) or *stepped* (RF's
   reflex swing began over it; decays with `stepped_tau`, none by default). A seen bar
   guides the trailing legs only once RF has passed it without a reflex (the bar was
-  removed, McVea & Pearson's control); a stepped one from its commit.
+  removed, McVea & Pearson's control), or at once the legs given as `early` (LF with
+  `CrossingParams.fore_plans_seen`); a stepped one from its commit.
 """
 
 import dataclasses
@@ -300,11 +301,13 @@ class BarMemory:
   """Remembered bars (near face, odometric frame) and each leg's progress over them.
 
   A bar is *stepped* (RF's reflex began over it) or *seen* (only the sightings); a
-  seen bar guides the trailing legs once RF has passed it (`pass_rf`). Its strength
-  is exp(−age / τ), age from the last sighting (seen) or the commit (stepped).
+  seen bar guides the trailing legs once RF has passed it (`pass_rf`), and the
+  `early` legs from its sighting. Its strength is exp(−age / τ), age from the last
+  sighting (seen) or the commit (stepped).
 
   Args:
     seen_tau, stepped_tau: the decay time constants, s (inf: no decay).
+    early: legs (indices) that every remembered bar guides, seen ones too.
 
   Attributes:
     bars: remembered near faces, m, in the order met.
@@ -312,19 +315,37 @@ class BarMemory:
     since: the times their strength decays from, s.
     stepped: whether RF stepped over each.
     next_bar: per leg, the index of the first bar it has not yet crossed.
+    limit: per leg, the number of leading bars that guide it (`ready`, or every
+      remembered bar for an `early` leg).
   """
 
   MAX_BARS = 32
 
-  def __init__(self, seen_tau=math.inf, stepped_tau=math.inf):
+  def __init__(self, seen_tau=math.inf, stepped_tau=math.inf, early=()):
     self.seen_tau, self.stepped_tau = float(seen_tau), float(stepped_tau)
     self.next_bar = np.zeros(NUM_LEGS, int)
+    self.limit = np.zeros(NUM_LEGS, int)
+    self._early = sorted(int(leg) for leg in early)
     self.forget()
+
+  @property
+  def ready(self):
+    """The leading bars that guide the trailing legs (stepped, or passed by RF)."""
+    return self._ready
+
+  @ready.setter
+  def ready(self, n):
+    self._ready = int(n)
+    self._set_limit()
+
+  def _set_limit(self):
+    self.limit[:] = self._ready
+    self.limit[self._early] = len(self.bars)
 
   def forget(self):
     """A new trial: no bar remembered."""
     self.bars, self.heights, self.since, self.stepped = [], [], [], []
-    self.ready = 0   # the leading bars that guide the trailing legs
+    self.ready = 0
     self.next_bar[:] = 0
 
   def remember(self, near_face, height=float("nan"), time=0.0, stepped=True):
@@ -337,6 +358,8 @@ class BarMemory:
     self.stepped.append(bool(stepped))
     if stepped:
       self.ready = len(self.bars)
+    elif self._early:
+      self._set_limit()
 
   def find(self, near_face, spread):
     """The index of the remembered bar within `spread` (m) of `near_face`, or None."""
@@ -361,16 +384,21 @@ class BarMemory:
     """Keeps the first `n` bars only (at least those that guide the legs)."""
     n = max(int(n), self.ready)
     del self.bars[n:], self.heights[n:], self.since[n:], self.stepped[n:]
+    if self._early:   # an early leg may have crossed a seen bar now dropped
+      np.minimum(self.next_bar, n, out=self.next_bar)
+      self._set_limit()
 
   def pass_rf(self, toe):
     """RF's toe at `toe` (m): the seen bars behind it are ready (RF passed them
     without a reflex); returns whether any became so."""
-    before = self.ready
-    while self.ready < len(self.bars) and self.bars[self.ready] <= toe:
-      self.ready += 1
-    if self.ready == before:   # the per-step case: nothing passed
+    before = n = self._ready
+    bars = self.bars
+    while n < len(bars) and bars[n] <= toe:
+      n += 1
+    if n == before:   # the per-step case: nothing passed
       return False
-    self.next_bar[_RF] = max(self.next_bar[_RF], self.ready)
+    self.ready = n
+    self.next_bar[_RF] = max(self.next_bar[_RF], n)
     return True
 
   def strength(self, k, time):
@@ -382,25 +410,25 @@ class BarMemory:
   def gap(self, leg, toe):
     """Leg `leg`'s estimated gap to its next bar from toe x `toe` (m), or None."""
     k = self.next_bar[leg]
-    if k >= self.ready:
+    if k >= self.limit[leg]:
       return None
     return self.bars[k] - toe
 
   @property
   def seen_ahead(self):
     """Whether a seen bar that RF has not yet passed is remembered."""
-    return self.ready < len(self.bars)
+    return self._ready < len(self.bars)
 
   def pending(self, leg):
-    """Whether a remembered bar that guides the legs lies ahead of leg `leg`."""
-    return self.next_bar[leg] < self.ready
+    """Whether a remembered bar that guides leg `leg` lies ahead of it."""
+    return self.next_bar[leg] < self.limit[leg]
 
   def any_pending(self, legs):
-    """Whether such a bar lies ahead of any of `legs` (the per-step check)."""
-    n = self.ready
-    if n:
+    """Whether such a bar lies ahead of any of `legs`."""
+    if self.bars:
+      limit, next_bar = self.limit, self.next_bar
       for leg in legs:
-        if self.next_bar[leg] < n:
+        if next_bar[leg] < limit[leg]:
           return True
     return False
 

@@ -262,6 +262,10 @@ class CrossingParams:
       the IR sightings in the heading's frame, rotated by the heading keeper's ψ
       (False, the default: in the trunk's; docs/decisions.md, "The 1.5 cm bar: the
       hind legs fail behind the fore legs").
+    fore_plans_seen: LF plans its swings from a bar the sightings put in the memory,
+      from its sighting, not only once RF's reflex has committed it or RF has passed
+      it (False, the default; docs/decisions.md, "The course: LF planned from the
+      sighting, tried").
 
   The touch threshold and the settle window after a high swing are the learner's
   (`LearningParams.touch_threshold`, `settle_window`).
@@ -300,6 +304,7 @@ class CrossingParams:
   steer_max: float = 0.2
   steer_in_sight: bool = False
   heading_frame: bool = False
+  fore_plans_seen: bool = False
 
   def __post_init__(self):
     for f in dataclasses.fields(self):

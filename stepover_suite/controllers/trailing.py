@@ -56,6 +56,8 @@ _HIPS, _KNEES = names.OBS_HIP_ANGLES, names.OBS_KNEE_ANGLES
 _SOLE, _FORE_TOUCH, _BACK_TOUCH, _IR = (names.OBS_SOLE_TOUCH, names.OBS_PAW_FORE_TOUCH,
                                         names.OBS_PAW_BACK_TOUCH, names.OBS_IR_RANGES)
 TRAILING = tuple(names.LEGS.index(n) for n in ("LF", "LH", "RH"))
+# The legs a seen bar guides from its sighting with `CrossingParams.fore_plans_seen`.
+_EARLY = (names.LEGS.index("LF"),)
 _STRIDE, _REFLEX_START = cpg_lib.EVENT_STRIDE, cpg_lib.EVENT_REFLEX_START
 _FORE = {names.LEGS.index(n) for n in names.FORE_LEGS}
 _NUM_LEGS = cpg_lib.NUM_LEGS
@@ -156,8 +158,8 @@ def _observe(table, leg, state, z, sole, fore, back, u, th):
 
 
 @numba.njit(cache=True)
-def _quiet_step(table, states, z, u, next_bar, th, settle, sole, fore, back, n_bars,
-                ready, time):
+def _quiet_step(table, states, z, u, next_bar, limit, th, settle, sole, fore, back,
+                n_bars, time):
   """The trailing legs' step when none of them needs the planner: no swing to clear,
   no crossing to end, no stance's first loaded step to measure, no swing to decide.
   Then it does `_trailing`'s bookkeeping (each leg's touches while a bar is ahead of
@@ -176,7 +178,7 @@ def _quiet_step(table, states, z, u, next_bar, th, settle, sole, fore, back, n_b
       if table[_T_MEASURED, leg] == 0.0:
         return False
       if (table[_T_DECIDED, leg] == 0.0 and state == _IDLE and not high
-          and next_bar[leg] < ready):
+          and next_bar[leg] < limit[leg]):
         return False
   for leg in TRAILING:
     if next_bar[leg] < n_bars:
@@ -215,9 +217,11 @@ class TrailingLegs:
     self._settle = float(settle_window)
     self.odometry = memory_lib.Odometry(touch_threshold=touch_threshold,
                                         heading_frame=self.params.heading_frame)
-    self.memory = memory_lib.BarMemory(seen_tau=self.params.seen_tau,
-                                       stepped_tau=self.params.stepped_tau)
+    self.memory = memory_lib.BarMemory(
+        seen_tau=self.params.seen_tau, stepped_tau=self.params.stepped_tau,
+        early=_EARLY if self.params.fore_plans_seen else ())
     self.sightings = memory_lib.Sightings()
+    self._early = self.params.fore_plans_seen
     self._clock = np.array([0.0, control_timestep, math.nan, math.nan], dtype=float)
     self._sense = functools.partial(sense_step, *self.arrays)
     self._quiet = self._quiet_cpg = None   # `_quiet_step` bound to the CPG last given
@@ -287,6 +291,14 @@ class TrailingLegs:
     return self._sighted
 
   @property
+  def crossing(self):
+    """Whether a bar RF stepped over (or passed) lies ahead of a trailing leg: the
+    crossing not yet over (`due` without the bars that guide only the early legs)."""
+    memory = self.memory
+    n = memory.ready
+    return any(memory.next_bar[leg] < n for leg in TRAILING)
+
+  @property
   def bar_ahead(self):
     """Whether the memory holds a seen bar that RF has not yet passed."""
     return self.memory.seen_ahead
@@ -308,6 +320,8 @@ class TrailingLegs:
     memory = self.memory
     if events & _STRIDE and self.sightings.count:
       self._note_seen()
+      if self._early:
+        self._due = memory.any_pending(TRAILING)
     if events & _REFLEX_START:
       self.commit_bar()
     elif memory.seen_ahead and memory.pass_rf(
@@ -363,10 +377,10 @@ class TrailingLegs:
     if cpg is not self._quiet_cpg:
       self._quiet_cpg = cpg
       self._quiet = functools.partial(_quiet_step, self._table, cpg.swing_state_view,
-                                      cpg.z, cpg.u, memory.next_bar, self._th,
-                                      self._settle)
+                                      cpg.z, cpg.u, memory.next_bar, memory.limit,
+                                      self._th, self._settle)
     if self._quiet(obs[_SOLE], obs[_FORE_TOUCH], obs[_BACK_TOUCH], len(memory.bars),
-                   memory.ready, self._clock[_TIME]):
+                   self._clock[_TIME]):
       return
     # Plain floats and lists: a few reads per leg (the per-step path).
     sole, fore, back = (obs[_SOLE].tolist(), obs[_FORE_TOUCH].tolist(),
@@ -442,7 +456,8 @@ class TrailingLegs:
     fore = leg in _FORE
     self._est_gap[leg] = gap
     k = memory.next_bar[leg]
-    strength = memory.strength(k, self._time)
+    # A seen bar ahead of RF guides an early leg at full strength (RF's own approach).
+    strength = 1.0 if k >= memory.ready else memory.strength(k, self._time)
     height = memory.heights[k]
     scale = strength
     if prm.height_ref > 0 and math.isfinite(height):
