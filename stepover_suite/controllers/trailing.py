@@ -294,6 +294,8 @@ class TrailingLegs:
   def crossing(self):
     """Whether a bar RF stepped over (or passed) lies ahead of a trailing leg: the
     crossing not yet over (`due` without the bars that guide only the early legs)."""
+    if not self._early:
+      return self._due
     memory = self.memory
     n = memory.ready
     return any(memory.next_bar[leg] < n for leg in TRAILING)
