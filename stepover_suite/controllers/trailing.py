@@ -20,6 +20,9 @@ planner (docs/model.md, "Four legs"; docs/decisions.md, "Memory of the bar").
   swing's knee flexion above the ordinary scales with the bar's remembered height
   and strength, its hip μ above the nominal with the strength; a bar weaker than
   `forget_below` is forgotten.
+- With `CrossingParams.fore_plans_seen` (off by default) a seen bar guides LF from its
+  sighting, at strength 1 until RF passes it; RF's reflex is re-armed once no
+  trailing leg has a stepped bar ahead (`crossing`).
 - δ_i from each trailing leg's own touches (at most one per bar) is recorded: a
   fore-side touch in an ordinary, short or long swing, or in the rising half of its
   high swing (the hip behind its centre), −1 (the bar was nearer than it thought); a
@@ -434,7 +437,7 @@ class TrailingLegs:
     prm = self.params
     k = self.memory.next_bar[leg]
     if (gap < -prm.behind   # the bar well behind the paw's heel: it is past
-        or self.memory.strength(k, self._time) < prm.forget_below):   # or forgotten
+        or self._strength_of(k) < prm.forget_below):   # or forgotten
       self.memory.crossed(leg)
       self._due = self.memory.any_pending(TRAILING)
       return _ORDINARY
@@ -458,8 +461,7 @@ class TrailingLegs:
     fore = leg in _FORE
     self._est_gap[leg] = gap
     k = memory.next_bar[leg]
-    # A seen bar ahead of RF guides an early leg at full strength (RF's own approach).
-    strength = 1.0 if k >= memory.ready else memory.strength(k, self._time)
+    strength = self._strength_of(k)
     height = memory.heights[k]
     scale = strength
     if prm.height_ref > 0 and math.isfinite(height):
@@ -476,6 +478,12 @@ class TrailingLegs:
     self._leg_lifted[leg] = False
     self._placed_at[leg] = np.nan
     return _HIGH
+
+  def _strength_of(self, k):
+    """Bar `k`'s strength now; 1 for a seen bar RF has not passed (it guides only an
+    early leg, in RF's own approach)."""
+    memory = self.memory
+    return 1.0 if k >= memory.ready else memory.strength(k, self._time)
 
   def _measure_travel(self, leg, toe):
     """The step from the last decision point to this one (odometry), averaged per
