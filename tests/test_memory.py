@@ -232,7 +232,8 @@ def test_a_seen_bar_guides_an_early_leg_from_its_sighting_and_the_others_later()
   mem.truncate(0)
   assert mem.bars == [] and mem.next_bar[lf] == 0 and not mem.any_pending((lf,))
   mem.remember(0.6, 0.01, time=2.0, stepped=True)
-  assert mem.gap(lf, 0.3) == pytest.approx(0.3) and mem.gap(lh, 0.3) == pytest.approx(0.3)
+  assert mem.gap(lf, 0.3) == pytest.approx(0.3)
+  assert mem.gap(lh, 0.3) == pytest.approx(0.3)
   assert mem.next_bar[rf] == 0 and mem.limit.tolist() == [1, 1, 1, 1]
   plain = memory.BarMemory(seen_tau=2.0)   # no early leg: LF waits like the others
   plain.remember(0.5, 0.01, time=1.0, stepped=False)

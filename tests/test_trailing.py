@@ -126,14 +126,17 @@ def test_with_fore_plans_seen_lf_steps_high_over_a_seen_bar_before_rfs_reflex():
   ctrl = trailing.TrailingLegs(params_lib.CrossingParams(seen_tau=1.0,
                                                          fore_plans_seen=True))
   lf, lh = names.LEGS.index("LF"), names.LEGS.index("LH")
-  ctrl.memory.remember(0.3, 0.0088, time=-1.0, stepped=False)   # seen 1 τ ago
+  # Seen 5 τ ago: a bar RF had passed would be forgotten (strength 0.007).
+  ctrl.memory.remember(0.3, 0.0088, time=-5.0, stepped=False)
   assert ctrl.memory.gap(lf, 0.27) == pytest.approx(0.03)
   assert ctrl.memory.gap(lh, 0.27) is None and not ctrl.crossing
   cpg = _CPG()
   assert ctrl._decide(lf, 0.03, cpg) == trailing.Swing.HIGH   # pylint: disable=protected-access
   assert cpg.armed[lf] == pytest.approx((625.0, 3.0))   # RF's approach: full strength
+  ctrl.commit_bar()   # RF's reflex: a stepped bar, the crossing under way
+  assert ctrl.crossing
   plain = trailing.TrailingLegs(params_lib.CrossingParams(seen_tau=1.0))
-  plain.memory.remember(0.3, 0.0088, time=-1.0, stepped=False)
+  plain.memory.remember(0.3, 0.0088, time=-5.0, stepped=False)
   assert plain.memory.gap(lf, 0.27) is None   # the default: LF waits for RF
 
 

@@ -224,7 +224,7 @@ class TrailingLegs:
         seen_tau=self.params.seen_tau, stepped_tau=self.params.stepped_tau,
         early=_EARLY if self.params.fore_plans_seen else ())
     self.sightings = memory_lib.Sightings()
-    self._early = self.params.fore_plans_seen
+    self._plans_seen = self.params.fore_plans_seen
     self._clock = np.array([0.0, control_timestep, math.nan, math.nan], dtype=float)
     self._sense = functools.partial(sense_step, *self.arrays)
     self._quiet = self._quiet_cpg = None   # `_quiet_step` bound to the CPG last given
@@ -297,7 +297,7 @@ class TrailingLegs:
   def crossing(self):
     """Whether a bar RF stepped over (or passed) lies ahead of a trailing leg: the
     crossing not yet over (`due` without the bars that guide only the early legs)."""
-    if not self._early:
+    if not self._plans_seen:
       return self._due
     memory = self.memory
     n = memory.ready
@@ -325,7 +325,7 @@ class TrailingLegs:
     memory = self.memory
     if events & _STRIDE and self.sightings.count:
       self._note_seen()
-      if self._early:
+      if self._plans_seen:
         self._due = memory.any_pending(TRAILING)
     if events & _REFLEX_START:
       self.commit_bar()
