@@ -21,9 +21,10 @@ course, prints over the last `--last` courses:
   the simulator's gap at the swing that first took its paw over the bar (that high
   swing, or an ordinary one begun before it);
 - then, over every bar, RF's outcome against its gap at the reflex (bins around the
-  clean window; "no reflex": RF met the bar without one), against the far cells
-  of its approach and against the approach's length (RF's toe to the bar when the
-  approach began): what a bar's outcome follows.
+  clean window; "no reflex": no swing took RF's paw over the bar, the reflex not
+  begun, a collision before its lift-off, or the course ended first), against the
+  far cells of its approach and against the approach's length (RF's toe to the bar
+  when the approach began): what a bar's outcome follows.
 
 The simulator's bar places are read here only to judge; the controller sees none.
 
