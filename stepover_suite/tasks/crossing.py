@@ -56,6 +56,7 @@ STALL_TIME = 20.0         # s without the trunk passing its farthest x by
 STALL_ADVANCE = 0.02      # m: a trial is stuck (a stride carries it ≈ 7 cm)
 _STRIDES_AFTER = 2        # LF lift-offs after all paws are past: one whole stride
 _NEAR_BIT, _ALL_PAST_BIT = legs_lib.NEAR_BIT, legs_lib.ALL_PAST_BIT
+_STRIDE_SHIFT, _STRIDE_EVENT = legs_lib.STRIDE_SHIFT, legs_lib.STRIDE_EVENT
 _RF = names.RIGHT_FORE_INDEX
 PRUNE_PAD = 0.05          # m: beyond the robot's reach, before a bar stops colliding
 
@@ -209,7 +210,7 @@ class Crossing(stepover_lib.StepOver):
     `_stride_event`)."""
     self._judged = mask = self._legs.step(
         judging=self._phase is not None and not self._fallen)
-    return mask >> legs_lib.STRIDE_SHIFT & 3
+    return mask >> _STRIDE_SHIFT & _STRIDE_EVENT
 
   def _toe_now(self, physics):
     return self._legs.toe(_RF)

@@ -28,7 +28,7 @@ NEAR_BIT = 16      # in `LegJudge.step`'s result: a paw near a bar and a limb wi
                    # reach of it (its contacts are worth checking)
 ALL_PAST_BIT = 32  # in `LegJudge.step`'s result: every paw past every bar
 STRIDE_SHIFT = 6   # in `LegJudge.step`'s result, bits 6-7: the stride paw's
-                   # `paws.PawEvent` this step
+STRIDE_EVENT = 3   # `paws.PawEvent` this step, (mask >> STRIDE_SHIFT) & STRIDE_EVENT
 STRIDE_AIR_BIT = 256   # in `LegJudge.step`'s result: the stride paw left the floor now
 # `LegJudge.step`'s modes: the stride paw only (the bars not judged: no trial phase,
 # or a fall); the paws far from every bar; the whole judging.
@@ -285,7 +285,7 @@ class LegJudge:
     self._before = min(bar_geo[0], default=np.inf) - reach
     self._after = max(bar_geo[0], default=-np.inf) + reach
 
-  def step(self, judging=True):
+  def step(self, judging):
     """One control step: the stride paw's event, and (if `judging`) the paws over
     the bars. Returns a mask: `NEAR_BIT` set if a paw is near a bar (its contacts are
     then worth checking, `new_bar_contacts`), `ALL_PAST_BIT` if every paw is past

@@ -248,7 +248,7 @@ class StepOver(base.StepOverTask):
 
   def gap(self, physics):
     """Distance from the right fore toe to the obstacle's near face, m."""
-    return self._obstacle_x - self._walker.toe_x(physics, names.RIGHT_FORE_INDEX)
+    return self._obstacle_x - self._toe_x(physics)
 
   def _rf_sole(self, physics):
     return self._walker.sole_load(physics, names.RIGHT_FORE_INDEX)
