@@ -158,3 +158,31 @@ def test_per_stride_trace_steps_its_own_column_once_per_stride():
   per_second = adaptation.ShortTermMemory(1, 1)
   per_second.update(0, o, 0.075)
   assert 10 < (0.02 / tau) / per_second.x[0, 0] < 16
+
+
+@pytest.mark.parametrize("hold,clock", [(False, "seconds"), (True, "seconds"),
+                                        (False, "strides")])
+def test_the_compiled_trace_update_gives_eq5_6_numbers_bit_for_bit(hold, clock):
+  # Eqs. 5-6 written with numpy's array operations: the compiled update must give
+  # the same bits (the tables of a seed stay the same).
+  rng = np.random.default_rng(3)
+  stm = adaptation.ShortTermMemory(10, 16, hold=hold, clock=clock)
+  x, drive = np.zeros((10, 16)), np.zeros((10, 16))
+  for n in range(300):
+    j, dt = n % 16, rng.uniform(0.05, 0.09)
+    o = rng.normal(0, 0.03, 10) * (rng.uniform(size=10) < 0.3)
+    stm.update(j, o, dt)
+    if clock == "strides":
+      a = np.abs(o)
+      tau = 1.0 + 2.0 / (1.0 + np.exp(x[:, j] - a))
+      x[:, j] += (a - x[:, j]) / tau
+      drive[:, j] = a
+    else:
+      if not hold:
+        drive[:] = 0.0
+      drive[:, j] = np.abs(o)
+      tau = 1.0 + 2.0 / (1.0 + np.exp(x - drive))
+      x += (dt / tau) * (drive - x)
+    np.maximum(x, 0.0, out=x)
+    np.testing.assert_array_equal(stm.x, x)
+  assert x.max() > 1e-3   # the traces rose on the way

@@ -1,5 +1,7 @@
 """Attention layers on synthetic signals: phase means, NLMS forward model, novelty."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -147,3 +149,48 @@ def test_the_running_error_is_saved_and_restored():
   np.testing.assert_array_equal(fresh.novelty.var, att.novelty.var)
   fresh.reset_learning()
   assert np.all(fresh.novelty.var == prm.th ** 2)
+
+
+@pytest.mark.parametrize("adaptive_k", [0.0, 2.0])
+def test_the_compiled_updates_give_the_equations_numbers_bit_for_bit(adaptive_k):
+  # Eqs. 1-4 written with numpy's array operations: the compiled column updates
+  # must give the same bits (the tables of a seed stay the same).
+  prm = dataclasses.replace(P, adaptive_k=adaptive_k)
+  rng = np.random.default_rng(7)
+  att = attention.Attention(prm)
+  w_ref = rng.normal(0, 0.2, att.fim.weights.shape)
+  att.fim.weights[:] = w_ref
+  g_ref, var_ref = att.novelty.g.copy(), att.novelty.var.copy()
+  for n in range(200):
+    j, learn = n % prm.n_phases, n % 7 != 0
+    samples = [(rng.uniform(0.1, 0.5, prm.n_sensors), rng.normal(0, 1, 4),
+                rng.uniform(0, 3, 4)) for _ in range(1 + n % 9)]
+    for s in samples:
+      att.add_sample(*s)
+    r, h, d, o = att.end_phase(j, learn)
+    r_ref = sum(s[0] for s in samples) / len(samples)
+    p_ref = sum(np.concatenate([s[1] * prm.hip_scale, s[2] * prm.touch_scale])
+                for s in samples) / len(samples)
+    x = np.append(p_ref, 1.0)
+    w = w_ref[:, j, :]
+    h_ref = w @ x
+    d_ref = r_ref - h_ref
+    if learn:
+      w += (prm.lms_step / (prm.lms_eps + x @ x)) * np.outer(d_ref, x)
+    g = g_ref[:, j]
+    if learn:
+      f = -0.5 + np.exp(-np.square(d_ref) * (1.0 / (2.0 * prm.sigma_f ** 2)))
+      g += f * g * prm.alpha_g
+      np.clip(g, prm.g_min, prm.g_max, out=g)
+    o_ref = g * d_ref
+    o_ref[np.abs(o_ref) <= prm.th] = 0.0
+    if adaptive_k:
+      var, d2, k2 = var_ref[:, j], np.square(d_ref), adaptive_k ** 2
+      o_ref[d2 <= k2 * var] = 0.0
+      if learn:
+        var += (1.0 / prm.adaptive_tau) * (np.minimum(d2, k2 * var) - var)
+    for got, want in ((r, r_ref), (h, h_ref), (d, d_ref), (o, o_ref),
+                      (att.fim.weights, w_ref), (att.novelty.g, g_ref),
+                      (att.novelty.var, var_ref)):
+      np.testing.assert_array_equal(got, want)
+  assert np.count_nonzero(o_ref) or adaptive_k   # some cells fired on the way

@@ -37,7 +37,12 @@ def test_the_experiments_cover_every_task_and_memory_condition():
       four_legs.height_name(h, fixed=True) for h in four_legs.FIXED_HEIGHTS}
   assert "height_8.5mm_fixed" not in names
   assert specs["height_15mm"].task_options == "obstacle_height=0.015"
-  assert specs["baseline_learning_cross_random_psl_n6"].controller == "learning"
+  # The no-memory baseline: the memory run's task, repeats and trials, without it.
+  baseline, memory_run = specs[four_legs.BASELINE], specs["cross_random_psl_n6"]
+  assert baseline.controller == "learning"
+  assert (baseline.task, baseline.repeats, baseline.trials, baseline.seed) == (
+      memory_run.task, memory_run.repeats, memory_run.trials, memory_run.seed)
+  assert baseline.repeats == 3
   assert all(s.controller == "crossing" for n, s in specs.items()
              if not n.startswith("baseline"))
 

@@ -21,6 +21,7 @@ Updated once per stride phase, with dt the phase's duration in seconds:
 8. Stride modulation: μ = (a_k + clip(A bl, a₋, a₊))² (Eq. 11).
 """
 
+import numba
 import numpy as np
 
 from stepover_suite.controllers import params as params_lib
@@ -45,21 +46,7 @@ class ShortTermMemory:
   def update(self, j, o, dt):
     """Enters |o| of column j and integrates every trace over dt seconds (Euler); per
     stride, column j only, over one stride."""
-    if self._per_stride:
-      drive = np.abs(o)
-      x = self.x[:, j]
-      tau = 1.0 + 2.0 / (1.0 + np.exp(x - drive))
-      x += (drive - x) / tau
-      np.maximum(x, 0.0, out=x)
-      self._o[:, j] = drive
-      return
-    drive = self._o
-    if not self._hold:
-      drive[:] = 0.0
-    drive[:, j] = np.abs(o)
-    tau = 1.0 + 2.0 / (1.0 + np.exp(self.x - drive))
-    self.x += (dt / tau) * (drive - self.x)
-    np.maximum(self.x, 0.0, out=self.x)
+    _stm_update(self.x, self._o, j, o, dt, self._hold, self._per_stride)
 
   def state_dict(self):
     return {"stm_x": self.x.copy(), "stm_drive": self._o.copy()}
@@ -67,6 +54,33 @@ class ShortTermMemory:
   def load_state_dict(self, state):
     self.x[:] = state["stm_x"]
     self._o[:] = state["stm_drive"]
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _stm_update(x, drive, j, o, dt, hold, per_stride):
+  """`ShortTermMemory.update` on its arrays (x, and the |o| driving each trace), in
+  place: τ = 1 + 2 / (1 + e^(x − |o|)); per stride column j takes x += (|o| − x) / τ,
+  else every cell x += dt / τ (|o| − x), the drive 0 outside column j unless `hold`;
+  then x ≥ 0."""
+  n_s, n_p = x.shape
+  if per_stride:
+    for i in range(n_s):
+      a = abs(o[i])
+      tau = 1.0 + 2.0 / (1.0 + np.exp(x[i, j] - a))
+      xi = x[i, j] + (a - x[i, j]) / tau
+      x[i, j] = 0.0 if xi < 0.0 else xi
+      drive[i, j] = a
+    return
+  for i in range(n_s):
+    for k in range(n_p):
+      if k == j:
+        drive[i, k] = abs(o[i])
+      elif not hold:
+        drive[i, k] = 0.0
+      a = drive[i, k]
+      tau = 1.0 + 2.0 / (1.0 + np.exp(x[i, k] - a))
+      xi = x[i, k] + (dt / tau) * (a - x[i, k])
+      x[i, k] = 0.0 if xi < 0.0 else xi
 
 
 def update_weights(w, x, delta, params, signals=0, scale=1.0):

@@ -1,7 +1,8 @@
 """Attention mechanism (paper §4.1; docs/model.md): seeing the obstacle.
 
-Three layers over the (n_s sensors × n_p phases) cells, each a vectorised numpy update of
-one phase column at a time:
+Three layers over the (n_s sensors × n_p phases) cells, each an update of one phase
+column at a time, compiled (numba) except the forward model's dot products, which
+numpy's BLAS sums (docs/decisions.md, "The learner's phase end compiled"):
 
 1. Raw data: r_ij(n), the mean of range sensor i's samples during phase j of stride n;
    p_j(n), the same for the n_f = 8 locomotion inputs (4 hip angles, 4 sole touches).
@@ -60,9 +61,9 @@ class PhaseAverager:
     """(r, p) means of the phase just ended, and starts the next phase; None if empty."""
     if self._count == 0:
       return None
-    r, p = self._sum_r / self._count, self._sum_p / self._count
-    self.reset()
-    return r, p
+    means = _take(self._sum_r, self._sum_p, self._count)
+    self._count = 0
+    return means
 
   def state_dict(self):
     return {"avg_sum_r": self._sum_r.copy(), "avg_sum_p": self._sum_p.copy(),
@@ -88,6 +89,15 @@ def _add_scaled(ranges, hip_angles, hip_scale, sole_touch, touch_scale, inputs, 
     sum_p[i] += inputs[i]
 
 
+@numba.njit(cache=True)
+def _take(sum_r, sum_p, count):
+  """(sum_r / count, sum_p / count), new arrays; the sums then 0."""
+  r, p = sum_r / count, sum_p / count
+  sum_r[:] = 0.0
+  sum_p[:] = 0.0
+  return r, p
+
+
 class ForwardModel:
   """One normalised-LMS linear predictor with bias per (sensor, phase) cell."""
 
@@ -105,11 +115,19 @@ class ForwardModel:
     x = self._x
     x[:-1] = p
     w = self.weights[:, j, :]
-    h = w @ x
+    h = w @ x   # numpy's (BLAS) sums: a compiled loop adds in another order
     d = r - h
     if learn:
-      w += (self._step / (self._eps + x @ x)) * np.outer(d, x)
+      _lms_step(w, x, d, self._step / (self._eps + x @ x))
     return h, d
+
+
+@numba.njit(cache=True)
+def _lms_step(w, x, d, rate):
+  """w += rate · d xᵀ, in place."""
+  for i in range(w.shape[0]):
+    for k in range(w.shape[1]):
+      w[i, k] += rate * (d[i] * x[k])
 
 
 class Novelty:
@@ -135,19 +153,33 @@ class Novelty:
     """Updates g of column j from d (unless not `learn`), then returns the detections o
     of that column."""
     prm = self._params
-    g = self.g[:, j]
+    return _novelty(self.g[:, j], self.var[:, j], d, learn, self._inv_two_sigma2,
+                    prm.alpha_g, prm.g_min, prm.g_max, prm.th, self._k2, self._rate)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _novelty(g, var, d, learn, inv_two_sigma2, alpha_g, g_min, g_max, th, k2, rate):
+  """One column's g (updated in place if `learn`: g += F(d) g α_g, clipped) and its
+  new detections o; with k2 = adaptive_k² > 0 the σ² threshold too (`var`, updated
+  in place if `learn`)."""
+  n = d.shape[0]
+  o = np.empty(n)
+  for i in range(n):
     if learn:
-      g += self.F(d) * g * prm.alpha_g
-      np.clip(g, prm.g_min, prm.g_max, out=g)
-    o = g * d
-    o[np.abs(o) <= prm.th] = 0.0
-    if self._k2:
-      var = self.var[:, j]
-      d2 = np.square(d)
-      o[d2 <= self._k2 * var] = 0.0
+      f = -0.5 + np.exp(-(d[i] * d[i]) * inv_two_sigma2)
+      gi = g[i] + f * g[i] * alpha_g
+      g[i] = min(max(gi, g_min), g_max)
+    oi = g[i] * d[i]
+    if abs(oi) <= th:
+      oi = 0.0
+    if k2 != 0.0:
+      d2 = d[i] * d[i]
+      if d2 <= k2 * var[i]:
+        oi = 0.0
       if learn:
-        var += self._rate * (np.minimum(d2, self._k2 * var) - var)
-    return o
+        var[i] += rate * (min(d2, k2 * var[i]) - var[i])
+    o[i] = oi
+  return o
 
 
 class Attention:

@@ -236,11 +236,10 @@ class LearningPolicy(policy.CPGPolicy):
       self._oracle_count = 0
     if silent:
       o = np.zeros_like(o)
-    fired = o != 0.0
-    n_fired = int(np.count_nonzero(fired))
+    n_fired = int(np.count_nonzero(o))
     if n_fired:
       self._n_detections += n_fired
-      self._activation[:, j] += fired
+      self._activation[:, j] += o != 0.0
       if self.cpg.reflex_state in (cpg_lib.SWING_IDLE, cpg_lib.SWING_ARMED):
         self._approach = True
     self.stm.update(j, o, dt)

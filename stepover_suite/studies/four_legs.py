@@ -7,8 +7,9 @@ then their figures, videos and FOUR_LEGS.md.
 Runs with `stepover_suite.runner.batch` (one run directory per experiment, `--resume`-able):
 - `cross_random_psl_n6`, `cross_random_psl_n10000` (200 trials) and `course` (200
   courses of 5 bars, reported over the last 50), controller `crossing`;
-- a baseline: `cross_random_psl_n6` with the one-leg `learning` controller (no
-  memory), one repeat, the first `BASELINE_TRIALS` trials;
+- a baseline (`BASELINE`): `cross_random_psl_n6` with the one-leg `learning`
+  controller (no memory), as many repeats and trials as the `crossing` run of that
+  task it is compared with;
 - the bar's height (`HEIGHTS`): `cross_random_psl_n6` with bars of 0.5, 0.85 and
   1.5 cm (1 cm is the run above), with the memory's height scaling and, at
   `FIXED_HEIGHTS`, without (`height_ref=0`: the knees chosen at 1 cm for every bar),
@@ -45,8 +46,9 @@ from stepover_suite.analysis import tables
 from stepover_suite.studies import reproduce
 
 BASE_DISTANCE = reproduce.default_base_distance()   # m: the reproduce's start
-BASELINE_TRIALS = 200
 TRIALS = {"cross_random_psl_n6": 200, "cross_random_psl_n10000": 200, "course": 200}
+BASELINE_OF = "cross_random_psl_n6"   # the memory run the no-memory baseline matches
+BASELINE = f"baseline_learning_{BASELINE_OF}"
 SEEN_PAUSES = (0, 1, 2, 5, 10)          # s: McVea & Pearson's seen-only delays
 STEPPED_PAUSES = (0, 10, 60, 600)       # s: up to their 10 min
 # name: (lower, pause s)
@@ -88,9 +90,9 @@ def experiments(repeats, seed, scale=1.0):
   out = [Experiment(task, spec_lib.BatchSpec(
       task=task, controller="crossing", repeats=repeats, trials=n(count), seed=seed,
       base_distance=BASE_DISTANCE)) for task, count in TRIALS.items()]
-  out.append(Experiment("baseline_learning_cross_random_psl_n6", spec_lib.BatchSpec(
-      task="cross_random_psl_n6", controller="learning", repeats=1,
-      trials=n(BASELINE_TRIALS), seed=seed, base_distance=BASE_DISTANCE)))
+  memory_run = next(e.spec for e in out if e.name == BASELINE_OF)
+  out.append(Experiment(BASELINE, dataclasses.replace(memory_run,
+                                                      controller="learning")))
   started = []   # (a repeat's simulated time, about, s; the experiment)
   for h in HEIGHTS:
     runs = [(height_name(h), None)]
@@ -284,7 +286,7 @@ def report(output_dir):
             "| experiment | repeats | all four clean | bars with all four clean | LF | "
             "RF | LH | RH | time-outs |", "|---|---|---|---|---|---|---|---|---|"]
   curves = {}
-  for name in list(TRIALS) + ["baseline_learning_cross_random_psl_n6"]:
+  for name in [*TRIALS, BASELINE]:
     run_dir = os.path.join(output_dir, name)
     if not tables.is_run_dir(run_dir):
       continue
