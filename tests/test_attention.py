@@ -161,6 +161,7 @@ def test_the_compiled_updates_give_the_equations_numbers_bit_for_bit(adaptive_k)
   w_ref = rng.normal(0, 0.2, att.fim.weights.shape)
   att.fim.weights[:] = w_ref
   g_ref, var_ref = att.novelty.g.copy(), att.novelty.var.copy()
+  fired = 0
   for n in range(200):
     j, learn = n % prm.n_phases, n % 7 != 0
     samples = [(rng.uniform(0.1, 0.5, prm.n_sensors), rng.normal(0, 1, 4),
@@ -193,4 +194,5 @@ def test_the_compiled_updates_give_the_equations_numbers_bit_for_bit(adaptive_k)
                       (att.fim.weights, w_ref), (att.novelty.g, g_ref),
                       (att.novelty.var, var_ref)):
       np.testing.assert_array_equal(got, want)
-  assert np.count_nonzero(o_ref) or adaptive_k   # some cells fired on the way
+    fired += np.count_nonzero(o_ref)
+  assert fired > 0   # the detections' rule was met on the way

@@ -2,7 +2,7 @@
 
 Three layers over the (n_s sensors × n_p phases) cells, each an update of one phase
 column at a time, compiled (numba) except the forward model's dot products, which
-numpy's BLAS sums (docs/decisions.md, "The learner's phase end compiled"):
+numpy's BLAS sums (docs/decisions.md, "The per-step path"):
 
 1. Raw data: r_ij(n), the mean of range sensor i's samples during phase j of stride n;
    p_j(n), the same for the n_f = 8 locomotion inputs (4 hip angles, 4 sole touches).
@@ -147,7 +147,7 @@ class Novelty:
 
   def F(self, d):  # pylint: disable=invalid-name
     """F(d) = −1/2 + exp(−d² / (2σ_F²)): > 0 for reliable (small) differences."""
-    return -0.5 + np.exp(-np.square(d) * self._inv_two_sigma2)
+    return _reliability(d, self._inv_two_sigma2)
 
   def update(self, j, d, learn=True):
     """Updates g of column j from d (unless not `learn`), then returns the detections o
@@ -155,6 +155,12 @@ class Novelty:
     prm = self._params
     return _novelty(self.g[:, j], self.var[:, j], d, learn, self._inv_two_sigma2,
                     prm.alpha_g, prm.g_min, prm.g_max, prm.th, self._k2, self._rate)
+
+
+@numba.vectorize(["float64(float64, float64)"], cache=True)
+def _reliability(d, inv_two_sigma2):
+  """F(d) = −1/2 + exp(−d² · inv_two_sigma2), elementwise."""
+  return -0.5 + np.exp(-(d * d) * inv_two_sigma2)
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -166,8 +172,7 @@ def _novelty(g, var, d, learn, inv_two_sigma2, alpha_g, g_min, g_max, th, k2, ra
   o = np.empty(n)
   for i in range(n):
     if learn:
-      f = -0.5 + np.exp(-(d[i] * d[i]) * inv_two_sigma2)
-      gi = g[i] + f * g[i] * alpha_g
+      gi = g[i] + _reliability(d[i], inv_two_sigma2) * g[i] * alpha_g
       g[i] = min(max(gi, g_min), g_max)
     oi = g[i] * d[i]
     if abs(oi) <= th:
