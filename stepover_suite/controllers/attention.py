@@ -115,7 +115,7 @@ class ForwardModel:
     x = self._x
     x[:-1] = p
     w = self.weights[:, j, :]
-    h = w @ x   # numpy's (BLAS) sums: a compiled loop adds in another order
+    h = w @ x   # numpy's BLAS sums (docs/decisions.md, "The per-step path")
     d = r - h
     if learn:
       _lms_step(w, x, d, self._step / (self._eps + x @ x))

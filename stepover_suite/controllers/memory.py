@@ -423,12 +423,14 @@ class BarMemory:
     """Whether a remembered bar that guides leg `leg` lies ahead of it."""
     return self.next_bar[leg] < self.limit[leg]
 
-  def any_pending(self, legs):
-    """Whether such a bar lies ahead of any of `legs`."""
+  def any_pending(self, legs, ready_only=False):
+    """Whether such a bar lies ahead of any of `legs` (`ready_only`: a bar that
+    guides every leg, stepped or passed by RF, not one that guides only the early
+    legs)."""
     if self.bars:
-      limit, next_bar = self.limit, self.next_bar
+      limit, next_bar, ready = self.limit, self.next_bar, self._ready
       for leg in legs:
-        if next_bar[leg] < limit[leg]:
+        if next_bar[leg] < (ready if ready_only else limit[leg]):
           return True
     return False
 

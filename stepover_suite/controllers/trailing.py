@@ -299,9 +299,7 @@ class TrailingLegs:
     crossing not yet over (`due` without the bars that guide only the early legs)."""
     if not self._plans_seen:
       return self._due
-    memory = self.memory
-    n = memory.ready
-    return any(memory.next_bar[leg] < n for leg in TRAILING)
+    return self.memory.any_pending(TRAILING, ready_only=True)
 
   @property
   def bar_ahead(self):

@@ -27,8 +27,10 @@ NEAR = 0.08        # m: a paw this close to a bar may touch it (or its shank)
 NEAR_BIT = 16      # in `LegJudge.step`'s result: a paw near a bar and a limb within
                    # reach of it (its contacts are worth checking)
 ALL_PAST_BIT = 32  # in `LegJudge.step`'s result: every paw past every bar
-STRIDE_SHIFT = 6   # in `LegJudge.step`'s result, bits 6-7: the stride paw's
-STRIDE_EVENT = 3   # `paws.PawEvent` this step, (mask >> STRIDE_SHIFT) & STRIDE_EVENT
+# In `LegJudge.step`'s result, bits 6-7: the stride paw's `paws.PawEvent` this step,
+# (mask >> STRIDE_SHIFT) & STRIDE_EVENT.
+STRIDE_SHIFT = 6
+STRIDE_EVENT = 3
 STRIDE_AIR_BIT = 256   # in `LegJudge.step`'s result: the stride paw left the floor now
 # `LegJudge.step`'s modes: the stride paw only (the bars not judged: no trial phase,
 # or a fall); the paws far from every bar; the whole judging.
