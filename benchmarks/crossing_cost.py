@@ -5,14 +5,19 @@ ratio measured in one run is what counts), rounds of `--trials` learning trials 
 one-leg `random_psl_n6` (controller `learning`) and of each four-leg task (controller
 `crossing`), each task's learner going on through its schedule from round to round.
 It does so `--replays` times from fresh learners: the same seeds give the same
-trials, and each trial counts the wall time of its fastest pass (a burst of load from
-the machine's other users slows one pass of a trial, rarely all). It prints the wall
-time per simulated second of each task and its ratio to the one-leg task's: the
-median of the rounds' ratios (the target, ≤ 1.2) and the ratio over all rounds (total
-wall time over total simulated time).
+trials, and each `--chunk` control steps of a trial count the wall time of their
+fastest pass (a burst of load from the machine's other users slows one pass of a
+chunk, rarely all; `--chunk=0`: each whole trial its fastest pass, which leaves more
+of the bursts in a long trial than in a short one: docs/decisions.md, "The cost
+ratio's estimator"). It prints the wall time per simulated second of each task and
+its ratio to the one-leg task's: the median of the rounds' ratios (the target, ≤ 1.2)
+and the ratio over all rounds (total wall time over total simulated time). From the
+same passes it also prints the median ratios by whole trials, and how much more the
+same chunks cost when taken in blocks of 22 and 100 chunks (about a one-leg trial and
+a course), each block its fastest pass: the bursts that a longer block keeps.
 
   python benchmarks/crossing_cost.py [--trials=4] [--seed=50] [--rounds=8]
-      [--replays=3] [--breakdown] [--physics]
+      [--replays=3] [--chunk=100] [--breakdown] [--physics] [--split]
 
 `--breakdown` then runs each task once more alone, timing per control step the
 controller, the task's `after_step` and the physics (the rest of `env.step`: the
@@ -25,6 +30,14 @@ physics step (its substeps, as `Environment` runs them) from every state, the ta
 in turn, and prints each task's µs per control step (the fastest of the replays) and
 its excess over the one-leg task's: the share of the cost that the model and the
 robot's motion set, not the Python.
+
+`--split` splits each task's cost without timers inside the step: it records the
+actions of each task's trials, then runs `--replays` passes of the whole trials
+(controller and environment) and of the environment alone replaying those actions
+(the task, its observations and the physics: the same trajectory, checked at each
+trial's end), the tasks in turn; each chunk counts its fastest pass. It
+prints µs per control step of the whole step, the environment and the controller
+(the difference), and each part's excess over the one-leg task's.
 """
 
 import time
@@ -43,13 +56,19 @@ _SEED = flags.DEFINE_integer("seed", 50, "Task seed.")
 _ROUNDS = flags.DEFINE_integer("rounds", 8, "Interleaved rounds (the ratio is their "
                                "median: the machines are shared).")
 _REPLAYS = flags.DEFINE_integer("replays", 3, "Passes over the same trials (fresh "
-                                "learners, same seeds); each trial counts its "
+                                "learners, same seeds); each chunk counts its "
                                 "fastest pass.", lower_bound=1)
 _BREAKDOWN = flags.DEFINE_bool("breakdown", False, "Also time the parts of a control "
                                 "step per task (a separate run: the timers cost).")
 _PHYSICS = flags.DEFINE_bool("physics", False, "Also time each task's physics step "
                              "alone, replayed from states recorded in its trials.")
+_SPLIT = flags.DEFINE_bool("split", False, "Also split each task's cost into the "
+                           "environment (replaying its trials' actions) and the "
+                           "controller, with no timers inside the step.")
+_CHUNK = flags.DEFINE_integer("chunk", 100, "Control steps per timed chunk, each its "
+                              "fastest pass (0: whole trials).", lower_bound=0)
 _EVERY = 5          # control steps between recorded states (--physics)
+_BLOCKS = (22, 100)  # chunks: about a one-leg trial and a course, at --chunk=100
 _PHYSICS_PASSES = 7
 _STATE = mujoco.mjtState.mjSTATE_INTEGRATION   # everything mj_step reads
 _BASE = reproduce.default_base_distance()   # m: the reproduce's start
@@ -66,19 +85,28 @@ class Runner:
         "random": seed, "num_trials": trials, "base_distance": _BASE})
     self.ctrl = controllers.make(controller, self.env)
 
-  def trial(self):
-    """(wall s, simulated s) of the schedule's next trial (the opening walk: None)."""
+  def trial(self, chunk):
+    """(wall s of each `chunk` control steps, simulated s) of the schedule's next
+    trial (the opening walk: None)."""
     env, ctrl = self.env, self.ctrl
     opening = env.task.next_trial.reset_learner
     if opening:
       ctrl.reset_learning()
     ts = env.reset()
     ctrl.begin_trial()
-    start = time.perf_counter()
+    clock, times = time.perf_counter, []
+    mark = chunk or -1   # the next chunk's end (never, with whole trials)
+    k, start = 0, clock()
     while not ts.last():
       ts = env.step(ctrl.step(ts))
-    wall = time.perf_counter() - start
-    return None if opening else (wall, env.task.trial_record()["sim_time_s"])
+      k += 1
+      if k == mark:
+        now = clock()
+        times.append(now - start)
+        start, mark = now, mark + chunk
+    if not chunk or k % chunk:
+      times.append(clock() - start)
+    return None if opening else (np.array(times), env.task.trial_record()["sim_time_s"])
 
 
 def _timed(fn, totals, key):
@@ -95,7 +123,7 @@ def breakdown(task, controller, seed, trials):
   """µs per control step of the controller, the task's after_step, the physics and
   the rest of env.step, over `trials` learning trials after the opening walk."""
   runner = Runner(task, controller, seed, trials + 1)
-  runner.trial()   # the opening walk (and compilation)
+  runner.trial(0)   # the opening walk (and compilation)
   env, ctrl = runner.env, runner.ctrl
   totals = {"controller": 0.0, "env.step": 0.0, "task.after_step": 0.0, "physics": 0.0}
   env.task.after_step = _timed(env.task.after_step, totals, "task.after_step")
@@ -122,7 +150,7 @@ def recorded_states(task, controller, seed, trials):
   """The environment and MuJoCo's state (`_STATE`) every `_EVERY` control steps of
   `trials` learning trials after the opening walk."""
   runner = Runner(task, controller, seed, trials + 1)
-  runner.trial()
+  runner.trial(0)
   env, ctrl = runner.env, runner.ctrl
   model, data = env.physics.model.ptr, env.physics.data.ptr
   size, states = mujoco.mj_stateSize(model, _STATE), []
@@ -157,31 +185,111 @@ def physics_costs(seed, trials):
   return {task: 1e6 * t for task, t in best.items()}
 
 
-def _pass(seed, rounds, trials):
+def _chunked(steps, timed, times, chunk):
+  """Runs `steps()` (a generator of control steps); if `timed`, appends to `times`
+  the wall time of each `chunk` steps and of the rest (`chunk` 0: of all)."""
+  clock = time.perf_counter
+  start, k = clock(), 0
+  for k, _ in enumerate(steps(), 1):
+    if timed and chunk and k % chunk == 0:
+      now = clock()
+      times.append(now - start)
+      start = now
+  if timed and (not chunk or k % chunk):
+    times.append(clock() - start)
+  return k
+
+
+def _whole_pass(task, controller, seed, trials, chunk, record=None):
+  """Chunk times of the task's `trials` learning trials after the opening walk,
+  controller and environment; with `record` (a list), each trial's actions and
+  final qpos are appended to it."""
+  runner = Runner(task, controller, seed, trials + 1)
+  env, ctrl = runner.env, runner.ctrl
+  times = []
+  for i in range(trials + 1):
+    if env.task.next_trial.reset_learner:
+      ctrl.reset_learning()
+    ts = env.reset()
+    ctrl.begin_trial()
+    actions = []
+
+    def steps():
+      nonlocal ts
+      while not ts.last():
+        action = ctrl.step(ts)
+        if record is not None:
+          actions.append(action.copy())
+        ts = env.step(action)
+        yield
+    _chunked(steps, i > 0, times, chunk)
+    if record is not None:
+      record.append((actions, env.physics.data.qpos.copy()))
+  return np.array(times)
+
+
+def _replay_pass(task, seed, trials, recorded, chunk):
+  """Chunk times of the environment alone replaying `recorded` (`_whole_pass`'s)."""
+  env = Runner(task, "cpg", seed, trials + 1).env
+  times = []
+  for i, (actions, qpos) in enumerate(recorded):
+    env.reset()
+
+    def steps():
+      for action in actions:
+        env.step(action)
+        yield
+    _chunked(steps, i > 0, times, chunk)
+    if not np.array_equal(env.physics.data.qpos, qpos):
+      raise RuntimeError(f"{task}: the replay of trial {i} left another state than "
+                         "the trial.")
+  return np.array(times)
+
+
+def split_costs(seed, trials, passes, chunk):
+  """Per task: µs per control step of the whole step and of the environment alone
+  (each `chunk` steps their fastest of `passes`), over `trials` learning trials."""
+  recorded, steps = {}, {}
+  for task, c in TASKS:
+    recorded[task] = []
+    _whole_pass(task, c, seed, trials, chunk, record=recorded[task])
+    steps[task] = sum(len(a) for a, _ in recorded[task][1:])
+  best = {}
+  for p in range(passes):
+    order = TASKS if p % 2 == 0 else TASKS[::-1]
+    for task, c in order:
+      for part, times in (("whole", _whole_pass(task, c, seed, trials, chunk)),
+                          ("environment", _replay_pass(task, seed, trials,
+                                                       recorded[task], chunk))):
+        key = task, part
+        best[key] = times if key not in best else np.minimum(best[key], times)
+  return {task: {part: 1e6 * best[task, part].sum() / steps[task]
+                 for part in ("whole", "environment")} for task, _ in TASKS}
+
+
+def _pass(seed, rounds, trials, chunk):
   """One pass: fresh learners for every task, their `rounds` × `trials` learning
-  trials run one trial of each task in turn; (wall s, simulated s) per task and
-  trial, in order."""
+  trials run one trial of each task in turn; (chunks' wall s, simulated s) per task
+  and trial, in order."""
   total = rounds * trials
   runners = {task: Runner(task, c, seed, total) for task, c in TASKS}
   for runner in runners.values():
-    runner.trial()   # the opening walks (and the kernels' compilation)
+    runner.trial(chunk)   # the opening walks (and the kernels' compilation)
   out = {task: [] for task, _ in TASKS}
   for _ in range(total):   # one trial of each task in turn: load spreads evenly
     for task, _ in TASKS:
-      out[task].append(runners[task].trial())
+      out[task].append(runners[task].trial(chunk))
   return out
 
 
-def main(argv):
-  del argv
-  rounds, trials = _ROUNDS.value, _TRIALS.value
-  passes = [_pass(_SEED.value, rounds, trials) for _ in range(_REPLAYS.value)]
-  # The same seeds give the same trials in every pass: a trial's cost is its
-  # fastest pass's wall time.
-  costs = {task: [] for task, _ in TASKS}   # ms per simulated s, per round
-  walls = {task: 0.0 for task, _ in TASKS}
-  sims = {task: 0.0 for task, _ in TASKS}
+def _round_costs(passes, rounds, trials, whole_trials):
+  """Per task: ms per simulated second of each round, and (wall s, simulated s) over
+  all rounds. Each trial's wall time: the sum of its chunks' fastest passes, or with
+  `whole_trials` its fastest pass's (the same seeds give the same trials in every
+  pass)."""
+  costs, totals = {}, {}
   for task, _ in TASKS:
+    costs[task], wall_all, sim_all = [], 0.0, 0.0
     for r in range(rounds):
       wall = sim = 0.0
       for i in range(r * trials, (r + 1) * trials):
@@ -189,25 +297,66 @@ def main(argv):
         if len({t for _, t in runs}) != 1:
           raise RuntimeError(f"{task}: trial {i} differs between passes "
                              f"({[t for _, t in runs]} simulated s).")
-        wall, sim = wall + min(w for w, _ in runs), sim + runs[0][1]
+        times = np.array([w for w, _ in runs])   # passes × chunks
+        fastest = times.sum(axis=1).min() if whole_trials else times.min(axis=0).sum()
+        wall, sim = wall + float(fastest), sim + runs[0][1]
       costs[task].append(1000 * wall / sim)
-      walls[task], sims[task] = walls[task] + wall, sims[task] + sim
+      wall_all, sim_all = wall_all + wall, sim_all + sim
+    totals[task] = wall_all, sim_all
+  return costs, totals
+
+
+def _block_excess(passes, task):
+  """Per block size in `_BLOCKS`: the sum over blocks of that many consecutive chunks
+  (the task's trials in turn; the last block shorter) of each block's fastest pass,
+  over the sum of each chunk's fastest pass."""
+  times = np.array([np.concatenate([w for w, _ in p[task]]) for p in passes])
+  by_chunk = times.min(axis=0).sum()
+  out = []
+  for b in _BLOCKS:
+    n = times.shape[1] // b * b
+    blocks = times[:, :n].reshape(len(passes), -1, b).sum(axis=2).min(axis=0).sum()
+    rest = times[:, n:].sum(axis=1).min() if n < times.shape[1] else 0.0
+    out.append((blocks + rest) / by_chunk)
+  return out
+
+
+def main(argv):
+  del argv
+  rounds, trials = _ROUNDS.value, _TRIALS.value
+  chunk = _CHUNK.value
+  passes = [_pass(_SEED.value, rounds, trials, chunk) for _ in range(_REPLAYS.value)]
+  costs, totals = _round_costs(passes, rounds, trials, whole_trials=False)
   base = np.array(costs["random_psl_n6"])
-  base_all = walls["random_psl_n6"] / sims["random_psl_n6"]
+  base_all = totals["random_psl_n6"][0] / totals["random_psl_n6"][1]
   print(f"{'task':26s} {'controller':10s} {'sim s':>8s} {'ms/sim s':>9s} "
         f"{'ratio (median of rounds)':>25s} {'all rounds':>10s}")
   worst = 0.0
   for task, controller in TASKS:
     c = np.array(costs[task])
     ratios = c / base
-    overall = walls[task] / sims[task] / base_all
+    wall, sim = totals[task]
+    overall = wall / sim / base_all
     if task != "random_psl_n6":
       worst = max(worst, float(np.median(ratios)))
-    print(f"{task:26s} {controller:10s} {sims[task]:8.1f} {np.median(c):9.2f} "
+    print(f"{task:26s} {controller:10s} {sim:8.1f} {np.median(c):9.2f} "
           f"{np.median(ratios):8.2f} (rounds {ratios.min():.2f}-{ratios.max():.2f}) "
           f"{overall:10.2f}")
   print(f"worst four-leg ratio {worst:.2f} (target <= 1.2): "
         f"{'PASS' if worst <= 1.2 else 'FAIL'}")
+  if chunk:
+    # The same passes, each whole trial its fastest pass (`--chunk=0`).
+    whole, _ = _round_costs(passes, rounds, trials, whole_trials=True)
+    base_whole = np.array(whole["random_psl_n6"])
+    print("each whole trial its fastest pass instead, median ratios: " + ", ".join(
+        f"{task} {np.median(np.array(whole[task]) / base_whole):.2f}"
+        for task, _ in TASKS[1:]))
+    # The same work timed in longer blocks: what the fastest pass of a block leaves.
+    print(f"the same chunks in blocks of {' / '.join(map(str, _BLOCKS))} chunks, each "
+          "block its fastest pass, over chunk by chunk: " + ", ".join(
+              f"{task} " + " / ".join(f"{100 * (e - 1):+.1f}%"
+                                      for e in _block_excess(passes, task))
+              for task in ("random_psl_n6", "course")))
   if _BREAKDOWN.value:
     parts = {task: breakdown(task, c, _SEED.value, _TRIALS.value) for task, c in TASKS}
     names = list(parts["random_psl_n6"])
@@ -225,6 +374,19 @@ def main(argv):
           "states; +: over random_psl_n6)")
     for task, cost in costs.items():
       print(f"{task:26s} {cost:7.2f} ({cost - costs['random_psl_n6']:+5.2f})")
+  if _SPLIT.value:
+    split = split_costs(_SEED.value, _TRIALS.value, _REPLAYS.value, chunk)
+    print(f"\nµs per control step, split (each {chunk or 'whole-trial'}-step chunk its "
+          f"fastest of {_REPLAYS.value} passes; +: over random_psl_n6)")
+    print(f"{'task':26s} {'whole':>16s} {'environment':>16s} {'controller':>16s}")
+    one = split["random_psl_n6"]
+    one_ctrl = one["whole"] - one["environment"]
+    for task, parts in split.items():
+      ctrl_us = parts["whole"] - parts["environment"]
+      print(f"{task:26s} {parts['whole']:7.2f} ({parts['whole'] - one['whole']:+6.2f}) "
+            f"{parts['environment']:7.2f} ({parts['environment'] - one['environment']:+6.2f}) "
+            f"{ctrl_us:7.2f} ({ctrl_us - one_ctrl:+6.2f})  "
+            f"{parts['whole'] / one['whole']:.3f}x")
 
 
 if __name__ == "__main__":

@@ -64,16 +64,23 @@ def test_odometry_benchmark_reads_the_trunk_travel_within_two_percent():
 @pytest.mark.slow
 def test_crossing_cost_benchmark_prints_a_ratio_per_four_leg_task():
   out = _script("crossing_cost.py", "--trials=1", "--rounds=1", "--replays=2",
-                "--breakdown", "--physics",
+                "--breakdown", "--physics", "--split",
                 timeout=600)
   for task in ("cross_random_psl_n6", "course", "memory_removed"):
-    # The ratio, the parts and the physics replayed.
-    assert sum(l.startswith(task) for l in out.splitlines()) == 3
+    # The ratio, the parts, the physics replayed and the split.
+    assert sum(l.startswith(task) for l in out.splitlines()) == 4
   assert "worst four-leg ratio" in out
   assert "task.after_step" in out and "the physics step alone" in out
   physics = [float(l.split()[1]) for l in out.split("the physics step alone")[1]
-             .splitlines()[1:] if l.split()]
+             .split("\n\n")[0].splitlines()[1:] if l.split()]
   assert len(physics) == 5 and all(5.0 < p < 500.0 for p in physics)   # µs per step
+  # The split: whole = environment + controller, each part positive (µs per step).
+  split = [l.replace("(", " ").replace(")", " ").split()
+           for l in out.split("split (each")[1].splitlines()[2:] if l.split()]
+  assert len(split) == 5
+  for row in split:
+    whole, env, ctrl = float(row[1]), float(row[3]), float(row[5])
+    assert 0 < env < whole and ctrl > 0 and abs(whole - env - ctrl) < 0.02
 
 
 def test_course_failures_benchmark_reports_every_bar():
