@@ -85,20 +85,25 @@ class Runner:
         "random": seed, "num_trials": trials, "base_distance": _BASE})
     self.ctrl = controllers.make(controller, self.env)
 
-  def trial(self, chunk):
+  def trial(self, chunk, record=None):
     """(wall s of each `chunk` control steps, simulated s) of the schedule's next
-    trial (the opening walk: None)."""
+    trial (the opening walk: None); with `record` (a list), the trial's actions and
+    final qpos are appended to it."""
     env, ctrl = self.env, self.ctrl
     opening = env.task.next_trial.reset_learner
     if opening:
       ctrl.reset_learning()
     ts = env.reset()
     ctrl.begin_trial()
+    actions = [] if record is not None else None
     clock, times = time.perf_counter, []
     mark = chunk or -1   # the next chunk's end (never, with whole trials)
     k, start = 0, clock()
     while not ts.last():
-      ts = env.step(ctrl.step(ts))
+      action = ctrl.step(ts)
+      if actions is not None:
+        actions.append(action.copy())
+      ts = env.step(action)
       k += 1
       if k == mark:
         now = clock()
@@ -106,6 +111,8 @@ class Runner:
         start, mark = now, mark + chunk
     if not chunk or k % chunk:
       times.append(clock() - start)
+    if record is not None:
+      record.append((actions, env.physics.data.qpos.copy()))
     return None if opening else (np.array(times), env.task.trial_record()["sim_time_s"])
 
 
@@ -185,61 +192,32 @@ def physics_costs(seed, trials):
   return {task: 1e6 * t for task, t in best.items()}
 
 
-def _chunked(steps, timed, times, chunk):
-  """Runs `steps()` (a generator of control steps); if `timed`, appends to `times`
-  the wall time of each `chunk` steps and of the rest (`chunk` 0: of all)."""
-  clock = time.perf_counter
-  start, k = clock(), 0
-  for k, _ in enumerate(steps(), 1):
-    if timed and chunk and k % chunk == 0:
-      now = clock()
-      times.append(now - start)
-      start = now
-  if timed and (not chunk or k % chunk):
-    times.append(clock() - start)
-  return k
-
-
 def _whole_pass(task, controller, seed, trials, chunk, record=None):
   """Chunk times of the task's `trials` learning trials after the opening walk,
-  controller and environment; with `record` (a list), each trial's actions and
-  final qpos are appended to it."""
+  controller and environment (`Runner.trial`'s `record` for every trial, the opening
+  walk's too)."""
   runner = Runner(task, controller, seed, trials + 1)
-  env, ctrl = runner.env, runner.ctrl
-  times = []
-  for i in range(trials + 1):
-    if env.task.next_trial.reset_learner:
-      ctrl.reset_learning()
-    ts = env.reset()
-    ctrl.begin_trial()
-    actions = []
-
-    def steps():
-      nonlocal ts
-      while not ts.last():
-        action = ctrl.step(ts)
-        if record is not None:
-          actions.append(action.copy())
-        ts = env.step(action)
-        yield
-    _chunked(steps, i > 0, times, chunk)
-    if record is not None:
-      record.append((actions, env.physics.data.qpos.copy()))
-  return np.array(times)
+  runs = [runner.trial(chunk, record) for _ in range(trials + 1)]
+  return np.concatenate([w for w, _ in runs[1:]])
 
 
 def _replay_pass(task, seed, trials, recorded, chunk):
-  """Chunk times of the environment alone replaying `recorded` (`_whole_pass`'s)."""
+  """Chunk times of the environment alone replaying `recorded` (`_whole_pass`'s),
+  each trial checked to end in the state it ended in; the opening walk untimed."""
   env = Runner(task, "cpg", seed, trials + 1).env
-  times = []
+  clock, times = time.perf_counter, []
   for i, (actions, qpos) in enumerate(recorded):
     env.reset()
-
-    def steps():
-      for action in actions:
-        env.step(action)
-        yield
-    _chunked(steps, i > 0, times, chunk)
+    mark, start = chunk or -1, clock()
+    for k, action in enumerate(actions, 1):
+      env.step(action)
+      if k == mark:
+        now = clock()
+        if i:
+          times.append(now - start)
+        start, mark = now, mark + chunk
+    if i and (not chunk or len(actions) % chunk):
+      times.append(clock() - start)
     if not np.array_equal(env.physics.data.qpos, qpos):
       raise RuntimeError(f"{task}: the replay of trial {i} left another state than "
                          "the trial.")
@@ -376,8 +354,9 @@ def main(argv):
       print(f"{task:26s} {cost:7.2f} ({cost - costs['random_psl_n6']:+5.2f})")
   if _SPLIT.value:
     split = split_costs(_SEED.value, _TRIALS.value, _REPLAYS.value, chunk)
-    print(f"\nµs per control step, split (each {chunk or 'whole-trial'}-step chunk its "
-          f"fastest of {_REPLAYS.value} passes; +: over random_psl_n6)")
+    unit = f"{chunk}-step chunk" if chunk else "whole trial"
+    print(f"\nµs per control step, split (each {unit} its fastest of "
+          f"{_REPLAYS.value} passes; +: over random_psl_n6)")
     print(f"{'task':26s} {'whole':>16s} {'environment':>16s} {'controller':>16s}")
     one = split["random_psl_n6"]
     one_ctrl = one["whole"] - one["environment"]
