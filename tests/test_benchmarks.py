@@ -70,6 +70,14 @@ def test_crossing_cost_benchmark_prints_a_ratio_per_four_leg_task():
     # The ratio, the parts, the physics replayed and the split.
     assert sum(l.startswith(task) for l in out.splitlines()) == 4
   assert "worst four-leg ratio" in out
+  # The same passes by whole trials, and the same chunks in longer blocks: a
+  # block's fastest pass costs at least the sum of its chunks' fastest passes.
+  whole = out.split("each whole trial its fastest pass instead, median ratios: ")[1]
+  assert len(whole.splitlines()[0].split(", ")) == 4
+  blocks = out.split("over chunk by chunk: ")[1].splitlines()[0]
+  excess = [float(v.rstrip("%")) for part in blocks.split(", ")
+            for v in part.split()[1::2]]   # "task +a% / +b%"
+  assert len(excess) == 4 and min(excess) >= 0.0
   assert "task.after_step" in out and "the physics step alone" in out
   physics = [float(l.split()[1]) for l in out.split("the physics step alone")[1]
              .split("\n\n")[0].splitlines()[1:] if l.split()]
