@@ -13,8 +13,8 @@ ratio's estimator"). It prints the wall time per simulated second of each task a
 its ratio to the one-leg task's: the median of the rounds' ratios (the target, ≤ 1.2)
 and the ratio over all rounds (total wall time over total simulated time). From the
 same passes it also prints the median ratios by whole trials, and how much more the
-same chunks cost when taken in blocks of 22 and 100 chunks (about a one-leg trial and
-a course), each block its fastest pass: the bursts that a longer block keeps.
+same chunks cost when taken in blocks as long as a one-leg trial and as a course (their
+mean lengths), each block its fastest pass: the bursts that a longer block keeps.
 
   python benchmarks/crossing_cost.py [--trials=4] [--seed=50] [--rounds=8]
       [--replays=3] [--chunk=100] [--breakdown] [--physics] [--split]
@@ -40,6 +40,7 @@ prints µs per control step of the whole step, the environment and the controlle
 (the difference), and each part's excess over the one-leg task's.
 """
 
+import functools
 import time
 
 import mujoco
@@ -68,7 +69,6 @@ _SPLIT = flags.DEFINE_bool("split", False, "Also split each task's cost into the
 _CHUNK = flags.DEFINE_integer("chunk", 100, "Control steps per timed chunk, each its "
                               "fastest pass (0: whole trials).", lower_bound=0)
 _EVERY = 5          # control steps between recorded states (--physics)
-_BLOCKS = (22, 100)  # chunks: about a one-leg trial and a course, at --chunk=100
 _PHYSICS_PASSES = 7
 _STATE = mujoco.mjtState.mjSTATE_INTEGRATION   # everything mj_step reads
 _BASE = reproduce.default_base_distance()   # m: the reproduce's start
@@ -95,15 +95,14 @@ class Runner:
       ctrl.reset_learning()
     ts = env.reset()
     ctrl.begin_trial()
-    actions = [] if record is not None else None
+    actions = []
+    step = (ctrl.step if record is None
+            else functools.partial(_kept, ctrl.step, actions.append))
     clock, times = time.perf_counter, []
     mark = chunk or -1   # the next chunk's end (never, with whole trials)
     k, start = 0, clock()
     while not ts.last():
-      action = ctrl.step(ts)
-      if actions is not None:
-        actions.append(action.copy())
-      ts = env.step(action)
+      ts = env.step(step(ts))
       k += 1
       if k == mark:
         now = clock()
@@ -114,6 +113,13 @@ class Runner:
     if record is not None:
       record.append((actions, env.physics.data.qpos.copy()))
     return None if opening else (np.array(times), env.task.trial_record()["sim_time_s"])
+
+
+def _kept(step, keep, timestep):
+  """`step(timestep)`, a copy of the action passed to `keep` too."""
+  action = step(timestep)
+  keep(action.copy())
+  return action
 
 
 def _timed(fn, totals, key):
@@ -284,14 +290,14 @@ def _round_costs(passes, rounds, trials, whole_trials):
   return costs, totals
 
 
-def _block_excess(passes, task):
-  """Per block size in `_BLOCKS`: the sum over blocks of that many consecutive chunks
-  (the task's trials in turn; the last block shorter) of each block's fastest pass,
-  over the sum of each chunk's fastest pass."""
+def _block_excess(passes, task, sizes):
+  """Per block size in `sizes` (chunks): the sum over blocks of that many consecutive
+  chunks (the task's trials in turn; the last block shorter) of each block's fastest
+  pass, over the sum of each chunk's fastest pass."""
   times = np.array([np.concatenate([w for w, _ in p[task]]) for p in passes])
   by_chunk = times.min(axis=0).sum()
   out = []
-  for b in _BLOCKS:
+  for b in sizes:
     n = times.shape[1] // b * b
     blocks = times[:, :n].reshape(len(passes), -1, b).sum(axis=2).min(axis=0).sum()
     rest = times[:, n:].sum(axis=1).min() if n < times.shape[1] else 0.0
@@ -329,12 +335,17 @@ def main(argv):
     print("each whole trial its fastest pass instead, median ratios: " + ", ".join(
         f"{task} {np.median(np.array(whole[task]) / base_whole):.2f}"
         for task, _ in TASKS[1:]))
-    # The same work timed in longer blocks: what the fastest pass of a block leaves.
-    print(f"the same chunks in blocks of {' / '.join(map(str, _BLOCKS))} chunks, each "
-          "block its fastest pass, over chunk by chunk: " + ", ".join(
+    # The same work timed in longer blocks (a one-leg trial's and a course's mean
+    # length): what the fastest pass of a block leaves.
+    long_tasks = ("random_psl_n6", "course")
+    sizes = [max(1, round(np.mean([len(w) for w, _ in passes[0][task]])))
+             for task in long_tasks]
+    print(f"the same chunks in blocks of {' / '.join(map(str, sizes))} chunks (a "
+          "one-leg trial, a course), each block its fastest pass, over chunk by "
+          "chunk: " + ", ".join(
               f"{task} " + " / ".join(f"{100 * (e - 1):+.1f}%"
-                                      for e in _block_excess(passes, task))
-              for task in ("random_psl_n6", "course")))
+                                      for e in _block_excess(passes, task, sizes))
+              for task in long_tasks))
   if _BREAKDOWN.value:
     parts = {task: breakdown(task, c, _SEED.value, _TRIALS.value) for task, c in TASKS}
     names = list(parts["random_psl_n6"])

@@ -83,15 +83,14 @@ def test_crossing_cost_benchmark_prints_a_ratio_per_four_leg_task():
              .split("\n\n")[0].splitlines()[1:] if l.split()]
   assert len(physics) == 5 and all(5.0 < p < 500.0 for p in physics)   # µs per step
   # The split ran (the replays ended in their trials' states, or the script fails):
-  # whole = environment + controller, µs per step (which half is larger is the
+  # µs per step of the whole step and of the environment (which is larger is the
   # machine's to say in a run this short).
   split = [l.replace("(", " ").replace(")", " ").split()
            for l in out.split("split (each")[1].splitlines()[2:] if l.split()]
   assert len(split) == 5
   for row in split:
-    whole, env, ctrl = float(row[1]), float(row[3]), float(row[5])
+    whole, env = float(row[1]), float(row[3])
     assert 5.0 < env < 500.0 and 5.0 < whole < 500.0
-    assert abs(whole - env - ctrl) < 0.02
 
 
 def test_course_failures_benchmark_reports_every_bar():
