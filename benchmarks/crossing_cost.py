@@ -25,11 +25,12 @@ observations and dm_control's bookkeeping), and prints each four-leg task's exce
 over the one-leg task per part: where the cost is.
 
 `--physics` times the physics apart from everything else: it records MuJoCo's state
-every few control steps of each task's trials, then replays the environment's
-physics step (its substeps, as `Environment` runs them) from every state, the tasks
-in turn, and prints each task's µs per control step (the fastest of the replays) and
-its excess over the one-leg task's: the share of the cost that the model and the
-robot's motion set, not the Python.
+every few control steps of each task's trials, with the bars as they were then
+(placed anew each trial, lowered, their collisions pruned), then replays the
+environment's physics step (its substeps, as `Environment` runs them) from every
+state, the tasks in turn, and prints each task's µs per control step (the fastest of
+the replays) and its excess over the one-leg task's: the share of the cost that the
+model and the robot's motion set, not the Python.
 
 `--split` splits each task's cost without timers inside the step: it records the
 actions of each task's trials, then runs `--replays` passes of the whole trials
@@ -71,6 +72,11 @@ _CHUNK = flags.DEFINE_integer("chunk", 100, "Control steps per timed chunk, each
 _EVERY = 5          # control steps between recorded states (--physics)
 _PHYSICS_PASSES = 7
 _STATE = mujoco.mjtState.mjSTATE_INTEGRATION   # everything mj_step reads
+# The compiled model's fields a trial changes (the arena places, lowers and prunes its
+# bars; `StepOverArena`): a recorded state is replayed with the values they had.
+_MODEL_FIELDS = ("body_pos", "body_quat", "body_contype", "body_conaffinity",
+                 "geom_type", "geom_size", "geom_aabb", "geom_rbound", "geom_contype",
+                 "geom_conaffinity")
 _BASE = reproduce.default_base_distance()   # m: the reproduce's start
 TASKS = (("random_psl_n6", "learning"), ("cross_random_psl_n6", "crossing"),
          ("cross_random_psl_n10000", "crossing"), ("course", "crossing"),
@@ -160,13 +166,14 @@ def breakdown(task, controller, seed, trials):
 
 
 def recorded_states(task, controller, seed, trials):
-  """The environment and MuJoCo's state (`_STATE`) every `_EVERY` control steps of
-  `trials` learning trials after the opening walk."""
+  """The environment, MuJoCo's state (`_STATE`) every `_EVERY` control steps of
+  `trials` learning trials after the opening walk, each with the index of its
+  model's `_MODEL_FIELDS` values, and those values (each distinct set once)."""
   runner = Runner(task, controller, seed, trials + 1)
   runner.trial(0)
   env, ctrl = runner.env, runner.ctrl
   model, data = env.physics.model.ptr, env.physics.data.ptr
-  size, states = mujoco.mj_stateSize(model, _STATE), []
+  size, states, fields = mujoco.mj_stateSize(model, _STATE), [], []
   for _ in range(trials):
     ts = env.reset()
     ctrl.begin_trial()
@@ -175,27 +182,37 @@ def recorded_states(task, controller, seed, trials):
       if step % _EVERY == 0:
         state = np.empty(size)
         mujoco.mj_getState(model, data, state, _STATE)
-        states.append(state)
+        now = [getattr(model, f).copy() for f in _MODEL_FIELDS]
+        if not fields or not all(map(np.array_equal, now, fields[-1])):
+          fields.append(now)
+        states.append((state, len(fields) - 1))
       ts = env.step(ctrl.step(ts))
       step += 1
-  return env, states
+  return env, states, fields
 
 
 def physics_costs(seed, trials):
-  """µs per control step of each task's physics step alone: the fastest of
-  `_PHYSICS_PASSES` replays from its recorded states, the tasks in turn."""
+  """(µs per control step of each task's physics step alone: the fastest of
+  `_PHYSICS_PASSES` replays from its recorded states, the tasks in turn; each task's
+  number of distinct model configurations replayed)."""
   recorded = {task: recorded_states(task, c, seed, trials) for task, c in TASKS}
   best = {task: np.inf for task, _ in TASKS}
   for _ in range(_PHYSICS_PASSES):
-    for task, (env, states) in recorded.items():
+    for task, (env, states, fields) in recorded.items():
       model, data = env.physics.model.ptr, env.physics.data.ptr
       step_physics = env._step_physics  # pylint: disable=protected-access
+      written = None
       start = time.perf_counter()
-      for state in states:
+      for state, k in states:
+        if k != written:   # the bars as they were (a few times a trial)
+          for name, values in zip(_MODEL_FIELDS, fields[k]):
+            getattr(model, name)[:] = values
+          written = k
         mujoco.mj_setState(model, data, state, _STATE)
         step_physics()
       best[task] = min(best[task], (time.perf_counter() - start) / len(states))
-  return {task: 1e6 * t for task, t in best.items()}
+  return ({task: 1e6 * t for task, t in best.items()},
+          {task: len(fields) for task, (_, _, fields) in recorded.items()})
 
 
 def _whole_pass(task, controller, seed, trials, chunk, record=None):
@@ -358,11 +375,12 @@ def main(argv):
       print(f"{task:26s} " + " ".join(f"{c:>20s}" for c in cells)
             + f" {total:6.1f} ({total / base_total:4.2f}x)")
   if _PHYSICS.value:
-    costs = physics_costs(_SEED.value, _TRIALS.value)
+    costs, configurations = physics_costs(_SEED.value, _TRIALS.value)
     print("\nthe physics step alone, µs per control step (replayed from recorded "
-          "states; +: over random_psl_n6)")
+          "states, each with the bars as they were then; +: over random_psl_n6)")
     for task, cost in costs.items():
-      print(f"{task:26s} {cost:7.2f} ({cost - costs['random_psl_n6']:+5.2f})")
+      print(f"{task:26s} {cost:7.2f} ({cost - costs['random_psl_n6']:+5.2f})  "
+            f"{configurations[task]} bar configurations")
   if _SPLIT.value:
     split = split_costs(_SEED.value, _TRIALS.value, _REPLAYS.value, chunk)
     unit = f"{chunk}-step chunk" if chunk else "whole trial"

@@ -79,9 +79,14 @@ def test_crossing_cost_benchmark_prints_a_ratio_per_four_leg_task():
             for v in part.split()[1::2]]   # "task +a% / +b%"
   assert len(excess) == 4 and min(excess) >= 0.0
   assert "task.after_step" in out and "the physics step alone" in out
-  physics = [float(l.split()[1]) for l in out.split("the physics step alone")[1]
-             .split("\n\n")[0].splitlines()[1:] if l.split()]
+  rows = [l.split() for l in out.split("the physics step alone")[1]
+          .split("\n\n")[0].splitlines()[1:] if l.split()]
+  physics = [float(row[1]) for row in rows]
   assert len(physics) == 5 and all(5.0 < p < 500.0 for p in physics)   # µs per step
+  # Each state replays with the bars as they were: the course's are placed anew in
+  # each trial and pruned in it.
+  configurations = {row[0]: int(row[-3]) for row in rows}
+  assert configurations["course"] > 2 and min(configurations.values()) >= 1
   # The split ran (the replays ended in their trials' states, or the script fails):
   # µs per step of the whole step and of the environment (which is larger is the
   # machine's to say in a run this short).
