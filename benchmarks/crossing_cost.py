@@ -166,14 +166,14 @@ def breakdown(task, controller, seed, trials):
 
 
 def recorded_states(task, controller, seed, trials):
-  """The environment, MuJoCo's state (`_STATE`) every `_EVERY` control steps of
-  `trials` learning trials after the opening walk, each with the index of its
-  model's `_MODEL_FIELDS` values, and those values (each distinct set once)."""
+  """The environment and MuJoCo's state (`_STATE`) every `_EVERY` control steps of
+  `trials` learning trials after the opening walk, in runs of one model
+  configuration: [(the model's `_MODEL_FIELDS` values, [states])]."""
   runner = Runner(task, controller, seed, trials + 1)
   runner.trial(0)
   env, ctrl = runner.env, runner.ctrl
   model, data = env.physics.model.ptr, env.physics.data.ptr
-  size, states, fields = mujoco.mj_stateSize(model, _STATE), [], []
+  size, runs = mujoco.mj_stateSize(model, _STATE), []
   for _ in range(trials):
     ts = env.reset()
     ctrl.begin_trial()
@@ -183,36 +183,38 @@ def recorded_states(task, controller, seed, trials):
         state = np.empty(size)
         mujoco.mj_getState(model, data, state, _STATE)
         now = [getattr(model, f).copy() for f in _MODEL_FIELDS]
-        if not fields or not all(map(np.array_equal, now, fields[-1])):
-          fields.append(now)
-        states.append((state, len(fields) - 1))
+        if not runs or not all(map(np.array_equal, now, runs[-1][0])):
+          runs.append((now, []))
+        runs[-1][1].append(state)
       ts = env.step(ctrl.step(ts))
       step += 1
-  return env, states, fields
+  return env, runs
 
 
 def physics_costs(seed, trials):
   """(µs per control step of each task's physics step alone: the fastest of
-  `_PHYSICS_PASSES` replays from its recorded states, the tasks in turn; each task's
-  number of distinct model configurations replayed)."""
+  `_PHYSICS_PASSES` replays from its recorded states, the tasks in turn, each state
+  with its moment's model configuration (written untimed); each task's number of
+  runs of one configuration)."""
   recorded = {task: recorded_states(task, c, seed, trials) for task, c in TASKS}
   best = {task: np.inf for task, _ in TASKS}
   for _ in range(_PHYSICS_PASSES):
-    for task, (env, states, fields) in recorded.items():
+    for task, (env, runs) in recorded.items():
       model, data = env.physics.model.ptr, env.physics.data.ptr
       step_physics = env._step_physics  # pylint: disable=protected-access
-      written = None
-      start = time.perf_counter()
-      for state, k in states:
-        if k != written:   # the bars as they were (a few times a trial)
-          for name, values in zip(_MODEL_FIELDS, fields[k]):
-            getattr(model, name)[:] = values
-          written = k
-        mujoco.mj_setState(model, data, state, _STATE)
-        step_physics()
-      best[task] = min(best[task], (time.perf_counter() - start) / len(states))
+      elapsed, count = 0.0, 0
+      for fields, states in runs:
+        for name, values in zip(_MODEL_FIELDS, fields):   # the bars as they were
+          getattr(model, name)[:] = values
+        start = time.perf_counter()
+        for state in states:
+          mujoco.mj_setState(model, data, state, _STATE)
+          step_physics()
+        elapsed += time.perf_counter() - start
+        count += len(states)
+      best[task] = min(best[task], elapsed / count)
   return ({task: 1e6 * t for task, t in best.items()},
-          {task: len(fields) for task, (_, _, fields) in recorded.items()})
+          {task: len(runs) for task, (_, runs) in recorded.items()})
 
 
 def _whole_pass(task, controller, seed, trials, chunk, record=None):
