@@ -51,6 +51,7 @@ from absl import flags
 
 from stepover_suite import controllers
 from stepover_suite import suite
+from stepover_suite.entities import arena as arena_lib
 from stepover_suite.studies import reproduce
 
 _TRIALS = flags.DEFINE_integer("trials", 4, "Learning trials per task and round.")
@@ -73,10 +74,8 @@ _EVERY = 5          # control steps between recorded states (--physics)
 _PHYSICS_PASSES = 7
 _STATE = mujoco.mjtState.mjSTATE_INTEGRATION   # everything mj_step reads
 # The compiled model's fields a trial changes (the arena places, lowers and prunes its
-# bars; `StepOverArena`): a recorded state is replayed with the values they had.
-_MODEL_FIELDS = ("body_pos", "body_quat", "body_contype", "body_conaffinity",
-                 "geom_type", "geom_size", "geom_aabb", "geom_rbound", "geom_contype",
-                 "geom_conaffinity")
+# bars): a recorded state is replayed with the values they had.
+_MODEL_FIELDS = arena_lib.BAR_FIELDS
 _BASE = reproduce.default_base_distance()   # m: the reproduce's start
 TASKS = (("random_psl_n6", "learning"), ("cross_random_psl_n6", "crossing"),
          ("cross_random_psl_n10000", "crossing"), ("course", "crossing"),
@@ -87,8 +86,7 @@ class Runner:
   """One task's environment and learner, run on through its schedule."""
 
   def __init__(self, task, controller, seed, trials):
-    self.env = suite.load("stepover", task, task_kwargs={
-        "random": seed, "num_trials": trials, "base_distance": _BASE})
+    self.env = _environment(task, seed, trials)
     self.ctrl = controllers.make(controller, self.env)
 
   def trial(self, chunk, record=None):
@@ -119,6 +117,13 @@ class Runner:
     if record is not None:
       record.append((actions, env.physics.data.qpos.copy()))
     return None if opening else (np.array(times), env.task.trial_record()["sim_time_s"])
+
+
+def _environment(task, seed, trials):
+  """The task's environment with `trials` trials of seed `seed`, from the reproduce's
+  start."""
+  return suite.load("stepover", task, task_kwargs={
+      "random": seed, "num_trials": trials, "base_distance": _BASE})
 
 
 def _kept(step, keep, timestep):
@@ -229,20 +234,18 @@ def _whole_pass(task, controller, seed, trials, chunk, record=None):
 def _replay_pass(task, seed, trials, recorded, chunk):
   """Chunk times of the environment alone replaying `recorded` (`_whole_pass`'s),
   each trial checked to end in the state it ended in; the opening walk untimed."""
-  env = Runner(task, "cpg", seed, trials + 1).env
+  env = _environment(task, seed, trials + 1)
   clock, times = time.perf_counter, []
   for i, (actions, qpos) in enumerate(recorded):
     env.reset()
-    mark, start = chunk or -1, clock()
-    for k, action in enumerate(actions, 1):
-      env.step(action)
-      if k == mark:
-        now = clock()
-        if i:
-          times.append(now - start)
-        start, mark = now, mark + chunk
-    if i and (not chunk or len(actions) % chunk):
-      times.append(clock() - start)
+    size = chunk or len(actions)
+    for lo in range(0, len(actions), size):   # the actions known: chunk by chunk
+      part = actions[lo:lo + size]
+      start = clock()
+      for action in part:
+        env.step(action)
+      if i:
+        times.append(clock() - start)
     if not np.array_equal(env.physics.data.qpos, qpos):
       raise RuntimeError(f"{task}: the replay of trial {i} left another state than "
                          "the trial.")

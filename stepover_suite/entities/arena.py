@@ -44,6 +44,11 @@ DEFAULT_DEPTH = 0.003
 DEFAULT_WIDTH = 0.08
 RIGHT_TRACK_Y = -0.075
 FULL_WIDTH = 0.30      # m: across both tracks (|y| = 7.5 cm) and the paws' width
+# The compiled model's fields that placing, lowering and pruning a bar write
+# (`place_obstacle`, `lower_obstacle`, `set_collides`).
+BAR_FIELDS = ("body_pos", "body_quat", "body_contype", "body_conaffinity", "geom_type",
+              "geom_size", "geom_aabb", "geom_rbound", "geom_contype",
+              "geom_conaffinity")
 # A lowered bar's top is this far below the floor, m: no paw or beam reaches it.
 _LOWERED_DEPTH = 0.002
 # Where an absent obstacle is parked: beyond the floor's end, out of every beam.
