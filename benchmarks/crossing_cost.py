@@ -346,16 +346,16 @@ def main(argv):
     if task != "random_psl_n6":
       worst = max(worst, float(np.median(ratios)))
     print(f"{task:26s} {controller:10s} {sim:8.1f} {np.median(c):9.2f} "
-          f"{np.median(ratios):8.2f} (rounds {ratios.min():.2f}-{ratios.max():.2f}) "
-          f"{overall:10.2f}")
-  print(f"worst four-leg ratio {worst:.2f} (target <= 1.2): "
+          f"{np.median(ratios):8.3f} (rounds {ratios.min():.3f}-{ratios.max():.3f}) "
+          f"{overall:10.3f}")
+  print(f"worst four-leg ratio {worst:.3f} (target <= 1.2): "
         f"{'PASS' if worst <= 1.2 else 'FAIL'}")
   if chunk:
     # The same passes, each whole trial its fastest pass (`--chunk=0`).
     whole, _ = _round_costs(passes, rounds, trials, whole_trials=True)
     base_whole = np.array(whole["random_psl_n6"])
     print("each whole trial its fastest pass instead, median ratios: " + ", ".join(
-        f"{task} {np.median(np.array(whole[task]) / base_whole):.2f}"
+        f"{task} {np.median(np.array(whole[task]) / base_whole):.3f}"
         for task, _ in TASKS[1:]))
     # The same work timed in longer blocks (a one-leg trial's and a course's mean
     # length): what the fastest pass of a block leaves.

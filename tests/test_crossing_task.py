@@ -15,6 +15,7 @@ from stepover_suite import suite
 from stepover_suite.suite import options
 from stepover_suite.tasks import crossing
 from stepover_suite.tasks import schedules
+from stepover_suite.tasks import stepover
 
 FOUR_LEG = ("cross_single_ap", "cross_random_psl_n6", "cross_random_psl_n10000", "course",
             "memory_removed")
@@ -32,6 +33,19 @@ def _run_trial(env, ctrl, on_step=None):
       if k == 1 and on_step is not None:
         on_step(ts)
   return env.task.trial_record(), env.task.leg_records()
+
+
+def _run_all(env, ctrl):
+  """Runs every trial of the schedule; returns each trial's lead-paw contact."""
+  ctrl.reset_learning()
+  contacts = []
+  for _ in range(env.task.num_trials):
+    ts = env.reset()
+    ctrl.begin_trial()
+    while not ts.last():
+      ts = env.step(ctrl.step(ts))
+    contacts.append(env.task.trial_record()["contact"])
+  return contacts
 
 
 @pytest.mark.parametrize("name", FOUR_LEG)
@@ -233,3 +247,27 @@ def test_a_course_prunes_the_bars_out_of_reach_without_changing_the_trajectory()
   np.testing.assert_array_equal(qpos, qpos_all)
   assert colliding_all.all()
   assert colliding.sum(axis=1).max() <= 2 and not colliding[:, -1].any()
+
+
+@pytest.mark.parametrize("name, controller", [("cross_single_ap", "learning"),
+                                              ("course", "crossing")])
+def test_the_lead_paws_contact_is_found_as_by_a_scan_of_the_whole_contact_list(
+    name, controller):
+  # The four-leg tasks take RF's contact with its bar from the paw judge's scan; at
+  # every check it is the row the one-leg task's scan of the whole list finds.
+  env = suite.load("stepover", name, task_kwargs=dict(QUICK, random=3, num_trials=4))
+  ctrl = controllers.make(controller, env)
+  task = env.task
+  rows = []
+  judged = task._paw_contact_row
+
+  def compare(physics):
+    row = judged(physics)
+    rows.append((row, stepover.StepOver._paw_contact_row(task, physics)))
+    return row
+  task._paw_contact_row = compare
+  contacts = _run_all(env, ctrl)
+  assert len(rows) > 100 and all(a == b for a, b in rows)
+  assert sum(a >= 0 for a, _ in rows) >= 2
+  assert sum(c != records.Contact.NONE.value for c in contacts) >= 2
+

@@ -184,6 +184,7 @@ class Crossing(stepover_lib.StepOver):
     self._leg_contact = np.full((len(self._bars), len(names.LEGS)), None, dtype=object)
     self._legs.begin(physics, self._bars, self._arena.ground_grid(), self._lf)
     self._judged = 0   # `LegJudge.step`'s mask this control step
+    self._rf_hit = -1   # this step's contact row of RF's paw with its bar (−1: none)
     self._all_past_liftoffs = None
     self._lowered_at = None
     self._pause_obs[:] = 0.0
@@ -230,9 +231,10 @@ class Crossing(stepover_lib.StepOver):
     elif self._sim_time - self._farthest_at > STALL_TIME:
       self._stuck = True
     judged = self._judged   # `_stride_event` judged the paws this step
+    self._rf_hit = -1
     if judged:
       if judged & _NEAR_BIT and self._mjdata.ncon:
-        self._check_bar_contacts(physics)
+        self._rf_hit = self._check_bar_contacts(physics)
       if judged & _ALL_PAST_BIT and self._all_past_liftoffs is None:
         self._all_past_liftoffs = len(self._strides)
     if self._rf_bar is not None:
@@ -293,10 +295,19 @@ class Crossing(stepover_lib.StepOver):
         physics.bind(self._arena.obstacle_geoms[self._rf_bar]).element_id)
 
   def _check_bar_contacts(self, physics):
+    """Every leg's first contact with each bar, from MuJoCo's contact list; returns
+    the first row of RF's paw's contact with the bar its cue is about (−1: none)."""
     contact = self._mjdata.contact   # mujoco's own struct: cheaper than the wrapper's
-    for h, bar, leg, geom in self._legs.new_bar_contacts(contact, self._geom_bar,
-                                                         self._geom_leg):
+    rows, hit = self._legs.new_bar_contacts(contact, self._geom_bar, self._geom_leg,
+                                            self._paw_geom, self._obstacle_geom)
+    for h, bar, leg, geom in rows:
       self._leg_contact[bar, leg] = self._region(physics, leg, geom, contact.pos[h])
+    return hit
+
+  def _paw_contact_row(self, physics):
+    """`StepOver`'s, from this step's scan of the contact list by the paw judge (no
+    contact with a bar comes on a step it does not flag)."""
+    return self._rf_hit
 
   def _region(self, physics, leg, geom, pos):
     """Where leg `leg`'s geom `geom` touched a bar: the paw's sides or the limb."""

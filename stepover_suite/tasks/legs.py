@@ -194,25 +194,28 @@ def _judge_step(xpos, xmat, size, sensordata, consts, ids, state, g_h, stride, t
 
 
 @numba.njit(cache=True)
-def _new_bar_contacts(geom, geom_bar, geom_leg, touched, out):
+def _new_bar_contacts(geom, geom_bar, geom_leg, touched, out, paw, bar):
   """The contacts (rows of `geom`, MuJoCo's (ncon, 2) geom pairs) of a leg's geom with
   a bar that leg had not touched yet: (contact row, bar, leg, leg's geom) into `out`,
-  marked in `touched`; returns how many."""
-  count = 0
+  marked in `touched`. Returns how many, and the first row of the pair of geoms `paw`
+  and `bar` (−1: none)."""
+  count, hit = 0, -1
   n_bars = touched.shape[0]
   for h in range(geom.shape[0]):
     a, b = geom[h, 0], geom[h, 1]
+    if hit < 0 and ((a == paw and b == bar) or (b == paw and a == bar)):
+      hit = h
     bar_a, bar_b = geom_bar[a], geom_bar[b]
     if bar_a < 0 and bar_b < 0:
       continue
-    bar = bar_a if bar_a >= 0 else bar_b
+    k = bar_a if bar_a >= 0 else bar_b
     other = b if bar_a >= 0 else a
     leg = geom_leg[other]
-    if leg >= 0 and bar < n_bars and not touched[bar, leg] and count < out.shape[0]:
-      touched[bar, leg] = True
-      out[count, 0], out[count, 1], out[count, 2], out[count, 3] = h, bar, leg, other
+    if leg >= 0 and k < n_bars and not touched[k, leg] and count < out.shape[0]:
+      touched[k, leg] = True
+      out[count, 0], out[count, 1], out[count, 2], out[count, 3] = h, k, leg, other
       count += 1
-  return count
+  return count, hit
 
 
 class LegJudge:
@@ -313,12 +316,13 @@ class LegJudge:
     """Paw `leg`'s toe x at the last `step`, m (`Quadruped.toe_x` then)."""
     return float(self._state[_S_SCRATCH + leg])
 
-  def new_bar_contacts(self, contact, geom_bar, geom_leg):
+  def new_bar_contacts(self, contact, geom_bar, geom_leg, paw, bar):
     """(contact row, bar, leg, geom) of each contact now of a leg with a bar it had not
-    touched before in this trial; `contact`: MuJoCo's `MjData.contact`."""
-    count = _new_bar_contacts(contact.geom, geom_bar, geom_leg, self._touched,
-                              self._contacts)
-    return self._contacts[:count].tolist()
+    touched before in this trial, and the first contact row of geoms `paw` and `bar`
+    (−1: none); `contact`: MuJoCo's `MjData.contact`."""
+    count, hit = _new_bar_contacts(contact.geom, geom_bar, geom_leg, self._touched,
+                                   self._contacts, paw, bar)
+    return (self._contacts[:count].tolist() if count else []), hit
 
   @property
   def low(self):

@@ -323,17 +323,23 @@ class StepOver(base.StepOverTask):
   def _check_contact(self, physics):
     if self._contact != records.Contact.NONE:
       return
-    contact = physics.data.contact
-    if not contact.geom.shape[0]:
+    h = self._paw_contact_row(physics)
+    if h < 0:
       return
-    g = contact.geom
-    hits = np.flatnonzero(((g[:, 0] == self._paw_geom) & (g[:, 1] == self._obstacle_geom))
-                          | ((g[:, 1] == self._paw_geom) & (g[:, 0] == self._obstacle_geom)))
-    if not hits.size:
-      return
-    self._contact = paws.contact_region(physics, self._paw_geom, contact.pos[hits[0]])
+    self._contact = paws.contact_region(physics, self._paw_geom,
+                                        physics.data.contact.pos[h])
     self._contact_in_air = self._phase in (TrialPhase.APPROACH, TrialPhase.CUED,
                                            TrialPhase.REFLEX)
+
+  def _paw_contact_row(self, physics):
+    """The first row of MuJoCo's contact list of RF's paw with the obstacle (−1:
+    none)."""
+    g = physics.data.contact.geom
+    if not g.shape[0]:
+      return -1
+    hits = np.flatnonzero(((g[:, 0] == self._paw_geom) & (g[:, 1] == self._obstacle_geom))
+                          | ((g[:, 1] == self._paw_geom) & (g[:, 0] == self._obstacle_geom)))
+    return int(hits[0]) if hits.size else -1
 
   @property
   def reflex_step(self):
