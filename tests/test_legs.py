@@ -80,6 +80,36 @@ def test_the_judge_tracks_the_stride_paw_as_its_own_paw_tracker_would():
   assert lift_offs >= 8 and len(task.stride_records()) in (lift_offs - 1, lift_offs)
 
 
+
+def test_the_judge_tracks_the_reflex_paw_as_its_own_paw_tracker_would():
+  # RF's reflex swing (its lift-off after the cue, then its touchdown) comes from the
+  # judge's compiled step on the task's RF tracker's state row: a separate PawTracker
+  # of RF, reset with it at each cue, gives the same events on rough ground.
+  env, ctrl = _crossing(task="course", terrain={"roughness_m": 0.002})
+  ts = env.reset()
+  ctrl.begin_trial()
+  task, physics, walker = env.task, env.physics, env.task.walker
+  tracker = paws.PawTracker(walker, names.RIGHT_FORE_INDEX, task.arena)
+  original, reset, events = task._reflex_event, task._rf.reset, []
+
+  def reflex_event():
+    event = original()
+    events.append((event, tracker.update()))
+    assert tracker.state.tolist() == task._rf.state.tolist()
+    return event
+
+  def reset_both(physics, standing=True):
+    reset(physics, standing)
+    tracker.reset(physics, standing)
+  task._reflex_event, task._rf.reset = reflex_event, reset_both
+  while not ts.last():
+    ts = env.step(ctrl.step(ts))
+  assert all(a == b for a, b in events)
+  kinds = [a for a, _ in events]
+  # A reflex swing at two bars at least: each a lift-off, then a touchdown.
+  assert kinds.count(paws.PawEvent.LIFTOFF) >= 2
+  assert kinds.count(paws.PawEvent.TOUCHDOWN) >= 2
+
 def _outline_low_by_sampling(physics, geom, x0, x1, n=20001):
   """The box's x-z outline's lowest z over [x0, x1], from points along its edges."""
   xpos, xmat = physics.data.geom_xpos[geom], physics.data.geom_xmat[geom].reshape(3, 3)

@@ -57,6 +57,7 @@ STALL_ADVANCE = 0.02      # m: a trial is stuck (a stride carries it ≈ 7 cm)
 _STRIDES_AFTER = 2        # LF lift-offs after all paws are past: one whole stride
 _NEAR_BIT, _ALL_PAST_BIT = legs_lib.NEAR_BIT, legs_lib.ALL_PAST_BIT
 _STRIDE_SHIFT, _STRIDE_EVENT = legs_lib.STRIDE_SHIFT, legs_lib.STRIDE_EVENT
+_REFLEX_SHIFT = legs_lib.REFLEX_SHIFT
 _RF = names.RIGHT_FORE_INDEX
 PRUNE_PAD = 0.05          # m: beyond the robot's reach, before a bar stops colliding
 
@@ -121,6 +122,7 @@ class Crossing(stepover_lib.StepOver):
     self._pause_obs = np.zeros(1)
     self._legs = legs_lib.LegJudge(walker)
     self._stride_event = self._judge_paws   # the judge tracks LF's strides too
+    self._reflex_event = self._judged_reflex_event   # and RF's reflex swing
     reading = observables_lib.FreshGeneric.copy_of(self._pause_obs)
     reading.enabled = True
     self._task_observables[names.OBS_PAUSE] = reading
@@ -182,7 +184,8 @@ class Crossing(stepover_lib.StepOver):
     self._bars = bars if trial.has_obstacle else []
     self._rf_bar = 0 if self._bars else None   # the bar RF's cue is about
     self._leg_contact = np.full((len(self._bars), len(names.LEGS)), None, dtype=object)
-    self._legs.begin(physics, self._bars, self._arena.ground_grid(), self._lf)
+    self._legs.begin(physics, self._bars, self._arena.ground_grid(), self._lf,
+                     self._rf)
     self._judged = 0   # `LegJudge.step`'s mask this control step
     self._rf_hit = -1   # this step's contact row of RF's paw with its bar (−1: none)
     self._all_past_liftoffs = None
@@ -212,6 +215,11 @@ class Crossing(stepover_lib.StepOver):
     self._judged = mask = self._legs.step(
         judging=self._phase is not None and not self._fallen)
     return mask >> _STRIDE_SHIFT & _STRIDE_EVENT
+
+  def _judged_reflex_event(self):
+    """RF's `paws.PawEvent` this step, from the paw judge's step (`StepOver`'s
+    `_reflex_event`: the same rule on the same tracker's state row)."""
+    return self._judged >> _REFLEX_SHIFT & _STRIDE_EVENT
 
   def _toe_now(self, physics):
     return self._legs.toe(_RF)

@@ -32,6 +32,9 @@ ALL_PAST_BIT = 32  # in `LegJudge.step`'s result: every paw past every bar
 STRIDE_SHIFT = 6
 STRIDE_EVENT = 3
 STRIDE_AIR_BIT = 256   # in `LegJudge.step`'s result: the stride paw left the floor now
+# In `LegJudge.step`'s result, bits 9-10: the reflex paw's `paws.PawEvent` this step,
+# (mask >> REFLEX_SHIFT) & STRIDE_EVENT.
+REFLEX_SHIFT = 9
 # `LegJudge.step`'s modes: the stride paw only (the bars not judged: no trial phase,
 # or a fall); the paws far from every bar; the whole judging.
 STRIDE_ONLY, FAR, JUDGE = 0, 1, 2
@@ -87,13 +90,13 @@ def _may_touch(xpos, limbs, bar_geo, k):
 
 
 @numba.njit(cache=True)
-def _judge_step(xpos, xmat, size, sensordata, consts, ids, state, g_h, stride, time,
-                mode):
+def _judge_step(xpos, xmat, size, sensordata, consts, ids, state, g_h, stride, reflex,
+                time, mode):
   """One control step of `LegJudge` at `time` (s) in `mode` (`STRIDE_ONLY`, `FAR`,
   `JUDGE`) on its three flat arrays (`_C_*`, the ids, `_S_*`), the ground grid's
-  heights `g_h` (`ground.ground_at`'s) and the stride paw's state row `stride`
-  (`paws.PawTracker.state`, updated by `paws.paw_event`); returns
-  `LegJudge.step`'s mask."""
+  heights `g_h` (`ground.ground_at`'s) and the state rows of the stride paw `stride`
+  and of the reflex paw `reflex` (`paws.PawTracker.state`, each updated by
+  `paws.paw_event`); returns `LegJudge.step`'s mask."""
   n_bars, n_limbs, paw_len = int(consts[0]), int(consts[1]), consts[2]
   g_x0, g_y0, g_inv = consts[_C_GROUND], consts[_C_GROUND + 1], consts[_C_GROUND + 2]
   geoms, soles = ids[:_N_LEGS], ids[_N_LEGS:2 * _N_LEGS]
@@ -115,6 +118,9 @@ def _judge_step(xpos, xmat, size, sensordata, consts, ids, state, g_h, stride, t
                     time) << STRIDE_SHIFT
   if stride[_HAS_AIR] != 0.0 and had_air == 0.0:
     mask |= STRIDE_AIR_BIT
+  rp = ids[2 * _N_LEGS + 1]   # the reflex paw (`paws.PawTracker.update`'s rule too)
+  mask |= _paw_event(reflex, sensordata[soles[rp]] > _TOUCH, heights[rp], toes[rp],
+                     time) << REFLEX_SHIFT
   if mode == STRIDE_ONLY:
     return mask
   all_past = flags[1] == n_bars * _N_LEGS
@@ -246,12 +252,13 @@ class LegJudge:
     self.paws = state[_S_PAWS:_S_SCRATCH].reshape(_N_LEGS, _PAW_COLUMNS)
     self.bars = state[_S_BARS:].reshape(5, n_bars, _N_LEGS)
 
-  def begin(self, physics, bars, ground, stride):
+  def begin(self, physics, bars, ground, stride, reflex):
     """A new trial on `physics` over `bars` (dicts with `x`, `depth`, `y`, `width`,
     `height` and `base`, m), on `ground` (the arena's `ground_grid()`): heights are
-    the paws' above the ground under them. `stride`: the task's stride
-    `paws.PawTracker`, whose paw each `step` also tracks (its state row updated by
-    the same rule, in the same call)."""
+    the paws' above the ground under them. `stride` and `reflex`: the task's stride
+    and reflex `paws.PawTracker`s, whose paws each `step` also tracks (their state
+    rows updated by the same rule, in the same call; the reflex paw's event is read
+    from the mask, and its tracker's `update` is not called)."""
     views = self._walker.indices(physics)
     bar_geo = np.array([[float(b["x"]) for b in bars],
                         [float(b["x"] + b["depth"]) for b in bars],
@@ -272,7 +279,7 @@ class LegJudge:
         bar_geo.ravel(), np.ravel(reach)]).astype(float)
     self._stride = stride
     self._ids = np.concatenate([views.paw_geoms, views.sole_adr,
-                                [stride.leg]]).astype(np.int64)
+                                [stride.leg, reflex.leg]]).astype(np.int64)
     self._state = np.zeros(_S_BARS + 5 * n * _N_LEGS)
     self._views(n)
     self.bars[_LOW], self.bars[_HIGH], self.bars[_GAP] = np.inf, -np.inf, np.nan
@@ -283,7 +290,8 @@ class LegJudge:
     # Everything but the time and the mode bound once: the per-step call passes two.
     self._judge = functools.partial(
         _judge_step, views.geom_xpos, views.geom_xmat, views.geom_size,
-        views.sensordata, self._consts, self._ids, self._state, grid, stride.state)
+        views.sensordata, self._consts, self._ids, self._state, grid, stride.state,
+        reflex.state)
     self._body_xpos, self._trunk = views.xpos, int(views.trunk_body)
     self._size = n * _N_LEGS
     reach = REGION + body_schema.REACH
@@ -295,7 +303,8 @@ class LegJudge:
     the bars. Returns a mask: `NEAR_BIT` set if a paw is near a bar (its contacts are
     then worth checking, `new_bar_contacts`), `ALL_PAST_BIT` if every paw is past
     every bar, the stride paw's `paws.PawEvent` in bits `STRIDE_SHIFT` on (the
-    `PawTracker` given to `begin` notes where the trunk was when it left the floor)."""
+    `PawTracker` given to `begin` notes where the trunk was when it left the floor)
+    and the reflex paw's in bits `REFLEX_SHIFT` on."""
     trunk_x = self._body_xpos[self._trunk, 0]
     if not judging:
       mode = STRIDE_ONLY

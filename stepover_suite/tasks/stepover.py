@@ -127,6 +127,7 @@ class StepOver(base.StepOverTask):
       self.nominal_stride(gait)   # a missing calibration fails here, not mid-run
     self._index = -1
     self._rf = paws.PawTracker(walker, names.RIGHT_FORE_INDEX, self._arena)
+    self._reflex_event = self._rf.update   # RF's `PawEvent` this step
     if oracle:
       for key, read in ((names.OBS_ORACLE_BAR, self._oracle_reading),
                         (names.OBS_ORACLE_GAP, self._oracle_gap)):
@@ -307,7 +308,7 @@ class StepOver(base.StepOverTask):
     """The reflex swing from the RF paw itself: its lift-off after the cue (the gap
     is where it stood), then its touchdown."""
     if self._phase == TrialPhase.CUED:
-      event = self._rf.update()
+      event = self._reflex_event()
       if event == paws.PawEvent.LIFTOFF:
         self._phase = TrialPhase.REFLEX
         self._gap_at_reflex = self._standing_gap
@@ -316,7 +317,7 @@ class StepOver(base.StepOverTask):
         self._standing_toe = self._toe_now(physics)
         self._standing_gap = self._obstacle_x - self._standing_toe
     elif self._phase == TrialPhase.REFLEX:
-      if self._rf.update() == paws.PawEvent.TOUCHDOWN:
+      if self._reflex_event() == paws.PawEvent.TOUCHDOWN:
         self._phase = TrialPhase.SETTLE
         self._touchdown_time = self._sim_time
 
