@@ -163,8 +163,11 @@ def test_per_stride_trace_steps_its_own_column_once_per_stride():
 @pytest.mark.parametrize("hold,clock", [(False, "seconds"), (True, "seconds"),
                                         (False, "strides")])
 def test_the_compiled_trace_update_gives_eq5_6_numbers_bit_for_bit(hold, clock):
-  # Eqs. 5-6 written with numpy's array operations: the compiled update must give
-  # the same bits (the tables of a seed stay the same).
+  # Eqs. 5-6 written with numpy's array operations and the C library's exp (the
+  # compiled kernel's scalar exp; numpy's own exp on arrays differs in the last bit on
+  # a CPU with AVX-512): the compiled update must give the same bits (the tables of a
+  # seed stay the same).
+  exp = np.vectorize(math.exp, otypes=[float])
   rng = np.random.default_rng(3)
   stm = adaptation.ShortTermMemory(10, 16, hold=hold, clock=clock)
   x, drive = np.zeros((10, 16)), np.zeros((10, 16))
@@ -174,14 +177,14 @@ def test_the_compiled_trace_update_gives_eq5_6_numbers_bit_for_bit(hold, clock):
     stm.update(j, o, dt)
     if clock == "strides":
       a = np.abs(o)
-      tau = 1.0 + 2.0 / (1.0 + np.exp(x[:, j] - a))
+      tau = 1.0 + 2.0 / (1.0 + exp(x[:, j] - a))
       x[:, j] += (a - x[:, j]) / tau
       drive[:, j] = a
     else:
       if not hold:
         drive[:] = 0.0
       drive[:, j] = np.abs(o)
-      tau = 1.0 + 2.0 / (1.0 + np.exp(x - drive))
+      tau = 1.0 + 2.0 / (1.0 + exp(x - drive))
       x += (dt / tau) * (drive - x)
     np.maximum(x, 0.0, out=x)
     np.testing.assert_array_equal(stm.x, x)
