@@ -4,8 +4,9 @@
 and highest corner over it, the gap at the swing that brought it over, and whether it
 stands past the bar; per leg, the paw's lift-offs and touchdowns (the rule of
 `paws.paw_event`, for four paws at once) and the current swing's peak height. The same
-call also tracks the task's stride paw (LF, `paws.PawTracker`: the strides table) by
-that rule, every step, and leaves the four toes' x for the task's reflex checks.
+call also tracks the task's stride paw (LF, `paws.PawTracker`: the strides table) and
+its reflex paw (RF's reflex swing) by that rule, every step, and leaves the four toes'
+x for the task's reflex checks; its contact scan also finds RF's contact with its bar.
 `Crossing` calls `LegJudge.step` once per control step: the Python version of the same
 bookkeeping was most of the four-leg tasks' excess cost (docs/decisions.md, "The
 per-step path"). Everything is read from physics arrays (positions, touch sensors,
@@ -50,7 +51,7 @@ _N_LEGS = 4
 # path): its constants [n_bars, n_limbs, paw length, the ground grid's x0, y0 and
 # 1 / cell (`ground.ground_at`), bar geometry (5 × n_bars: near x, far x, low y,
 # high y, top), limbs (n_limbs × 2: geom, reach)], its ids [paw geoms (4), sole
-# addresses (4)] and its state [tracking active, n_past, paws (4 × 7), the step's
+# addresses (4), the stride paw, the reflex paw] and its state [tracking active, n_past, paws (4 × 7), the step's
 # scratch (4 toes, 4 lowest corners, 4 ground heights), bars (5 × n_bars × 4)].
 _C_GROUND, _C_BARS = 3, 6
 _S_PAWS = 2
