@@ -22,6 +22,15 @@ def _crossing(task="cross_single_ap", random=3, controller="crossing", **kwargs)
   return env, ctrl
 
 
+def _rough_trial(task, leg):
+  """A learning trial of `task` on rough ground after the opening walk, begun: (env,
+  controller, first timestep, a `paws.PawTracker` of paw `leg` on its ground)."""
+  env, ctrl = _crossing(task=task, terrain={"roughness_m": 0.002})
+  ts = env.reset()
+  ctrl.begin_trial()
+  return env, ctrl, ts, paws.PawTracker(env.task.walker, leg, env.task.arena)
+
+
 def test_the_judges_paws_lift_off_and_touch_down_as_paw_trackers_do():
   env, ctrl = _crossing()
   ts = env.reset()
@@ -54,11 +63,8 @@ def test_the_judge_tracks_the_stride_paw_as_its_own_paw_tracker_would():
   # its compiled step: a separate PawTracker of LF, on rough ground (the heights from
   # the ground under the paw), gives the same events, at the same times and places;
   # and the toes the judge leaves are Quadruped.toe_x's.
-  env, ctrl = _crossing(task="cross_random_psl_n6", terrain={"roughness_m": 0.002})
-  ts = env.reset()
-  ctrl.begin_trial()
+  env, ctrl, ts, tracker = _rough_trial("cross_random_psl_n6", names.LEFT_FORE_INDEX)
   task, physics, walker = env.task, env.physics, env.task.walker
-  tracker = paws.PawTracker(walker, names.LEFT_FORE_INDEX, task.arena)
   tracker.reset(physics, standing=None)
   original, events = task._stride_event, []
 
@@ -85,11 +91,8 @@ def test_the_judge_tracks_the_reflex_paw_as_its_own_paw_tracker_would():
   # RF's reflex swing (its lift-off after the cue, then its touchdown) comes from the
   # judge's compiled step on the task's RF tracker's state row: a separate PawTracker
   # of RF, reset with it at each cue, gives the same events on rough ground.
-  env, ctrl = _crossing(task="course", terrain={"roughness_m": 0.002})
-  ts = env.reset()
-  ctrl.begin_trial()
-  task, physics, walker = env.task, env.physics, env.task.walker
-  tracker = paws.PawTracker(walker, names.RIGHT_FORE_INDEX, task.arena)
+  env, ctrl, ts, tracker = _rough_trial("course", names.RIGHT_FORE_INDEX)
+  task = env.task
   original, reset, events = task._reflex_event, task._rf.reset, []
 
   def reflex_event():

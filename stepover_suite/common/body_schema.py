@@ -16,6 +16,7 @@ import numba
 import numpy as np
 
 from stepover_suite.common import constants
+from stepover_suite.common import libm
 
 HIP_X = np.array([0.08, 0.08, -0.08, -0.08])   # m: hips along the trunk, LF RF LH RH
 HIP_Y = np.array([0.075, -0.075, 0.075, -0.075])   # m: hips across it (left +); the
@@ -43,7 +44,7 @@ IR_MOUNT_X = 0.1
 IR_MOUNT_Y = -0.075
 IR_MOUNT_HEIGHT = 0.175
 IR_HIT_DISTANCES = np.linspace(0.08, 0.30, constants.NUM_IR_SENSORS)
-IR_PITCH = np.arctan2(IR_MOUNT_HEIGHT, IR_HIT_DISTANCES)   # rad below horizontal
+IR_PITCH = libm.arctan2(IR_MOUNT_HEIGHT, IR_HIT_DISTANCES)   # rad below horizontal
 
 
 @numba.njit(cache=True)

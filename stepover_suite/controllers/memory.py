@@ -29,6 +29,7 @@ import numpy as np
 
 from stepover_suite.common import body_schema
 from stepover_suite.common import constants
+from stepover_suite.common import libm
 
 NUM_LEGS = body_schema.NUM_LEGS
 _RF = constants.RIGHT_FORE_INDEX
@@ -216,7 +217,7 @@ class Sightings:
     self._meta[:] = (self.jump, self.max_jump, self.depth, self.lifetime, self.MAX,
                      0.0, 0.0, k)
     self._table = self._buf[_META:_META + 5 * k].reshape(5, k)
-    self._table[:] = np.stack([ahead, np.sin(pitch), np.tan(pitch), np.zeros(k),
+    self._table[:] = np.stack([ahead, np.sin(pitch), libm.tan(pitch), np.zeros(k),
                                self.beams.astype(float)])
     self._seen = self._buf[_META + 5 * k:].reshape(self.MAX + k, _COLUMNS)
 

@@ -17,6 +17,8 @@ and the camera see.
 import numba
 import numpy as np
 
+from stepover_suite.common import libm
+
 # The heightfield's extent and resolution, m: the floor plane's 8 m along x, the
 # walking strip across y, 5 mm cells (an eighth of the default correlation length).
 X_RANGE = (-1.5, 6.5)
@@ -69,7 +71,7 @@ def rough_field(rms, correlation, random_state):
   s = correlation / 2.0
   kx = 2 * np.pi * np.fft.rfftfreq(nx, CELL)
   ky = 2 * np.pi * np.fft.fftfreq(ny, CELL)
-  gain = np.exp(-0.5 * s * s * (ky[:, None] ** 2 + kx[None, :] ** 2))
+  gain = libm.exp(-0.5 * s * s * (ky[:, None] ** 2 + kx[None, :] ** 2))
   field = np.fft.irfft2(np.fft.rfft2(white) * gain, s=(ny, nx))
   x, _ = grid_axes()
   rough = x >= START_PAD + BLEND

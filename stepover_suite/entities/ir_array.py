@@ -19,6 +19,7 @@ from dm_control import mjcf
 
 from stepover_suite.entities import assets
 from stepover_suite.common import constants as names
+from stepover_suite.common import libm
 from stepover_suite.entities import observables as observables_lib
 
 # Sharp GP2Y0A21-class IR rangers read 10–80 cm; a beam reads at most this.
@@ -51,7 +52,7 @@ def beam_axes(hit_distances, mount_height=STANDING_MOUNT_HEIGHT):
   d = np.asarray(hit_distances, dtype=float).reshape(-1)
   if np.any(~np.isfinite(d)) or np.any(d <= 0):
     raise ValueError(f"hit_distances must be positive finite metres, got {d!r}.")
-  pitch = np.arctan2(mount_height, d)
+  pitch = libm.arctan2(mount_height, d)
   return np.stack([np.cos(pitch), np.zeros_like(pitch), -np.sin(pitch)], axis=1)
 
 

@@ -302,7 +302,7 @@ class Quadruped(composer.Entity):
     rad (left, counter-clockwise seen from above, positive)."""
     v = self.indices(physics)
     m = v.xmat[v.trunk_body]
-    return float(np.arctan2(m[3], m[0]))
+    return math.atan2(m[3], m[0])
 
   def trunk_zaxis(self, physics):
     """The trunk's z axis in world coordinates (a unit vector; z > 0 when upright)."""

@@ -11,6 +11,7 @@ import dataclasses
 
 import numpy as np
 
+from stepover_suite.common import libm
 from stepover_suite.common import terrain as terrain_lib
 
 
@@ -155,7 +156,7 @@ def varied_bars(rng, num_trials=500, n_positions=10000, heights=VARIED_HEIGHTS,
   with probability `pole_fraction`; psl = k/N, k uniform."""
   ks = rng.integers(0, n_positions, size=num_trials)
   hs = rng.uniform(*heights, size=num_trials)
-  ds = np.exp(rng.uniform(*np.log(depths), size=num_trials))
+  ds = libm.exp(rng.uniform(*libm.log(depths), size=num_trials))
   poles = rng.random(num_trials) < pole_fraction
   return fresh(Trial(float(k) / n_positions, float(h), obstacle_depth=float(d),
                      shape="pole" if p else "box")
