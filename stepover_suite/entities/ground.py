@@ -14,6 +14,8 @@ contacts cost 3-4 times the whole flat step). The heightfield is what the IR bea
 and the camera see.
 """
 
+import functools
+
 import numba
 import numpy as np
 
@@ -52,6 +54,20 @@ def grid_axes():
           np.linspace(-HALF_WIDTH, HALF_WIDTH, ny))
 
 
+@functools.lru_cache(maxsize=8)
+def _filter(correlation):
+  """`rough_field`'s spectral filter for correlation length `correlation` (m), on the
+  grid's real FFT (read-only: every episode of a terrain reuses it)."""
+  ny, nx = grid_shape()
+  # A kernel exp(−r²/(2s²)) gives the covariance exp(−r²/(4s²)): s = ℓ/2.
+  s = correlation / 2.0
+  kx = 2 * np.pi * np.fft.rfftfreq(nx, CELL)
+  ky = 2 * np.pi * np.fft.fftfreq(ny, CELL)
+  gain = libm.exp(-0.5 * s * s * (ky[:, None] ** 2 + kx[None, :] ** 2))
+  gain.flags.writeable = False
+  return gain
+
+
 def rough_field(rms, correlation, random_state):
   """A smooth random heightfield, m, on `grid_shape()`.
 
@@ -67,12 +83,7 @@ def rough_field(rms, correlation, random_state):
   """
   ny, nx = grid_shape()
   white = random_state.normal(0.0, 1.0, (ny, nx))
-  # A kernel exp(−r²/(2s²)) gives the covariance exp(−r²/(4s²)): s = ℓ/2.
-  s = correlation / 2.0
-  kx = 2 * np.pi * np.fft.rfftfreq(nx, CELL)
-  ky = 2 * np.pi * np.fft.fftfreq(ny, CELL)
-  gain = libm.exp(-0.5 * s * s * (ky[:, None] ** 2 + kx[None, :] ** 2))
-  field = np.fft.irfft2(np.fft.rfft2(white) * gain, s=(ny, nx))
+  field = np.fft.irfft2(np.fft.rfft2(white) * _filter(float(correlation)), s=(ny, nx))
   x, _ = grid_axes()
   rough = x >= START_PAD + BLEND
   field -= field[:, rough].mean()
