@@ -336,7 +336,7 @@ def main(argv):
   base = np.array(costs["random_psl_n6"])
   base_all = totals["random_psl_n6"][0] / totals["random_psl_n6"][1]
   print(f"{'task':26s} {'controller':10s} {'sim s':>8s} {'ms/sim s':>9s} "
-        f"{'ratio (median of rounds)':>25s} {'all rounds':>10s}")
+        f"{'ratio (median of rounds)':>29s} {'all rounds':>10s}")
   worst = 0.0
   for task, controller in TASKS:
     c = np.array(costs[task])

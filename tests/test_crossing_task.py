@@ -270,4 +270,3 @@ def test_the_lead_paws_contact_is_found_as_by_a_scan_of_the_whole_contact_list(
   assert len(rows) > 100 and all(a == b for a, b in rows)
   assert sum(a >= 0 for a, _ in rows) >= 2
   assert sum(c != records.Contact.NONE.value for c in contacts) >= 2
-

@@ -86,7 +86,6 @@ def test_the_judge_tracks_the_stride_paw_as_its_own_paw_tracker_would():
   assert lift_offs >= 8 and len(task.stride_records()) in (lift_offs - 1, lift_offs)
 
 
-
 def test_the_judge_tracks_the_reflex_paw_as_its_own_paw_tracker_would():
   # RF's reflex swing (its lift-off after the cue, then its touchdown) comes from the
   # judge's compiled step on the task's RF tracker's state row: a separate PawTracker
@@ -112,6 +111,7 @@ def test_the_judge_tracks_the_reflex_paw_as_its_own_paw_tracker_would():
   # A reflex swing at two bars at least: each a lift-off, then a touchdown.
   assert kinds.count(paws.PawEvent.LIFTOFF) >= 2
   assert kinds.count(paws.PawEvent.TOUCHDOWN) >= 2
+
 
 def _outline_low_by_sampling(physics, geom, x0, x1, n=20001):
   """The box's x-z outline's lowest z over [x0, x1], from points along its edges."""
